@@ -1,0 +1,1 @@
+"""ident: modal parameters from hammer tests with a global rational-fraction polynomial fit."""

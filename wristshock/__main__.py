@@ -1,0 +1,5 @@
+import sys
+
+from wristshock.cli import main
+
+sys.exit(main())
