@@ -1,0 +1,253 @@
+"""The modal model of one racket: what a hammer test reduces to, and what the predictor reads.
+
+The file form is MODEL.json with ``format`` = ``wristshock-modal/1`` (a contract with other
+programs, fixed in DESIGN.md).
+
+Notes
+-----
+Receptance convention (PHYSICS.md section 1), time dependence e^{+i w t}::
+
+    H_ij(w) = sum_k A_ijk / (w_k^2 - w^2 + 2 i zeta_k w_k w)
+
+``A_ijk = phi_ik phi_jk`` is the real modal constant in 1/kg of mass-normalised mode k, for
+response point i (an accelerometer, in its measuring direction) and force at point j. With
+the accelerometer at point G and the hammer also hitting G (the driving point),
+``phi_jk = A_Gjk / sqrt(A_GGk)``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+FORMAT = "wristshock-modal/1"
+_CONSTANT_COLUMNS = ("response", "point", "mode", "A_per_kg")
+
+
+class ModelError(ValueError):
+    """A modal model that breaks the MODEL.json contract, or a request it cannot answer."""
+
+
+def _finite_or_none(value: Any) -> Any:
+    """JSON has no NaN: missing intervals are written as null."""
+    if isinstance(value, (float, np.floating)) and not math.isfinite(float(value)):
+        return None
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+@dataclass(frozen=True)
+class ModalModel:
+    """Modal parameters of one racket, with the modal constants of each response point.
+
+    Parameters
+    ----------
+    racket : str
+        Racket id (``IS-10``, ``TSL``, ``EOS120A`` or a user's own).
+    points : dict
+        Point id -> ``{"x_mm": float, "y_mm": float, "label": str}`` in the racket frame of
+        RECORDING_FORMAT.md (x from the butt, y across the face).
+    responses : list of str
+        The accelerometer points (rows of the FRF matrix), e.g. ``["G", "T"]``.
+    modes : DataFrame
+        One row a mode, sorted by frequency, with at least ``f_hz`` and ``zeta``; optional
+        columns such as ``f_ci95_lo_hz``, ``f_ci95_hi_hz``, ``zeta_ci95_lo``, ``zeta_ci95_hi``,
+        ``mpc`` travel along.
+    modal_constants : DataFrame
+        Long form, columns ``response``, ``point``, ``mode`` (0-based row of ``modes``),
+        ``A_per_kg``.
+    provenance, quality : dict
+        Source file and checksum, band, order, tool version; quality figures (``hits``, ...).
+    """
+
+    racket: str
+    points: dict
+    responses: list
+    modes: pd.DataFrame
+    modal_constants: pd.DataFrame
+    provenance: dict = field(default_factory=dict)
+    quality: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for column in ("f_hz", "zeta"):
+            if column not in self.modes.columns:
+                raise ModelError(f"modes must have a column {column!r}, got {list(self.modes.columns)}")
+        f_hz = self.modes["f_hz"].to_numpy(float)
+        zeta = self.modes["zeta"].to_numpy(float)
+        if np.any(~np.isfinite(f_hz)) or np.any(f_hz <= 0):
+            raise ModelError(f"modes f_hz must be finite and > 0, got {f_hz.tolist()}")
+        if np.any(~np.isfinite(zeta)) or np.any((zeta < 0) | (zeta >= 1)):
+            raise ModelError(f"modes zeta must satisfy 0 <= zeta < 1, got {zeta.tolist()}")
+        missing = set(_CONSTANT_COLUMNS) - set(self.modal_constants.columns)
+        if missing:
+            raise ModelError(f"modal_constants lacks the columns {sorted(missing)}")
+        constants = self.modal_constants
+        bad_modes = set(constants["mode"].astype(int)) - set(range(len(self.modes)))
+        if bad_modes:
+            raise ModelError(
+                f"modal_constants name modes {sorted(bad_modes)} but the model has "
+                f"{len(self.modes)} modes"
+            )
+        unknown_points = (set(constants["point"]) | set(self.responses)) - set(self.points)
+        if unknown_points:
+            raise ModelError(f"points {sorted(unknown_points)} are used but not defined in points")
+        unknown_responses = set(constants["response"]) - set(self.responses)
+        if unknown_responses:
+            raise ModelError(
+                f"modal_constants use responses {sorted(unknown_responses)} not listed in "
+                f"responses {self.responses}"
+            )
+
+    # ----------------------------------------------------------------- derived values
+    @property
+    def n_modes(self) -> int:
+        return len(self.modes)
+
+    @property
+    def f_hz(self) -> np.ndarray:
+        return self.modes["f_hz"].to_numpy(float)
+
+    @property
+    def zeta(self) -> np.ndarray:
+        return self.modes["zeta"].to_numpy(float)
+
+    def constants(self, response: str) -> pd.DataFrame:
+        """Modal constants of one response point: index point, columns mode, values in 1/kg."""
+        rows = self.modal_constants[self.modal_constants["response"] == response]
+        if rows.empty:
+            raise ModelError(
+                f"the model has no modal constants for response {response!r}; "
+                f"it has {sorted(set(self.modal_constants['response']))}"
+            )
+        table = rows.pivot(index="point", columns="mode", values="A_per_kg")
+        table = table.reindex(columns=range(self.n_modes))
+        table.columns.name = "mode"
+        return table
+
+    def driving_point(self, response: str = "G") -> str:
+        """The point where the response sensor sits, which the hammer must also have hit."""
+        if response not in self.responses:
+            raise ModelError(f"response {response!r} is not in the model's responses {self.responses}")
+        table = self.constants(response)
+        if response not in table.index:
+            raise ModelError(
+                f"the model has no driving point for response {response!r}: no modal constant "
+                f"from {response!r} to itself, so mode shapes cannot be scaled"
+            )
+        return response
+
+    def mode_shapes(self, response: str = "G") -> pd.DataFrame:
+        """Mass-normalised mode shapes phi_jk = A_Gjk / sqrt(A_GGk) (unit 1/sqrt(kg)).
+
+        A mode whose driving-point constant is not positive (an unobservable or badly fitted
+        mode at G) gets NaN, since its scale cannot be known from this row.
+        """
+        table = self.constants(response)
+        a_driving = table.loc[self.driving_point(response)].to_numpy(float)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            scale = np.where(a_driving > 0, 1.0 / np.sqrt(np.where(a_driving > 0, a_driving, 1.0)), np.nan)
+        return table * scale
+
+    # ----------------------------------------------------------------- file form
+    def to_dict(self) -> dict:
+        modes = [
+            {key: _finite_or_none(value) for key, value in row.items()}
+            for row in self.modes.to_dict(orient="records")
+        ]
+        constants: dict[str, dict[str, list]] = {}
+        for response in self.responses:
+            rows = self.modal_constants[self.modal_constants["response"] == response]
+            if rows.empty:
+                continue
+            table = self.constants(response)
+            constants[response] = {
+                str(point): [_finite_or_none(float(v)) for v in table.loc[point].to_numpy(float)]
+                for point in table.index
+            }
+        return {
+            "format": FORMAT,
+            "racket": self.racket,
+            "points": {str(k): dict(v) for k, v in self.points.items()},
+            "responses": list(self.responses),
+            "modes": modes,
+            "modal_constants": constants,
+            "provenance": self.provenance,
+            "quality": self.quality,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict, *, source: str = "<dict>") -> "ModalModel":
+        if data.get("format") != FORMAT:
+            raise ModelError(f"{source}: format must be {FORMAT!r}, got {data.get('format')!r}")
+        for key in ("racket", "points", "responses", "modes", "modal_constants"):
+            if key not in data:
+                raise ModelError(f"{source}: required key {key!r} is missing")
+        modes = pd.DataFrame(data["modes"])
+        if modes.empty:
+            modes = pd.DataFrame({"f_hz": pd.Series(dtype=float), "zeta": pd.Series(dtype=float)})
+        modes = modes.astype({"f_hz": float, "zeta": float})
+        rows = []
+        for response, per_point in data["modal_constants"].items():
+            for point, values in per_point.items():
+                if len(values) != len(modes):
+                    raise ModelError(
+                        f"{source}: modal_constants[{response!r}][{point!r}] has {len(values)} "
+                        f"values, the model has {len(modes)} modes"
+                    )
+                for mode, value in enumerate(values):
+                    rows.append((response, point, mode, np.nan if value is None else float(value)))
+        constants = pd.DataFrame(rows, columns=list(_CONSTANT_COLUMNS))
+        constants["mode"] = constants["mode"].astype(int)
+        points = {
+            str(k): {"x_mm": float(v["x_mm"]), "y_mm": float(v.get("y_mm", 0.0)),
+                     "label": str(v.get("label", ""))}
+            for k, v in data["points"].items()
+        }
+        try:
+            return cls(
+                racket=str(data["racket"]),
+                points=points,
+                responses=list(data["responses"]),
+                modes=modes,
+                modal_constants=constants,
+                provenance=dict(data.get("provenance", {})),
+                quality=dict(data.get("quality", {})),
+            )
+        except ModelError as exc:
+            raise ModelError(f"{source}: {exc}") from None
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write MODEL.json atomically (temporary file in the same folder, then rename)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        text = json.dumps(self.to_dict(), indent=1, allow_nan=False)
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".partial", dir=path.parent)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as handle:
+                handle.write(text)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "ModalModel":
+        path = Path(path)
+        try:
+            with open(path, encoding="utf-8") as handle:
+                data = json.load(handle)
+        except json.JSONDecodeError as exc:
+            raise ModelError(f"{path}: not a JSON file ({exc})") from None
+        if not isinstance(data, dict):
+            raise ModelError(f"{path}: a modal model is a JSON object, got {type(data).__name__}")
+        return cls.from_dict(data, source=str(path))
