@@ -1,0 +1,468 @@
+"""Importers: data written by other tools into ``wristshock-daq/1`` recordings.
+
+>>> from recordings.importers import import_file
+>>> result = import_file(  # doctest: +SKIP
+...     "hammer.lvm", "hammer.mcap", kind="hammer_test", racket="IS-10",
+...     channels={"F": "hammer:force:N:roving", "m_1": "G:acceleration:m/s^2:G"},
+...     points={"G": {"x_mm": 70.0, "y_mm": 0.0, "label": "grip"}},
+...     full_scales={"F": 2200, "m_1": 4900})
+>>> result.fs_hz, result.n_samples  # doctest: +SKIP
+(1024.0, 16384)
+
+One entry point, :func:`import_file`, reads any of the formats (:func:`read_source`
+dispatches on the file's content), maps its columns to sensors (:mod:`._mapping`: the user
+says which column is which sensor, in which unit, at which point; nothing is guessed
+silently), writes the recording with :class:`recordings.Writer` and checks it with
+:func:`recordings.check`.
+
+Formats
+-------
+- LabVIEW Measurement ``.lvm`` (:mod:`.lvm`, via ``lvm_read``);
+- UFF dataset 58 time records, ASCII and binary (:mod:`.uff58`, via ``pyuff``);
+- delimited text with a header row, a time column or a given rate (:mod:`.csv`).
+
+Everything the importer decided that the user did not state (a sample rate rounded from a
+written period, a full scale estimated from the data, a header that disagrees with its
+data) is warned with :class:`ImportNoteWarning` and kept in the recording's session
+metadata (``import_notes``, a JSON list), together with the source file's name and SHA-256
+and how each column was mapped (``import_channels``, JSON).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import warnings
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from recordings.importers._mapping import (
+    ROVING,
+    ChannelPlan,
+    ChannelSpec,
+    Note,
+    parse_assignment,
+    plan_channels,
+)
+from recordings.importers._source import (
+    ImportFileError,
+    ImportNoteWarning,
+    SourceColumn,
+    SourceData,
+    check_readable,
+)
+from recordings.importers._time import parse_iso
+from recordings.importers.csv import read_csv
+from recordings.importers.lvm import read_lvm
+from recordings.importers.uff58 import read_uff58
+
+__all__ = ["FORMATS", "ChannelSpec", "ImportFileError", "ImportNoteWarning", "ImportResult",
+           "SourceColumn", "SourceData", "detect_format", "import_file", "parse_assignment",
+           "parse_hit_point", "parse_point", "read_source"]
+
+FORMATS = ("lvm", "uff58", "csv")
+_MCAP_MAGIC = b"\x89MCAP"
+
+
+def detect_format(path) -> str:
+    """``lvm``, ``uff58`` or ``csv`` from the file's first bytes (not its name).
+
+    A LabVIEW file starts with ``LabVIEW Measurement``; a UFF file's first line is ``-1``
+    (the dataset delimiter, ASCII in the binary form too); anything else is read as CSV.
+    An MCAP file is refused: it is a recording already.
+    """
+    path = check_readable(path)
+    with open(path, "rb") as fh:
+        head = fh.read(256)
+    if head.startswith(_MCAP_MAGIC):
+        raise ImportFileError(path, "is an MCAP file, a recording already",
+                              hint="`wristshock recordings check` tells whether it conforms")
+    text = head.lstrip(b"\xef\xbb\xbf")
+    if text.startswith(b"LabVIEW Measurement"):
+        return "lvm"
+    first_line = text.lstrip(b"\r\n").split(b"\n", 1)[0].strip()
+    if first_line == b"-1":
+        return "uff58"
+    if b"\x00" in head:
+        raise ImportFileError(path, "is a binary file of an unknown kind",
+                              hint=f"the formats understood are {', '.join(FORMATS)}")
+    return "csv"
+
+
+def read_source(path, *, format: str | None = None, rate_hz: float | None = None,
+                time_column: str | None = None, delimiter: str | None = None,
+                segment: int | None = None) -> SourceData:
+    """Read a foreign file into :class:`SourceData` (columns on one clock), not yet mapped.
+
+    ``format`` (``lvm``, ``uff58``, ``csv``) overrides :func:`detect_format`. ``rate_hz``
+    replaces the file's rate (and is needed for a CSV without a time column);
+    ``time_column`` and ``delimiter`` are for CSV, ``segment`` for a multi-segment ``.lvm``.
+    """
+    fmt = format or detect_format(path)
+    if fmt not in FORMATS:
+        raise ValueError(f"format must be one of {list(FORMATS)}, got {format!r}")
+    for option, value, owner in (("time_column", time_column, "csv"),
+                                 ("delimiter", delimiter, "csv"), ("segment", segment, "lvm")):
+        if value is not None and fmt != owner:
+            raise ImportFileError(path, f"{option} applies to {owner} files; this one is {fmt}")
+    if fmt == "csv":
+        return read_csv(path, time_column=time_column, rate_hz=rate_hz, delimiter=delimiter)
+    source = read_lvm(path, segment=segment) if fmt == "lvm" else read_uff58(path)
+    if rate_hz is not None:
+        rate_hz = float(rate_hz)
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise ImportFileError(path, f"--rate must be a positive number of Hz, got "
+                                        f"{rate_hz!r}")
+        note = f"rate {rate_hz:g} Hz as given (the file gives {source.fs_hz:.9g} Hz)" \
+            if rate_hz != source.fs_hz else None
+        source = dataclasses.replace(source, fs_hz=rate_hz, rate_note=note)
+    return source
+
+
+# -- parsing the small option values (shared with the command line) ------------------------
+
+def parse_point(text: str) -> tuple[str, dict]:
+    """``P01=120,0`` or ``G=70,0,grip`` -> (id, {"x_mm", "y_mm", "label"})."""
+    pid, sep, rest = str(text).partition("=")
+    fields = [f.strip() for f in rest.split(",")]
+    if not sep or not pid.strip() or len(fields) not in (2, 3):
+        raise ValueError(f"--point takes ID=X_MM,Y_MM[,LABEL], got {text!r}")
+    try:
+        x_mm, y_mm = float(fields[0]), float(fields[1])
+    except ValueError:
+        raise ValueError(f"--point {text!r}: X_MM and Y_MM must be numbers") from None
+    if not (math.isfinite(x_mm) and math.isfinite(y_mm)):
+        raise ValueError(f"--point {text!r}: X_MM and Y_MM must be finite")
+    return pid.strip(), {"x_mm": x_mm, "y_mm": y_mm,
+                         "label": fields[2] if len(fields) == 3 else ""}
+
+
+def parse_hit_point(text: str) -> tuple[str, float]:
+    """``P07`` (from t = 0) or ``P07@2.5`` (from 2.5 s) -> (point id, t_s)."""
+    pid, sep, t_text = str(text).partition("@")
+    if not pid.strip():
+        raise ValueError(f"--hit-point takes ID or ID@T_S, got {text!r}")
+    if not sep:
+        return pid.strip(), 0.0
+    try:
+        t_s = float(t_text)
+    except ValueError:
+        raise ValueError(f"--hit-point {text!r}: T_S must be a number of seconds") from None
+    if not (math.isfinite(t_s) and t_s >= 0):
+        raise ValueError(f"--hit-point {text!r}: T_S must be >= 0")
+    return pid.strip(), t_s
+
+
+def _normalize_points(points) -> dict | None:
+    if points is None:
+        return None
+    out = {}
+    for pid, p in dict(points).items():
+        if isinstance(p, Mapping):
+            x, y, label = p.get("x_mm"), p.get("y_mm"), p.get("label", "")
+        else:
+            seq = list(p)
+            if len(seq) not in (2, 3):
+                raise ValueError(f"points[{pid!r}] must be {{'x_mm', 'y_mm', 'label'}} or "
+                                 f"(x_mm, y_mm[, label]), got {p!r}")
+            x, y, label = (seq + [""])[:3]
+        try:
+            x, y = float(x), float(y)
+        except (TypeError, ValueError):
+            raise ValueError(f"points[{pid!r}]: x_mm and y_mm must be numbers, got {p!r}"
+                             ) from None
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError(f"points[{pid!r}]: x_mm and y_mm must be finite, got {p!r}")
+        out[str(pid)] = {"x_mm": x, "y_mm": y, "label": str(label or "")}
+    return out
+
+
+# -- the result ---------------------------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class ImportResult:
+    """What :func:`import_file` wrote.
+
+    Attributes
+    ----------
+    path : the recording written.
+    source : the file imported; ``format`` its format (``lvm``, ``uff58``, ``csv``).
+    kind, racket : as in the recording's session.
+    fs_hz : the sample rate; ``n_samples`` per channel; ``duration_s`` = n_samples / fs_hz.
+    channels : one row a sensor: ``column``, ``sensor``, ``topic``, ``quantity``,
+        ``unit`` (recorded), ``unit_label_in_file``, ``unit_of_numbers`` (what the numbers
+        were taken to be in), ``unit_from``, ``scale``, ``point``, ``direction``,
+        ``full_scale``, ``full_scale_from`` (``given`` or ``estimated``), ``n_overload``,
+        ``peak`` (largest magnitude, in ``unit``).
+    notes : every note of the import (also in the recording's ``import_notes``).
+    warnings : the notes that were also warned (the importer decided them).
+    """
+
+    path: Path
+    source: Path
+    format: str
+    kind: str
+    racket: str
+    fs_hz: float
+    n_samples: int
+    channels: pd.DataFrame
+    notes: tuple[str, ...]
+    warnings: tuple[str, ...]
+
+    @property
+    def duration_s(self) -> float:
+        return self.n_samples / self.fs_hz
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for piece in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(piece)
+    return digest.hexdigest()
+
+
+def _mapping_arg(value, option: str) -> dict | None:
+    """A dict, or an iterable of ``COLUMN=VALUE`` strings (as the command line gives)."""
+    if value is None:
+        return None
+    if isinstance(value, Mapping):
+        return dict(value)
+    out = {}
+    for text in value:
+        column, v = parse_assignment(text, option)
+        if column in out:
+            raise ValueError(f"{option} is given twice for column {column!r}")
+        out[column] = v
+    return out
+
+
+def import_file(path, out_path, *, kind: str | None = None, racket: str = "unknown",
+                channels=None, units=None, scales=None, full_scales=None,
+                full_scale_margin: float = 1.5, points=None,
+                hit_points: Iterable | None = None, rate_hz: float | None = None,
+                start_time: str | None = None, format: str | None = None,
+                time_column: str | None = None, delimiter: str | None = None,
+                segment: int | None = None, compression: str = "zstd",
+                extra_session: dict | None = None) -> ImportResult:
+    """Import a LabVIEW ``.lvm``, UFF 58 or CSV file as a ``wristshock-daq/1`` recording.
+
+    Parameters
+    ----------
+    path : the file to import (opened read-only).
+    out_path : the recording to write (``.mcap``); written to ``OUT.partial`` and renamed.
+    kind : ``hammer_test`` or ``strokes``; by default ``hammer_test`` when a force channel is
+        imported, else ``strokes``.
+    racket : the racket id.
+    channels : column -> ``"SENSOR:QUANTITY:UNIT:POINT[:DIRECTION]"`` (or a
+        :class:`ChannelSpec`), or an iterable of ``"COLUMN=SENSOR:..."`` strings. When given,
+        only these columns are imported. Empty fields take the defaults of
+        :class:`ChannelSpec`.
+    units : column -> unit of its numbers (after ``scales``), overriding the file's label:
+        ``{"F": "N"}``. Also accepted as ``["F=N"]``.
+    scales : column -> factor the raw numbers are multiplied by.
+    full_scales : column -> full scale in the column's unit (after ``scales``); without
+        one, ``full_scale_margin`` x the data's largest magnitude, with a warning.
+    points : point id -> ``{"x_mm", "y_mm", "label"}`` or ``(x_mm, y_mm[, label])``;
+        required for a hammer test, and it must hold the accelerometers' points.
+    hit_points : ``(point, t_s)`` pairs or ``"P07"`` / ``"P07@2.5"`` strings: from ``t_s``
+        on, the roving hammer hits that point (``/events/point``).
+    rate_hz : the sample rate, replacing the file's (needed for a CSV without time column).
+    start_time : ISO 8601 date-time of time zero of the file's clock (UTC unless it has an
+        offset); by default the file's own date-time (taken as UTC), else 0 and the import
+        time as ``created``. A file whose clock starts later (``X0``, a time column that does
+        not start at 0) has its first sample, and so ``start_time_ns``, that much later.
+    format : ``lvm`` / ``uff58`` / ``csv``, overriding the detection from the content.
+    time_column, delimiter : CSV only (see :func:`recordings.importers.csv.read_csv`).
+    segment : for an ``.lvm`` file with several segments, which one (1 = the first).
+    compression : ``zstd``, ``lz4`` or ``none``.
+    extra_session : further session keys (``operator``, ``description``, ``player`` ...).
+
+    Returns
+    -------
+    ImportResult
+
+    Raises
+    ------
+    ImportFileError (a ValueError) for a file or mapping that cannot be imported as stated:
+    it names the file, the column, what was found and the option that resolves it.
+    FileNotFoundError for a missing input.
+
+    Warns
+    -----
+    ImportNoteWarning for each decision the user did not state.
+    """
+    path = check_readable(path)
+    out_path = Path(out_path)
+    if out_path.resolve() == path.resolve():
+        raise ValueError(f"-o {out_path}: the output must not be the input file")
+    if not out_path.parent.is_dir():
+        raise FileNotFoundError(f"-o {out_path}: directory {out_path.parent} does not exist")
+    if kind is not None and kind not in ("hammer_test", "strokes"):
+        raise ValueError(f"--kind must be 'hammer_test' or 'strokes', got {kind!r}")
+    if not str(racket).strip():
+        raise ValueError(f"--racket must be a non-empty id, got {racket!r}")
+    channels = _mapping_arg(channels, "--channel")
+    units = _mapping_arg(units, "--unit")
+    scales = _mapping_arg(scales, "--scale")
+    full_scales = _mapping_arg(full_scales, "--full-scale")
+    points = _normalize_points(points)
+    hits = []
+    for h in hit_points or ():
+        hits.append(parse_hit_point(h) if isinstance(h, str) else (str(h[0]), float(h[1])))
+
+    source = read_source(path, format=format, rate_hz=rate_hz, time_column=time_column,
+                         delimiter=delimiter, segment=segment)
+    if source.fs_hz is None:  # only a reader bug could get here
+        raise ImportFileError(path, "no sample rate", hint="give it with --rate HZ")
+    notes: list[Note] = []
+    if source.rate_note:
+        notes.append(Note(source.rate_note, warn=rate_hz is None))
+    notes += [Note(text, warn=True) for text in source.notes]
+    plans, mapping_notes = plan_channels(source, channels=channels, units=units,
+                                         scales=scales, full_scales=full_scales,
+                                         full_scale_margin=full_scale_margin)
+    notes += mapping_notes
+
+    if kind is None:
+        kind = "hammer_test" if any(p.quantity == "force" for p in plans) else "strokes"
+        notes.append(Note(f"kind {kind} (default: {'a' if kind == 'hammer_test' else 'no'} "
+                          f"force channel)"))
+    _check_points(path, kind, plans, points)
+    duration_s = source.n_samples / source.fs_hz
+    for pid, t_s in hits:
+        if points is None or pid not in points:
+            raise ImportFileError(path, f"--hit-point {pid!r} is not one of the points "
+                                        f"{sorted(points or {})}")
+        if t_s > duration_s:
+            raise ImportFileError(path, f"--hit-point {pid}@{t_s:g}: the recording is only "
+                                        f"{duration_s:g} s long")
+    if hits and kind != "hammer_test":
+        raise ImportFileError(path, "--hit-point is for hammer tests (--kind hammer_test)")
+
+    # start time: the user's, else the file's, else none
+    if start_time is not None:
+        created, start_ns, had_offset = parse_iso(start_time)
+        if not had_offset:
+            notes.append(Note(f"--start-time {start_time} has no offset: taken as UTC"))
+    elif source.start_time is not None:
+        created, start_ns = source.start_time
+        notes.append(Note(f"start time {created} from the file (it states no time zone: "
+                          f"taken as UTC for start_time_ns)"))
+    else:
+        created, start_ns = None, 0
+        notes.append(Note("the file states no date-time: start_time_ns 0, created = the time "
+                          "of the import (give --start-time ISO)"))
+    if source.t0_s:
+        shifted = start_ns + round(source.t0_s * 1e9)
+        if shifted < 0:
+            notes.append(Note(f"the first sample is at {source.t0_s:g} s; without a start "
+                              f"time that would be before 0, so it is taken as 0", warn=True))
+        else:
+            notes.append(Note(f"the first sample is at {source.t0_s:g} s of the file's clock"))
+            start_ns = shifted
+    if created is not None and "." in created:
+        created = _trim_fraction(created)
+
+    channel_summary = {p.column: p.summary() for p in plans}
+    session = {
+        "description": source.metadata.get("description")
+        or f"imported from {path.name} ({source.format_detail})",
+        "import_source": path.name,
+        "import_source_sha256": _sha256(path),
+        "import_format": source.format_detail,
+        "import_channels": json.dumps(channel_summary, separators=(",", ":")),
+        "import_notes": json.dumps([n.text for n in notes]),
+    }
+    if "operator" in source.metadata:
+        session["operator"] = source.metadata["operator"]
+    for key, value in (extra_session or {}).items():
+        session[str(key)] = str(value)
+
+    _write(out_path, plans, source, kind=kind, racket=str(racket), start_ns=start_ns,
+           created=created, session=session, points=points, hits=hits,
+           compression=compression)
+
+    warned = []
+    for note in notes:
+        if note.warn:
+            warnings.warn(f"{path.name}: {note.text}", ImportNoteWarning, stacklevel=2)
+            warned.append(note.text)
+    table = pd.DataFrame([{
+        "column": p.column, "sensor": p.sensor, "topic": f"/daq/{p.sensor}",
+        "quantity": p.quantity, "unit": p.unit, "unit_label_in_file": p.unit_label,
+        "unit_of_numbers": p.source_unit,
+        "unit_from": p.unit_origin, "scale": p.scale, "point": p.point,
+        "direction": p.direction, "full_scale": p.full_scale,
+        "full_scale_from": p.full_scale_origin, "n_overload": p.n_overload,
+        "peak": float(np.max(np.abs(p.values))) if p.values.size else 0.0} for p in plans])
+    return ImportResult(path=out_path, source=path, format=source.format, kind=kind,
+                        racket=str(racket), fs_hz=float(source.fs_hz),
+                        n_samples=source.n_samples, channels=table,
+                        notes=tuple(n.text for n in notes), warnings=tuple(warned))
+
+
+def _trim_fraction(iso: str) -> str:
+    """Cut a fraction of seconds to microseconds (``datetime.fromisoformat``'s limit)."""
+    head, _, rest = iso.partition(".")
+    digits = "".join(ch for ch in rest if ch.isdigit())
+    tail = rest[len(digits):]
+    return f"{head}.{digits[:6]}{tail}" if digits else head + tail
+
+
+def _check_points(path, kind: str, plans: list[ChannelPlan], points: dict | None) -> None:
+    """The format's point rules, checked before writing so the message can name options."""
+    how = "give them with --points FILE.json or --point ID=X_MM,Y_MM (repeatable)"
+    accel_points = [p.point for p in plans if p.quantity == "acceleration"]
+    if kind == "hammer_test":
+        if not points:
+            raise ImportFileError(path, "a hammer_test recording needs its measurement "
+                                        f"points, among them the accelerometers' "
+                                        f"{sorted(set(accel_points))}", hint=how)
+        if not any(p in points for p in accel_points):
+            raise ImportFileError(path, "a hammer_test needs a driving point: the point of an "
+                                        f"accelerometer ({sorted(set(accel_points))}) must be "
+                                        f"among the points {sorted(points)}", hint=how)
+    if points is not None:
+        for p in plans:
+            if p.point != ROVING and p.point not in points:
+                raise ImportFileError(path, f"sensor {p.sensor!r} sits at point {p.point!r}, "
+                                            f"which is not among the points {sorted(points)}",
+                                      column=p.column,
+                                      hint=f"add it ({how}) or set the POINT of --channel")
+
+
+def _write(out_path: Path, plans: list[ChannelPlan], source: SourceData, *, kind, racket,
+           start_ns, created, session, points, hits, compression) -> None:
+    """Write the recording and check it; a failed check removes it (that would be a bug)."""
+    from recordings import check
+    from recordings.writer import Writer
+
+    fs_hz = float(source.fs_hz)
+    n = source.n_samples
+    # Blocks of about a second (1024 to 8192 samples), all channels in turn, so that each
+    # chunk holds the same span of every channel and readers seek by time.
+    block = int(min(8192, max(1024, round(fs_hz))))
+    with Writer(out_path, kind=kind, racket=racket, start_time_ns=start_ns, created=created,
+                synthetic=False, extra_session=session, points=points,
+                compression=compression) as writer:
+        for p in plans:
+            writer.add_sensor(p.sensor, quantity=p.quantity, unit=p.unit, sample_rate_hz=fs_hz,
+                              full_scale=p.full_scale, point=p.point, direction=p.direction)
+        for pid, t_s in sorted(hits, key=lambda h: h[1]):
+            writer.write_event("point", t_s, {"point": pid})
+        for first in range(0, n, block):
+            for p in plans:
+                writer.write_samples(p.sensor, first, p.values[first:first + block])
+    problems = check(out_path)
+    if problems:
+        os.replace(out_path, out_path.with_name(out_path.name + ".rejected"))
+        raise RuntimeError(f"{out_path}: the imported recording breaks wristshock-daq/1 "
+                           f"(a bug of the importer; kept as {out_path.name}.rejected): "
+                           + "; ".join(problems))

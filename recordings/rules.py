@@ -1,0 +1,312 @@
+"""The rules of ``wristshock-daq/1``, as functions that return the violations they find.
+
+Each check returns a list of :class:`~recordings.errors.Violation` (empty when the rule
+holds) instead of raising, so that :func:`recordings.check` can list every broken rule while
+:func:`recordings.read` raises the first one. The writer runs the same checks on what it is
+asked to write, so that it cannot produce a file the reader refuses.
+
+Notes
+-----
+Where the format leaves a choice, these rules decide:
+
+- ``session.synthetic`` is ``true`` or ``false`` (lower case); ``generator`` is required
+  when it is ``true``.
+- ``created`` is parsed by :meth:`datetime.datetime.fromisoformat` (ISO 8601).
+- a point's ``label`` may be omitted (read as ``""``); ``x_mm`` and ``y_mm`` are numbers.
+- the racket record's values are decimal numbers.
+- a sensor channel's ``unit`` must match its ``quantity`` (``N`` for force, ``m/s^2`` for
+  acceleration).
+- channels other than ``/daq/<sensor>``, ``/events/point`` and ``/events/stroke`` are
+  refused (the profile defines the channels a recording has).
+- a message's ``log_time`` may differ from the shared clock by at most
+  :data:`LOG_TIME_TOLERANCE_NS` (1 ns), which absorbs the rounding convention of the writer
+  (half to even or half away from zero) and float64 evaluation of ``n * 1e9 / fs``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from datetime import datetime
+from fractions import Fraction
+from functools import lru_cache
+
+import numpy as np
+
+from recordings.errors import Violation
+from recordings.schema import (
+    EVENT_TOPICS,
+    KINDS,
+    PROFILE,
+    QUANTITY_UNITS,
+    SENSOR_TOPIC_PREFIX,
+)
+
+SESSION_REQUIRED = ("profile", "kind", "racket", "start_time_ns", "created", "synthetic")
+CHANNEL_REQUIRED = ("quantity", "unit", "sample_rate_hz", "full_scale", "point")
+STROKE_REQUIRED = ("relative_speed_m_s", "impact_x_mm", "impact_y_mm")
+STROKE_OPTIONAL_NUMBERS = ("ball_speed_m_s", "racket_speed_m_s")
+STROKE_OPTIONAL_TEXT = ("label", "notes")
+ROVING = "roving"
+LOG_TIME_TOLERANCE_NS = 1
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(
+        value
+    )
+
+
+def parse_decimal(text: str) -> float | None:
+    """A finite decimal number from metadata text, or None if ``text`` is not one."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
+
+
+def check_header_profile(profile: str) -> list[Violation]:
+    """The MCAP header's profile is empty or ``wristshock-daq/1``."""
+    if profile not in ("", PROFILE):
+        return [Violation("MCAP header", f"profile must be {PROFILE!r} or empty", profile)]
+    return []
+
+
+def check_session(session: dict | None) -> list[Violation]:
+    """Rules of the ``session`` metadata record."""
+    rec = "metadata 'session'"
+    if session is None:
+        return [Violation(rec, "the required metadata record 'session' is missing")]
+    out = []
+    missing = [k for k in SESSION_REQUIRED if k not in session]
+    if missing:
+        out.append(Violation(rec, "missing required session keys", missing))
+    if "profile" in session and session["profile"] != PROFILE:
+        out.append(Violation(rec, f"profile must be {PROFILE!r}", session["profile"]))
+    if "kind" in session and session["kind"] not in KINDS:
+        out.append(Violation(rec, f"kind must be one of {list(KINDS)}", session["kind"]))
+    if "racket" in session and not session["racket"].strip():
+        out.append(Violation(rec, "racket must be a non-empty id", session["racket"]))
+    if "start_time_ns" in session:
+        text = session["start_time_ns"]
+        if not (text.isascii() and text.isdigit()):
+            out.append(Violation(rec, "start_time_ns must be a non-negative integer", text))
+    if "created" in session:
+        try:
+            datetime.fromisoformat(session["created"])
+        except ValueError:
+            out.append(Violation(rec, "created must be an ISO 8601 date-time",
+                                 session["created"]))
+    if "synthetic" in session:
+        if session["synthetic"] not in ("true", "false"):
+            out.append(Violation(rec, "synthetic must be 'true' or 'false'",
+                                 session["synthetic"]))
+        elif session["synthetic"] == "true" and not session.get("generator", "").strip():
+            out.append(Violation(rec, "synthetic data must name its generator"))
+    return out
+
+
+def parse_points(meta: dict) -> tuple[dict, list[Violation]]:
+    """Parse the ``points`` metadata record into id -> {"x_mm", "y_mm", "label"}."""
+    points, out = {}, []
+    for pid, text in meta.items():
+        rec = f"metadata 'points', point {pid!r}"
+        if not pid.strip():
+            out.append(Violation("metadata 'points'", "point ids must be non-empty", pid))
+            continue
+        try:
+            obj = json.loads(text)
+        except ValueError:
+            out.append(Violation(rec, "value must be a JSON object", text))
+            continue
+        if not isinstance(obj, dict):
+            out.append(Violation(rec, "value must be a JSON object", text))
+            continue
+        bad = [k for k in ("x_mm", "y_mm") if not _is_number(obj.get(k))]
+        if bad:
+            out.append(Violation(rec, "x_mm and y_mm must be numbers", text))
+            continue
+        label = obj.get("label", "")
+        if not isinstance(label, str):
+            out.append(Violation(rec, "label must be a string", text))
+            continue
+        points[pid] = {"x_mm": float(obj["x_mm"]), "y_mm": float(obj["y_mm"]), "label": label}
+    return points, out
+
+
+def parse_racket(meta: dict) -> tuple[dict, list[Violation]]:
+    """Parse the optional ``racket`` metadata record into a dict of floats."""
+    props, out = {}, []
+    for key, text in meta.items():
+        value = parse_decimal(text)
+        if value is None:
+            out.append(Violation(f"metadata 'racket', key {key!r}",
+                                 "racket properties must be decimal numbers", text))
+        else:
+            props[key] = value
+    return props, out
+
+
+def check_sensor_channel(topic: str, metadata: dict) -> list[Violation]:
+    """Rules of one sensor channel's metadata (``/daq/<sensor>``).
+
+    A sensor's ``point`` need not be in the ``points`` record (the format does not ask it);
+    a hammer test needs one accelerometer that is (:func:`check_hammer_points`).
+    """
+    rec = f"channel {topic}"
+    out = []
+    if len(topic) <= len(SENSOR_TOPIC_PREFIX):
+        out.append(Violation(rec, "sensor topics are /daq/<sensor> with a non-empty name"))
+    for key in CHANNEL_REQUIRED:
+        if not metadata.get(key, "").strip():
+            out.append(Violation(rec, f"channel metadata must have {key!r}"))
+    quantity, unit = metadata.get("quantity"), metadata.get("unit")
+    if quantity and quantity not in QUANTITY_UNITS:
+        out.append(Violation(rec, f"quantity must be one of {list(QUANTITY_UNITS)}", quantity))
+    elif quantity and unit and QUANTITY_UNITS[quantity] != unit:
+        out.append(Violation(rec, f"unit of {quantity} must be {QUANTITY_UNITS[quantity]!r}",
+                             unit))
+    for key in ("sample_rate_hz", "full_scale"):
+        text = metadata.get(key)
+        if text:
+            value = parse_decimal(text)
+            if value is None or value <= 0:
+                out.append(Violation(rec, f"{key} must be a positive decimal number", text))
+    return out
+
+
+def check_common_rate(channels: dict) -> list[Violation]:
+    """All sensor channels share one sample rate. ``channels``: topic -> metadata."""
+    rates = {}
+    for topic, meta in channels.items():
+        value = parse_decimal(meta.get("sample_rate_hz", ""))
+        if value is not None and value > 0:
+            rates[topic] = value
+    if len(set(rates.values())) > 1:
+        return [Violation("sensor channels", "all sensor channels must have the same "
+                          "sample_rate_hz", {t: channels[t]["sample_rate_hz"] for t in rates})]
+    return []
+
+
+def check_hammer_points(kind: str | None, points: dict | None, channels: dict) -> list[Violation]:
+    """A hammer test has a ``points`` record and a driving point.
+
+    The driving point is the point of an acceleration sensor that is also in ``points``
+    (the reference accelerometer's point is also hit).
+    """
+    if kind != "hammer_test":
+        return []
+    if points is None:
+        return [Violation("metadata 'points'", "a hammer_test must have a 'points' record")]
+    accel_points = [m.get("point") for m in channels.values()
+                    if m.get("quantity") == "acceleration"]
+    if not any(p in points for p in accel_points):
+        return [Violation("metadata 'points'", "a hammer_test must include a driving point: "
+                          "the point of an accelerometer must also be in 'points'",
+                          sorted(p for p in accel_points if p))]
+    return []
+
+
+def check_topics(topics_encodings: dict) -> list[Violation]:
+    """Every channel is a sensor (``/daq/...``) or an event channel of the format.
+
+    ``topics_encodings``: topic -> (message_encoding, schema_name, schema_encoding).
+    """
+    out = []
+    for topic, (msg_enc, schema_name, schema_enc) in topics_encodings.items():
+        rec = f"channel {topic}"
+        if topic.startswith(SENSOR_TOPIC_PREFIX):
+            if (msg_enc, schema_enc) != ("protobuf", "protobuf"):
+                out.append(Violation(rec, "sensor channels use message encoding 'protobuf' "
+                                     "and schema encoding 'protobuf'", (msg_enc, schema_enc)))
+        elif topic in EVENT_TOPICS:
+            if (msg_enc, schema_enc) != ("json", "jsonschema"):
+                out.append(Violation(rec, "event channels use message encoding 'json' and "
+                                     "schema encoding 'jsonschema'", (msg_enc, schema_enc)))
+        else:
+            out.append(Violation(rec, "unknown topic: channels are /daq/<sensor>, "
+                                 f"{EVENT_TOPICS[0]} or {EVENT_TOPICS[1]}"))
+    return out
+
+
+def parse_event(topic: str, data, points: dict | None) -> tuple[dict | None, list[Violation]]:
+    """Decode and check one JSON event message of ``topic``."""
+    rec = f"message on {topic}"
+    try:
+        obj = json.loads(bytes(data))
+    except (ValueError, UnicodeDecodeError):
+        return None, [Violation(rec, "event messages must be JSON", bytes(data)[:80])]
+    if not isinstance(obj, dict):
+        return None, [Violation(rec, "an event message must be a JSON object", obj)]
+    out = []
+    if topic == "/events/point":
+        point = obj.get("point")
+        if not isinstance(point, str) or not point:
+            out.append(Violation(rec, "a point event must have a string 'point'", obj))
+        elif points is not None and point not in points:
+            out.append(Violation(rec, "a point event must name a point of 'points'", point))
+    elif topic == "/events/stroke":
+        missing = [k for k in STROKE_REQUIRED if k not in obj]
+        if missing:
+            out.append(Violation(rec, "missing required stroke keys", missing))
+        bad = [k for k in STROKE_REQUIRED + STROKE_OPTIONAL_NUMBERS
+               if k in obj and not _is_number(obj[k])]
+        if bad:
+            out.append(Violation(rec, "stroke keys must be numbers", {k: obj[k] for k in bad}))
+        bad = [k for k in STROKE_OPTIONAL_TEXT if k in obj and not isinstance(obj[k], str)]
+        if bad:
+            out.append(Violation(rec, "stroke label and notes must be strings",
+                                 {k: obj[k] for k in bad}))
+    return (obj if not out else None), out
+
+
+def clock_ns(start_time_ns: int, first_sample: int, fs_text: str) -> int:
+    """The shared clock: log time of sample ``first_sample``, in integer nanoseconds.
+
+    Notes
+    -----
+    ``start_time_ns + round(n * 1e9 / fs)`` evaluated exactly in integers (``fs_text`` is
+    the decimal text of the channel's ``sample_rate_hz``, read as a fraction p/q), halves
+    rounded to even like Python's ``round``.
+    """
+    p, q = _rate_fraction(fs_text)
+    quotient, remainder = divmod(int(first_sample) * 1_000_000_000 * q, p)
+    if 2 * remainder > p or (2 * remainder == p and quotient % 2):
+        quotient += 1
+    return start_time_ns + quotient
+
+
+@lru_cache(maxsize=64)
+def _rate_fraction(fs_text: str) -> tuple[int, int]:
+    fs = Fraction(fs_text)
+    return fs.numerator, fs.denominator
+
+
+def check_block(topic: str, log_time: int, first_sample: int, samples, expected_log_time: int,
+                previous_end: int | None) -> list[Violation]:
+    """Rules of one sensor block: its clock, no overlap with the previous one, no NaN."""
+    out = []
+    rec = f"message on {topic} at log_time {log_time}"
+    if abs(log_time - expected_log_time) > LOG_TIME_TOLERANCE_NS:
+        out.append(Violation(rec, "log_time must be the time of first_sample on the shared "
+                             f"clock ({expected_log_time} ns for sample {first_sample})",
+                             log_time))
+    if previous_end is not None and first_sample < previous_end:
+        out.append(Violation(rec, "blocks of a channel must not overlap: first_sample "
+                             f"before the end of the previous block ({previous_end})",
+                             first_sample))
+    if len(samples) and _has_nan(samples):
+        out.append(Violation(rec, "samples must not be NaN",
+                             f"{_count_nan(samples)} NaN of {len(samples)}"))
+    return out
+
+
+def _has_nan(samples) -> bool:
+    # min() propagates NaN and, unlike sum(), cannot turn inf - inf into a false NaN; one
+    # pass, no temporary boolean array.
+    return bool(np.isnan(np.min(samples)))
+
+
+def _count_nan(samples) -> int:
+    return int(np.isnan(samples).sum())

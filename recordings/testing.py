@@ -1,0 +1,123 @@
+"""Small recordings with known content, for tests and benchmarks (of this project and others).
+
+:func:`write_example` writes a recording through :class:`recordings.Writer` and returns
+what it wrote, so that a test can compare what it reads back with the truth.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from recordings.writer import Writer
+
+EXAMPLE_POINTS = {
+    "G": {"x_mm": 70.0, "y_mm": 0.0, "label": "grip"},
+    "P01": {"x_mm": 300.0, "y_mm": 0.0, "label": "throat"},
+    "P02": {"x_mm": 550.0, "y_mm": 40.0, "label": "face, off axis"},
+}
+EXAMPLE_RACKET = {"length_mm": 686.0, "mass_g": 310.5, "cg_from_butt_mm": 330.0}
+
+
+@dataclass(frozen=True)
+class ExampleTruth:
+    """What :func:`write_example` wrote: sensor name -> list of (first_sample, samples)
+    blocks as passed to ``write_samples``, events per topic as (t_s, payload), and the
+    writer's keyword arguments."""
+
+    blocks: dict
+    events: dict
+    writer_kwargs: dict
+    sensors: dict
+
+    def samples(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """All samples of a sensor in order, with their sample indices."""
+        blocks = self.blocks[name]
+        n = np.concatenate([first + np.arange(len(x)) for first, x in blocks])
+        return n, np.concatenate([x for _, x in blocks]).astype(np.float32)
+
+
+def write_example(path, *, kind="hammer_test", duration_s=2.0, fs_hz=1024.0,
+                  compression="zstd", seed=0, gap_s=None, chunk_seconds=1.0,
+                  block_lengths=None, start_time_ns=1_700_000_000_000_000_000,
+                  sensors=None) -> ExampleTruth:
+    """Write a small recording with random float32 samples and a few events.
+
+    Parameters
+    ----------
+    path : path-like
+    kind : {"hammer_test", "strokes"}
+    duration_s, fs_hz : float
+    compression : {"zstd", "lz4", "none"}
+    seed : int
+    gap_s : (float, float), optional
+        A span with no samples in every channel (a gap in the recording).
+    block_lengths : dict, optional
+        Sensor name -> samples per ``write_samples`` call (default: different per sensor).
+    sensors : dict, optional
+        Sensor name -> add_sensor keyword arguments (default: the hammer test's hammer, G
+        and T or the strokes' grip and wrist).
+
+    Returns
+    -------
+    ExampleTruth
+    """
+    rng = np.random.default_rng(seed)
+    if sensors is None:
+        accel = {"quantity": "acceleration", "unit": "m/s^2", "full_scale": 4905.0}
+        if kind == "hammer_test":
+            sensors = {
+                "hammer": {"quantity": "force", "unit": "N", "full_scale": 2224.0,
+                           "point": "roving", "sensor": "PCB 086C03 #1234",
+                           "sensitivity": "2.25 mV/N"},
+                "G": {**accel, "point": "G", "direction": "+z"},
+                "T": {**accel, "point": "P02", "direction": "-z"},
+            }
+        else:
+            sensors = {"grip": {**accel, "point": "G"}, "wrist": {**accel, "point": "G"}}
+    if block_lengths is None:
+        block_lengths = {name: 1000 + 777 * i for i, name in enumerate(sensors)}
+    kwargs = dict(kind=kind, racket="IS-10", start_time_ns=start_time_ns,
+                  created="2026-12-13T04:00:00+00:00", synthetic=True,
+                  generator=f"recordings.testing.write_example(seed={seed})",
+                  extra_session={"operator": "test", "description": "example ünïcode"},
+                  points=EXAMPLE_POINTS if kind == "hammer_test" else None,
+                  racket_properties=EXAMPLE_RACKET, compression=compression,
+                  chunk_seconds=chunk_seconds)
+    n_total = int(round(duration_s * fs_hz))
+    gap = None if gap_s is None else (int(gap_s[0] * fs_hz), int(gap_s[1] * fs_hz))
+    blocks = {name: [] for name in sensors}
+    events = {"/events/point": [], "/events/stroke": []}
+    with Writer(path, **kwargs) as w:
+        for name, kw in sensors.items():
+            w.add_sensor(name, sample_rate_hz=fs_hz, **kw)
+        cursors = {name: 0 for name in sensors}
+        next_event_s = 0.1
+        while any(c < n_total for c in cursors.values()):
+            # interleave channels in time order, as a DAQ would
+            name = min(cursors, key=cursors.get)
+            first = cursors[name]
+            stop = min(first + block_lengths[name], n_total)
+            if gap and first < gap[1] and stop > gap[0]:
+                stop = min(stop, gap[0]) if first < gap[0] else gap[1]
+                if first >= gap[0]:
+                    cursors[name] = gap[1]
+                    continue
+            x = (rng.standard_normal(stop - first) * 10).astype(np.float32)
+            w.write_samples(name, first, x)
+            blocks[name].append((first, x))
+            cursors[name] = stop
+            while next_event_s * fs_hz < min(cursors.values()):
+                if kind == "hammer_test":
+                    payload = {"point": ["P01", "P02", "G"][len(events["/events/point"]) % 3]}
+                    w.write_event("point", next_event_s, payload)
+                    events["/events/point"].append((next_event_s, payload))
+                else:
+                    payload = {"relative_speed_m_s": 20.0 + next_event_s,
+                               "impact_x_mm": 520.0, "impact_y_mm": -10.0,
+                               "label": "flat forehand"}
+                    w.write_event("stroke", next_event_s, payload)
+                    events["/events/stroke"].append((next_event_s, payload))
+                next_event_s += 0.37
+    return ExampleTruth(blocks, events, kwargs, sensors)

@@ -1,0 +1,229 @@
+"""``wristshock recordings import``: a LabVIEW ``.lvm``, UFF 58 or CSV file into a recording.
+
+``commands_recordings.register`` calls :func:`register` with the ``recordings`` group's
+subparsers. The work is :func:`recordings.importers.import_file`; this module only turns the
+options into its arguments and prints what was written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from pathlib import Path
+
+DESCRIPTION = """\
+Import data written by another tool (a LabVIEW .lvm file, the time records of a UFF
+dataset 58 file, ASCII or binary, or a CSV file with a header row) as a wristshock-daq/1
+recording. The format is recognized from the file's content.
+
+You say which column is which sensor, in which unit and at which point; the importer does
+not guess. A column's unit must be a unit of its quantity (force: N, kN, mN, lbf, kgf;
+acceleration: m/s^2, mm/s^2, g): a force column labelled 'g' in the file is refused until
+--unit (or the UNIT field of --channel) states what the numbers really are. Whatever the
+importer decides that you did not state (a sample rate rounded from a written period, a full
+scale estimated from the data, a header that disagrees with the data) is printed as a note
+and kept in the recording (session keys import_notes, import_channels, import_source and its
+SHA-256). Use --list first to see the columns, their unit labels and the rate."""
+
+EPILOG = """\
+columns:
+  .lvm    the channel names of the header (F, m_1, ...)
+  UFF 58  the records, numbered 1, 2, ... in file order (also the response name, 'Mic 01')
+  CSV     the header's names; 'hammer [N]' or 'hammer (N)' is column 'hammer' with unit
+          label N. The time column (t_s, t, time, time_s, seconds; or --time-column) gives
+          the clock, else --rate.
+
+--channel COLUMN=SENSOR:QUANTITY:UNIT:POINT[:DIRECTION]
+  SENSOR     sensor name, the topic /daq/SENSOR (hammer, G, grip, wrist, ...);
+             default: the column name
+  QUANTITY   force | acceleration; default: what the file says (UFF ordinate type) or
+             what the unit says (N is force, m/s^2 acceleration; g is ambiguous)
+  UNIT       the unit of the numbers in the column (overrides the file's label; same as
+             --unit); default: the file's label
+  POINT      the point id where the sensor sits; default: roving for a force (the hammer),
+             the sensor name for an accelerometer
+  DIRECTION  +z (default), -z, +x, -x, +y, -y
+  Fields may be left empty ('F=hammer:force::roving'); trailing ones may be left out.
+  With --channel, only the columns named are imported; without, all of them.
+
+full scale:
+  --full-scale COLUMN=VALUE gives the DAQ range in the column's unit. Without it the full
+  scale is --full-scale-margin (1.5) x the largest magnitude in the data, and a note says
+  so: overloads cannot be detected on such a channel.
+
+examples:
+  wristshock recordings import hammer.lvm --list
+  wristshock recordings import hammer.lvm -o hammer.mcap --kind hammer_test --racket IS-10 \\
+      --channel F=hammer:force:N:roving --channel m_1=G:acceleration:m/s^2:G \\
+      --channel m_2=T:acceleration:m/s^2:T --point G=70,0,grip --point T=640,40,tip \\
+      --hit-point T --full-scale F=2200 --full-scale m_1=4900 --full-scale m_2=4900
+  wristshock recordings import grip.uff -o grip.mcap --kind strokes --racket TSL \\
+      --channel '1=grip:acceleration::G' --point G=70,0 --full-scale 1=4900
+  wristshock recordings import strokes.csv -o strokes.mcap --kind strokes --racket TSL \\
+      --channel 'grip=grip:acceleration::G' --point G=70,0 --full-scale grip=4900
+"""
+
+
+def register(recordings_subparsers) -> argparse.ArgumentParser:
+    """Add ``import`` to the ``wristshock recordings`` subcommands; returns its parser."""
+    p = recordings_subparsers.add_parser(
+        "import", help="import a LabVIEW .lvm, UFF 58 or CSV file as a recording",
+        description=DESCRIPTION, epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("file", metavar="FILE", help="the file to import (.lvm, .uff/.unv, .csv)")
+    p.add_argument("-o", "--output", metavar="OUT.mcap", type=Path,
+                   help="the recording to write (required unless --list)")
+    p.add_argument("--list", action="store_true",
+                   help="only show the file's columns, unit labels, rate and length")
+    g = p.add_argument_group("the session")
+    g.add_argument("--kind", choices=("hammer_test", "strokes"),
+                   help="default: hammer_test when a force channel is imported, else strokes")
+    g.add_argument("--racket", metavar="ID", default="unknown",
+                   help="racket id (default: %(default)s)")
+    g.add_argument("--start-time", metavar="ISO",
+                   help="ISO 8601 date-time of time zero of the file's clock (its first "
+                        "sample, unless X0 or the time column starts later), UTC unless it "
+                        "carries an offset (default: the file's date-time, taken as UTC)")
+    g.add_argument("--operator", metavar="TEXT", help="who ran the test")
+    g.add_argument("--description", metavar="TEXT", help="free text about the session")
+    g = p.add_argument_group("channels (COLUMN: see below)")
+    g.add_argument("--channel", action="append", default=[],
+                   metavar="COLUMN=SENSOR:QUANTITY:UNIT:POINT",
+                   help="map a column to a sensor (repeatable; see below)")
+    g.add_argument("--unit", action="append", default=[], metavar="COLUMN=UNIT",
+                   help="the unit of the column's numbers, overriding the file's label, "
+                        "e.g. --unit F=N (repeatable)")
+    g.add_argument("--scale", action="append", default=[], metavar="COLUMN=FACTOR",
+                   help="multiply the column's numbers by FACTOR (a raw voltage times its "
+                        "sensitivity, -1 to flip a sign); the product is in its unit")
+    g.add_argument("--full-scale", action="append", default=[], metavar="COLUMN=VALUE",
+                   help="the channel's full scale (DAQ range) in the column's unit")
+    g.add_argument("--full-scale-margin", type=float, default=1.5, metavar="FACTOR",
+                   help="without --full-scale: full scale = FACTOR x the data's largest "
+                        "magnitude, with a note (default: %(default)s)")
+    g = p.add_argument_group("points")
+    g.add_argument("--points", metavar="FILE.json", type=Path,
+                   help='a JSON object: point id -> {"x_mm": .., "y_mm": .., "label": ..}')
+    g.add_argument("--point", action="append", default=[], metavar="ID=X_MM,Y_MM[,LABEL]",
+                   help="one measurement point (repeatable); a hammer test needs the "
+                        "accelerometers' points")
+    g.add_argument("--hit-point", action="append", default=[], metavar="ID[@T_S]",
+                   help="the roving hammer hits point ID from T_S seconds on (default 0); "
+                        "repeatable; writes /events/point")
+    g = p.add_argument_group("the file")
+    g.add_argument("--format", choices=("lvm", "uff58", "csv"),
+                   help="the file's format (default: recognized from its content)")
+    g.add_argument("--rate", type=float, metavar="HZ",
+                   help="the sample rate, replacing the file's; needed for a CSV file "
+                        "without a time column")
+    g.add_argument("--time-column", metavar="NAME",
+                   help="CSV: the time column ('none': there is none, use --rate)")
+    g.add_argument("--delimiter", metavar="CHAR",
+                   help="CSV: the column separator (default: sniffed; 'tab' for a tab)")
+    g.add_argument("--segment", type=int, metavar="N",
+                   help=".lvm: which data segment, 1 for the first (needed when there are "
+                        "several)")
+    g.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd",
+                   help="chunk compression of the recording (default: %(default)s)")
+    p.set_defaults(func=run)
+    return p
+
+
+def load_points(args) -> dict | None:
+    """Points from ``--points FILE.json`` and ``--point`` options (a point given twice is an
+    error)."""
+    from recordings.importers import parse_point
+
+    points = {}
+    if args.points is not None:
+        try:
+            with open(args.points, encoding="utf-8") as fh:
+                loaded = json.load(fh)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"--points {args.points}: not JSON ({exc})") from None
+        if not isinstance(loaded, dict) or not all(isinstance(v, dict) for v in loaded.values()):
+            raise ValueError(f"--points {args.points}: must be a JSON object of point id -> "
+                             '{"x_mm": .., "y_mm": .., "label": ..}')
+        points.update(loaded)
+    for text in args.point:
+        pid, point = parse_point(text)
+        if pid in points:
+            raise ValueError(f"--point {text!r}: point {pid!r} is given twice")
+        points[pid] = point
+    return points or None
+
+
+def _list_source(args) -> int:
+    from recordings.importers import read_source
+
+    source = read_source(args.file, format=args.format, rate_hz=args.rate,
+                         time_column=_time_column(args), delimiter=_delimiter(args),
+                         segment=args.segment)
+    print(f"{args.file}: {source.format_detail}")
+    print(f"  {source.n_samples} samples a column at {source.fs_hz:g} Hz "
+          f"({source.n_samples / source.fs_hz:g} s)")
+    if source.rate_note:
+        print(f"  note: {source.rate_note}")
+    for note in source.notes:
+        print(f"  note: {note}")
+    if source.start_time:
+        print(f"  date-time in the file: {source.start_time[0]}")
+    print("  columns:")
+    for col in source.columns:
+        alias = f" (or {', '.join(repr(a) for a in col.aliases)})" if col.aliases else ""
+        unit = col.unit_label or "no unit label"
+        what = f", the file says {col.quantity_hint}" if col.quantity_hint else ""
+        peak = float(abs(col.values).max()) if col.values.size else 0.0
+        print(f"    {col.name!r}{alias}: [{unit}]{what}, largest magnitude {peak:.6g}")
+    return 0
+
+
+def _time_column(args):
+    if args.time_column is None:
+        return None
+    return "" if args.time_column.lower() == "none" else args.time_column
+
+
+def _delimiter(args):
+    if args.delimiter is None:
+        return None
+    return "\t" if args.delimiter.lower() in ("tab", "\\t") else args.delimiter
+
+
+def run(args) -> int:
+    """Carry out ``wristshock recordings import``; returns the exit status (0)."""
+    from recordings.importers import ImportNoteWarning, import_file
+
+    if args.list:
+        return _list_source(args)
+    if args.output is None:
+        raise ValueError("-o OUT.mcap is required (or --list to see the file's columns)")
+    extra = {k: v for k, v in (("operator", args.operator),
+                               ("description", args.description)) if v}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ImportNoteWarning)
+        result = import_file(
+            args.file, args.output, kind=args.kind, racket=args.racket,
+            channels=args.channel or None, units=args.unit, scales=args.scale,
+            full_scales=args.full_scale, full_scale_margin=args.full_scale_margin,
+            points=load_points(args), hit_points=args.hit_point, rate_hz=args.rate,
+            start_time=args.start_time, format=args.format, time_column=_time_column(args),
+            delimiter=_delimiter(args), segment=args.segment, compression=args.compression,
+            extra_session=extra)
+    for w in caught:
+        if issubclass(w.category, ImportNoteWarning):
+            print(f"wristshock recordings import: note: {w.message}", file=sys.stderr)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    print(f"wrote {result.path}: {result.kind}, racket {result.racket}, "
+          f"{len(result.channels)} channel(s) at {result.fs_hz:g} Hz, {result.n_samples} "
+          f"samples ({result.duration_s:g} s)")
+    for row in result.channels.itertuples():
+        label = row.unit_label_in_file or "none"
+        print(f"  {row.column!r} -> {row.topic}: {row.quantity} in {row.unit} "
+              f"(numbers in {row.unit_of_numbers}, from {row.unit_from}; label in file: "
+              f"{label}), point {row.point}, full scale {row.full_scale:g} "
+              f"({row.full_scale_from}), peak {row.peak:.4g}")
+    return 0
