@@ -1,0 +1,344 @@
+"""The racket catalogue: rigid-body properties from Table 1 of the paper, and user rackets.
+
+A :class:`Racket` holds what Kawazoe's Table 1 gives (mass, centre of gravity, the three
+moments of inertia, length, face area, ...) plus two derived values the predictor needs: the
+face centre and the face outline.
+
+Notes
+-----
+Units are the table's units at the edge (mm, g, g m^2, cm^2), with SI properties
+(``mass_kg``, ``cg_m``, ``I_GY_kg_m2`` ...) for the numerics.
+
+*Face centre.* Table 1 does not give it; it follows from the tabulated reduced mass at the
+centre (no arm): ``1/M_r = 1/M_R + b^2/I_GY`` with ``b`` the distance beyond the centre of
+gravity (PHYSICS.md section 2). This gives IS-10 509 mm, TSL 532 mm, EOS120A 504 mm.
+
+*Face outline.* An ellipse centred on the face centre on the long axis, whose area is the
+tabulated face area, with a length/width ratio ``face_aspect_ratio`` (default 1.25, typical
+of oversize string beds, e.g. about 345 mm x 275 mm for 740 cm^2). The ratio is an
+assumption: the paper gives only the area.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+SOURCE_TABLE1 = (
+    "Kawazoe, 'Performance prediction and estimation system for tennis racket in terms of "
+    "player's wrist joint shock vibrations', Table 1"
+)
+DEFAULT_FACE_ASPECT_RATIO = 1.25
+DEFAULT_GRIP_AXIS_MM = 70.0
+
+
+class RacketError(ValueError):
+    """A racket description that is incomplete, inconsistent in units, or implausible."""
+
+
+# Plausible ranges of each field, in the field's own unit: a value outside says the unit is
+# wrong (kg given as g, m as mm) far more often than that the racket is unusual.
+_RANGES: dict[str, tuple[float, float, str]] = {
+    "length_mm": (300.0, 1000.0, "mm"),
+    "face_area_cm2": (100.0, 2000.0, "cm^2"),
+    "mass_g": (50.0, 1000.0, "g"),
+    "cg_from_butt_mm": (100.0, 800.0, "mm"),
+    "I_GY_g_m2": (1.0, 100.0, "g m^2"),
+    "I_GR_g_m2": (1.0, 300.0, "g m^2"),
+    "I_GX_g_m2": (0.1, 20.0, "g m^2"),
+    "grip_axis_from_butt_mm": (0.0, 300.0, "mm"),
+    "first_frequency_hz": (20.0, 2000.0, "Hz"),
+    "string_tension_lb": (20.0, 120.0, "lb"),
+    "reduced_mass_centre_g": (20.0, 1000.0, "g"),
+    "face_centre_from_butt_mm": (200.0, 1000.0, "mm"),
+    "face_aspect_ratio": (0.5, 3.0, ""),
+}
+_REQUIRED = ("length_mm", "face_area_cm2", "mass_g", "cg_from_butt_mm", "I_GY_g_m2", "I_GX_g_m2")
+_OPTIONAL = ("I_GR_g_m2", "grip_axis_from_butt_mm", "first_frequency_hz", "string_tension_lb",
+             "reduced_mass_centre_g", "face_centre_from_butt_mm", "face_aspect_ratio")
+_TEXT = ("racket_id", "name", "source")
+# A quantity stem -> the field that carries it, to name the right key when a file uses
+# another unit (mass_kg, length_m, I_GY_kg_m2 ...).
+_STEMS = {
+    "length": "length_mm", "face_area": "face_area_cm2", "mass": "mass_g",
+    "cg_from_butt": "cg_from_butt_mm", "i_gy": "I_GY_g_m2", "i_gr": "I_GR_g_m2",
+    "i_gx": "I_GX_g_m2", "grip_axis_from_butt": "grip_axis_from_butt_mm",
+    "first_frequency": "first_frequency_hz", "string_tension": "string_tension_lb",
+    "reduced_mass_centre": "reduced_mass_centre_g", "reduced_mass_center": "reduced_mass_centre_g",
+    "face_centre_from_butt": "face_centre_from_butt_mm",
+    "face_center_from_butt": "face_centre_from_butt_mm",
+}
+_UNIT_SUFFIXES = ("_mm", "_cm", "_m", "_in", "_cm2", "_mm2", "_m2", "_in2", "_g", "_kg", "_oz",
+                  "_lb", "_lbs", "_hz", "_n", "_g_m2", "_kg_m2", "_g_cm2", "_kg_cm2", "_kg_mm2",
+                  "_g_mm2", "_oz_in2")
+
+
+@dataclass(frozen=True)
+class ConsistencyFinding:
+    """One rule of rigid-body consistency that a racket's values break."""
+
+    rule: str
+    expected: float
+    found: float
+    unit: str
+
+    @property
+    def relative_error(self) -> float:
+        return (self.found - self.expected) / self.expected
+
+    def __str__(self) -> str:
+        return (f"{self.rule}: expected {self.expected:.4g} {self.unit}, found {self.found:.4g} "
+                f"{self.unit} ({100 * self.relative_error:+.1f} %)")
+
+
+@dataclass(frozen=True)
+class Racket:
+    """Rigid-body properties of one racket, in the units of Table 1.
+
+    Either ``face_centre_from_butt_mm`` or ``reduced_mass_centre_g`` must be given; the face
+    centre is derived from the reduced mass when only that is known.
+    """
+
+    racket_id: str
+    length_mm: float
+    face_area_cm2: float
+    mass_g: float
+    cg_from_butt_mm: float
+    I_GY_g_m2: float
+    I_GX_g_m2: float
+    I_GR_g_m2: float | None = None
+    grip_axis_from_butt_mm: float = DEFAULT_GRIP_AXIS_MM
+    first_frequency_hz: float | None = None
+    string_tension_lb: float | None = None
+    reduced_mass_centre_g: float | None = None
+    face_centre_from_butt_mm: float | None = None
+    face_aspect_ratio: float = DEFAULT_FACE_ASPECT_RATIO
+    name: str = ""
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        where = f"racket {self.racket_id!r}"
+        for key in _REQUIRED + _OPTIONAL:
+            value = getattr(self, key)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
+                raise RacketError(f"{where}: {key} must be a number, got {value!r}")
+            if not math.isfinite(float(value)):
+                raise RacketError(f"{where}: {key} must be finite, got {value!r}")
+            lo, hi, unit = _RANGES[key]
+            if not lo <= float(value) <= hi:
+                raise RacketError(
+                    f"{where}: {key} = {value!r} is outside the plausible range {lo:g} to {hi:g} "
+                    f"{unit}; is it in another unit?"
+                )
+        if self.face_centre_from_butt_mm is None and self.reduced_mass_centre_g is None:
+            raise RacketError(
+                f"{where}: give face_centre_from_butt_mm or reduced_mass_centre_g "
+                "(the face centre is derived from the reduced mass at the centre)"
+            )
+        if self.reduced_mass_centre_g is not None and self.reduced_mass_centre_g >= self.mass_g:
+            raise RacketError(
+                f"{where}: reduced_mass_centre_g = {self.reduced_mass_centre_g!r} must be below "
+                f"mass_g = {self.mass_g!r}"
+            )
+        if not self.cg_from_butt_mm < self.length_mm:
+            raise RacketError(f"{where}: cg_from_butt_mm = {self.cg_from_butt_mm!r} must be below "
+                              f"length_mm = {self.length_mm!r}")
+        tip = self.face_centre_m + self.face_semi_axes_m[0]
+        if tip * 1e3 > self.length_mm:
+            raise RacketError(
+                f"{where}: the face ellipse reaches {tip * 1e3:.1f} mm from the butt, beyond "
+                f"length_mm = {self.length_mm!r} (face_area_cm2 = {self.face_area_cm2!r}, "
+                f"face_aspect_ratio = {self.face_aspect_ratio!r})"
+            )
+
+    # ------------------------------------------------------------------ SI values
+    @property
+    def mass_kg(self) -> float:
+        return self.mass_g * 1e-3
+
+    @property
+    def cg_m(self) -> float:
+        return self.cg_from_butt_mm * 1e-3
+
+    @property
+    def I_GY_kg_m2(self) -> float:  # noqa: N802 (the paper's symbol)
+        return self.I_GY_g_m2 * 1e-3
+
+    @property
+    def I_GX_kg_m2(self) -> float:  # noqa: N802
+        return self.I_GX_g_m2 * 1e-3
+
+    @property
+    def grip_axis_m(self) -> float:
+        return self.grip_axis_from_butt_mm * 1e-3
+
+    @property
+    def face_centre_m(self) -> float:
+        """Distance of the face centre from the butt (m); derived from the reduced mass."""
+        if self.face_centre_from_butt_mm is not None:
+            return self.face_centre_from_butt_mm * 1e-3
+        m_r = self.reduced_mass_centre_g * 1e-3
+        b = math.sqrt(self.I_GY_kg_m2 * (1.0 / m_r - 1.0 / self.mass_kg))
+        return self.cg_m + b
+
+    @property
+    def face_centre_mm(self) -> float:
+        return self.face_centre_m * 1e3
+
+    @property
+    def face_semi_axes_m(self) -> tuple[float, float]:
+        """Semi-axes (along x, across y) of the face ellipse, in m."""
+        area_m2 = self.face_area_cm2 * 1e-4
+        b = math.sqrt(area_m2 / (math.pi * self.face_aspect_ratio))
+        return self.face_aspect_ratio * b, b
+
+    def on_face(self, x_mm, y_mm, *, tol_mm: float = 1e-6) -> np.ndarray:
+        """True where (x_mm, y_mm) lies on the face ellipse (edge included)."""
+        a, b = self.face_semi_axes_m
+        u = (np.asarray(x_mm, float) * 1e-3 - self.face_centre_m) / (a + tol_mm * 1e-3)
+        v = np.asarray(y_mm, float) * 1e-3 / (b + tol_mm * 1e-3)
+        return u * u + v * v <= 1.0
+
+    def face_outline_mm(self, n: int = 181) -> tuple[np.ndarray, np.ndarray]:
+        """Points (x_mm, y_mm) around the face ellipse."""
+        a, b = self.face_semi_axes_m
+        theta = np.linspace(0.0, 2 * np.pi, n)
+        return (self.face_centre_m + a * np.cos(theta)) * 1e3, b * np.sin(theta) * 1e3
+
+    # ------------------------------------------------------------------ checks
+    def consistency(self, *, rtol: float = 0.02) -> tuple[ConsistencyFinding, ...]:
+        """The rigid-body rules the values break by more than ``rtol``.
+
+        - parallel axes: ``I_GR = I_GY + M (x_G - x_grip)^2`` (IS-10 of Table 1 breaks it:
+          11.2 + 0.241 * 0.312^2 * 1e3 = 34.7 g m^2, tabulated 36.7);
+        - the face centre lies beyond the centre of gravity.
+        """
+        findings = []
+        if self.I_GR_g_m2 is not None:
+            d_m = self.cg_m - self.grip_axis_m
+            expected = self.I_GY_g_m2 + self.mass_g * d_m**2
+            if abs(self.I_GR_g_m2 - expected) > rtol * expected:
+                findings.append(ConsistencyFinding(
+                    f"parallel-axis rule I_GR = I_GY + M d^2 (d = {d_m * 1e3:.0f} mm)",
+                    expected, self.I_GR_g_m2, "g m^2"))
+        if self.face_centre_m <= self.cg_m:
+            findings.append(ConsistencyFinding(
+                "face centre beyond the centre of gravity", self.cg_from_butt_mm,
+                self.face_centre_mm, "mm"))
+        return tuple(findings)
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_catalog(cls, racket_id: str) -> "Racket":
+        """A racket of the catalogue: ``IS-10``, ``TSL`` or ``EOS120A`` (case-insensitive)."""
+        key = str(racket_id).strip().upper()
+        for known, racket in CATALOG.items():
+            if known.upper() == key:
+                return racket
+        raise RacketError(
+            f"racket {racket_id!r} is not in the catalogue {sorted(CATALOG)}; "
+            "describe it in a TOML file (--racket-file)"
+        )
+
+    @classmethod
+    def from_properties(cls, values: dict, *, racket_id: str | None = None,
+                        source: str = "<dict>") -> "Racket":
+        """A racket from a flat mapping of Table 1 fields (a TOML table, a recording's
+        ``racket`` metadata). Unknown keys, and known quantities in another unit, are errors."""
+        values = dict(values)
+        rid = racket_id if racket_id is not None else values.pop("racket_id", values.pop("id", None))
+        values.pop("racket_id", None)
+        values.pop("id", None)
+        if rid is None or not str(rid).strip():
+            raise RacketError(f"{source}: the racket needs an id (key 'racket_id')")
+        allowed = set(_REQUIRED) | set(_OPTIONAL) | {"name", "source"}
+        for key in values:
+            if key in allowed:
+                continue
+            stem = key.lower()
+            for suffix in sorted(_UNIT_SUFFIXES, key=len, reverse=True):
+                if stem.endswith(suffix):
+                    stem = stem[: -len(suffix)]
+                    break
+            if stem in _STEMS:
+                expected = _STEMS[stem]
+                raise RacketError(
+                    f"{source}: field {key!r} = {values[key]!r} is in the wrong unit; give it as "
+                    f"{expected!r} ({_RANGES[expected][2]})"
+                )
+            raise RacketError(f"{source}: unknown field {key!r}; known fields are {sorted(allowed)}")
+        missing = [key for key in _REQUIRED if key not in values]
+        if missing:
+            raise RacketError(f"{source}: required field(s) {missing} missing")
+        for key, value in values.items():
+            if key in ("name", "source"):
+                continue
+            if isinstance(value, str):
+                raise RacketError(
+                    f"{source}: field {key!r} must be a plain number in {_RANGES[key][2]} "
+                    f"(the unit is in the key), got the string {value!r}"
+                )
+        values.setdefault("source", source)
+        try:
+            return cls(racket_id=str(rid), **values)
+        except RacketError as exc:
+            raise RacketError(f"{source}: {exc}") from None
+        except TypeError as exc:  # a value of a type the dataclass refuses
+            raise RacketError(f"{source}: {exc}") from None
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike) -> "Racket":
+        """A user's racket from a TOML file with the fields of Table 1 (units in the keys).
+
+        Example::
+
+            racket_id = "MY-FRAME"
+            length_mm = 685.0
+            face_area_cm2 = 645.0
+            mass_g = 300.0
+            cg_from_butt_mm = 320.0
+            I_GY_g_m2 = 15.0
+            I_GX_g_m2 = 1.6
+            I_GR_g_m2 = 34.4           # optional, checked by the parallel-axis rule
+            reduced_mass_centre_g = 220.0   # or face_centre_from_butt_mm
+        """
+        path = Path(path)
+        try:
+            with open(path, "rb") as handle:
+                data = tomllib.load(handle)
+        except tomllib.TOMLDecodeError as exc:
+            raise RacketError(f"{path}: not a TOML file ({exc})") from None
+        if "racket" in data and isinstance(data["racket"], dict) and len(data) == 1:
+            data = data["racket"]
+        return cls.from_properties(data, source=str(path))
+
+    def to_properties(self) -> dict:
+        """The fields as a flat dict (the inverse of :meth:`from_properties`), Nones left out."""
+        return {k: v for k, v in asdict(self).items() if v is not None}
+
+
+def _table1(racket_id, length, area, mass, cg, i_gy, i_gr, i_gx, f1, tension, m_r, name):
+    return Racket(racket_id=racket_id, length_mm=length, face_area_cm2=area, mass_g=mass,
+                  cg_from_butt_mm=cg, I_GY_g_m2=i_gy, I_GR_g_m2=i_gr, I_GX_g_m2=i_gx,
+                  grip_axis_from_butt_mm=70.0, first_frequency_hz=f1, string_tension_lb=tension,
+                  reduced_mass_centre_g=m_r, name=name, source=SOURCE_TABLE1)
+
+
+# Table 1 of the paper, as printed (IS-10's I_GR breaks the parallel-axis rule; kept as printed).
+CATALOG: dict[str, Racket] = {
+    "IS-10": _table1("IS-10", 700.0, 740.0, 241.0, 382.0, 11.2, 36.7, 1.51, 205.0, 55.0, 179.0,
+                     "Intelligent fiber IS-10 (active piezoelectric fibres)"),
+    "TSL": _table1("TSL", 710.0, 742.0, 224.0, 379.0, 11.0, 32.4, 1.21, 200.0, 55.0, 152.0,
+                   "Lightest racket TSL"),
+    "EOS120A": _table1("EOS120A", 690.0, 760.0, 292.0, 363.0, 14.0, 39.0, 1.78, 137.0, 79.0, 206.0,
+                       "Highest power racket EOS120A"),
+}
+
+FIELDS = tuple(f.name for f in fields(Racket))

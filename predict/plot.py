@@ -1,0 +1,121 @@
+"""Figures of the predictor: the paper's Figures 4 and 5, and a face map with the sweet spots.
+
+Every function returns the matplotlib Figure; ``path`` (optional) writes it atomically.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from predict.catalog import Racket  # noqa: E402
+from predict.stroke import predict_strokes  # noqa: E402
+from predict.sweep import SweetSpots  # noqa: E402
+
+
+def _save(fig, path):
+    if path is None:
+        return
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def close(*figures) -> None:
+    """Release figures (a long-running process that makes many should)."""
+    for fig in figures:
+        plt.close(fig)
+
+
+def figure4(racket: Racket, model, x_mm=None, *, speed_m_s: float = 30.0, path=None,
+            duration_s: float = 0.02, **options):
+    """Predicted wrist waveforms at several impact locations along the centreline (Fig. 4)."""
+    if x_mm is None:
+        a, _ = racket.face_semi_axes_m
+        c = racket.face_centre_mm
+        x_mm = np.round(np.linspace(c - 0.6 * a * 1e3, c + 0.6 * a * 1e3, 5))
+    x_mm = np.asarray(x_mm, float)
+    batch = predict_strokes(racket, model, speed_m_s, x_mm, 0.0, **options)
+    keep = batch.t_s <= duration_s
+    fig, axes = plt.subplots(len(x_mm), 1, sharex=True, figsize=(7, 1.6 * len(x_mm) + 1),
+                             squeeze=False)
+    for ax, i in zip(axes[:, 0], range(len(x_mm))):
+        ax.plot(batch.t_s[keep] * 1e3, batch.wrist_m_s2[i, keep] / 9.80665, lw=1.0)
+        ax.set_ylabel("g")
+        ax.text(0.99, 0.85, f"x = {x_mm[i]:.0f} mm, p-p {batch.wrist_pp_m_s2[i] / 9.80665:.0f} g",
+                transform=ax.transAxes, ha="right", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time from contact start (ms)")
+    fig.suptitle(f"{racket.racket_id}: predicted wrist shock at {speed_m_s:g} m/s "
+                 f"({batch.method})")
+    fig.tight_layout()
+    _save(fig, path)
+    return fig
+
+
+def figure5(sweeps: dict[str, pd.DataFrame], *, path=None, column: str = "wrist_pp_m_s2"):
+    """Wrist peak-to-peak against impact location on the centreline, one line a racket (Fig. 5).
+
+    ``sweeps`` maps a label (racket id) to its centreline sweep (SWEEP.csv rows with y = 0;
+    other rows are ignored).
+    """
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for label, sweep in sweeps.items():
+        line = sweep[sweep["y_mm"] == 0].sort_values("x_mm")
+        for speed, rows in line.groupby("speed_m_s"):
+            name = label if line["speed_m_s"].nunique() == 1 else f"{label} {speed:g} m/s"
+            ax.plot(rows["x_mm"], rows[column] / 9.80665, marker=".", ms=3, label=name)
+    ax.set_xlabel("impact location from the butt (mm)")
+    ax.set_ylabel("wrist peak-to-peak (g)" if column == "wrist_pp_m_s2" else column)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Predicted wrist shock along the face centreline")
+    fig.tight_layout()
+    _save(fig, path)
+    return fig
+
+
+def face_map(racket: Racket, sweep: pd.DataFrame, spots: SweetSpots | None = None, *,
+             path=None, column: str = "wrist_pp_m_s2"):
+    """Map of the wrist peak-to-peak over the face (a grid sweep at one speed), sweet spots
+    marked: feel (and its 20 % region), first-mode node, centre of percussion, largest COR."""
+    fig, ax = plt.subplots(figsize=(5, 6.5))
+    values = sweep[column].to_numpy(float) / (9.80665 if column.endswith("m_s2") else 1.0)
+    art = ax.tricontourf(sweep["y_mm"], sweep["x_mm"], values, levels=20, cmap="viridis")
+    fig.colorbar(art, ax=ax, label="wrist peak-to-peak (g)" if column == "wrist_pp_m_s2" else column)
+    xo, yo = racket.face_outline_mm()
+    ax.plot(yo, xo, color="k", lw=1)
+    if spots is not None:
+        best = sweep[column].min()
+        region = sweep[sweep[column] <= 1.2 * best]
+        ax.scatter(region["y_mm"], region["x_mm"], s=3, color="w", alpha=0.5,
+                   label="within 20 % of the best feel")
+        ax.plot(spots.feel_y_mm, spots.feel_x_mm, "w*", ms=14, mec="k", label="feel")
+        if np.isfinite(spots.node_x_mm):
+            ax.plot(0, spots.node_x_mm, "rs", ms=8, label="first-mode node")
+        ax.plot(0, spots.cop_x_mm, "c^", ms=8, mec="k", label="centre of percussion (grip)")
+        ax.plot(spots.max_cor_y_mm, spots.max_cor_x_mm, "mo", ms=8, mec="k", label="largest COR")
+        ax.legend(loc="lower center", fontsize=7, bbox_to_anchor=(0.5, -0.32), ncol=2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("y across the face (mm)")
+    ax.set_ylabel("x from the butt (mm)")
+    speeds = sweep["speed_m_s"].unique()
+    ax.set_title(f"{racket.racket_id} at {', '.join(f'{s:g}' for s in speeds)} m/s")
+    fig.tight_layout()
+    _save(fig, path)
+    return fig

@@ -1,0 +1,245 @@
+"""One stroke, or many at once: impact -> force pulse -> grip and wrist shock.
+
+``predict_stroke`` is the name scripts rely on (DESIGN.md); ``predict_strokes`` is the same
+for arrays of strokes on one common time axis, which is what sweeps and the fit of the
+damping multipliers call (many times).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ident.model import ModalModel
+from predict.arm import racket_arm
+from predict.catalog import Racket
+from predict.impact import Ball, check_speed, half_sine_spectrum, impact
+from predict.shock import METHODS, FaceModes, shock_waveforms
+
+DEFAULT_FS_HZ = 51200.0
+DEFAULT_N_SAMPLES = 2048
+DEFAULT_HAND_MULTIPLIER = 2.5
+DEFAULT_WRIST_MULTIPLIER = 3.0
+DEFAULT_ARM_MASS_KG = 1.0
+
+
+class ImpactPointError(ValueError):
+    """An impact point that is not on the racket's face."""
+
+
+def time_axis(fs_hz: float = DEFAULT_FS_HZ, n_samples: int = DEFAULT_N_SAMPLES) -> np.ndarray:
+    """t_s = n / fs_hz for n = 0 ... n_samples - 1 (t = 0 at contact start)."""
+    if not (np.isfinite(fs_hz) and fs_hz > 0):
+        raise ValueError(f"fs_hz must be > 0, got {fs_hz!r}")
+    if int(n_samples) != n_samples or n_samples < 2:
+        raise ValueError(f"n_samples must be an integer >= 2, got {n_samples!r}")
+    return np.arange(int(n_samples)) / float(fs_hz)
+
+
+def _readonly(*arrays):
+    for a in arrays:
+        a.setflags(write=False)
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays
+class Stroke:
+    """A predicted stroke. Arrays share ``t_s`` (s, t = 0 at contact start); SI units."""
+
+    t_s: np.ndarray
+    force_n: np.ndarray
+    grip_m_s2: np.ndarray
+    wrist_m_s2: np.ndarray
+    speed_m_s: float
+    x_mm: float
+    y_mm: float
+    contact_time_s: float
+    reduced_mass_kg: float
+    impulse_n_s: float
+    peak_force_n: float
+    vibration_energy_j: float
+    cor: float
+    rebound_power: float
+    method: str
+    hand_multiplier: float
+    wrist_multiplier: float
+
+    def __post_init__(self) -> None:
+        n = len(self.t_s)
+        for name in ("force_n", "grip_m_s2", "wrist_m_s2"):
+            if np.shape(getattr(self, name)) != (n,):
+                raise ValueError(f"{name} has shape {np.shape(getattr(self, name))}, t_s has ({n},)")
+
+    @property
+    def grip_pp_m_s2(self) -> float:
+        return float(np.ptp(self.grip_m_s2))
+
+    @property
+    def wrist_pp_m_s2(self) -> float:
+        return float(np.ptp(self.wrist_m_s2))
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays
+class StrokeBatch:
+    """Many predicted strokes on one time axis: waveforms (n_strokes, n_samples), the rest (n,)."""
+
+    t_s: np.ndarray
+    force_n: np.ndarray
+    grip_m_s2: np.ndarray
+    wrist_m_s2: np.ndarray
+    speed_m_s: np.ndarray
+    x_mm: np.ndarray
+    y_mm: np.ndarray
+    contact_time_s: np.ndarray
+    reduced_mass_kg: np.ndarray
+    impulse_n_s: np.ndarray
+    peak_force_n: np.ndarray
+    vibration_energy_j: np.ndarray
+    cor: np.ndarray
+    rebound_power: np.ndarray
+    method: str
+    hand_multiplier: float
+    wrist_multiplier: float
+
+    def __len__(self) -> int:
+        return len(self.speed_m_s)
+
+    @property
+    def grip_pp_m_s2(self) -> np.ndarray:
+        return np.ptp(self.grip_m_s2, axis=1)
+
+    @property
+    def wrist_pp_m_s2(self) -> np.ndarray:
+        return np.ptp(self.wrist_m_s2, axis=1)
+
+    def stroke(self, i: int) -> Stroke:
+        return Stroke(t_s=self.t_s, force_n=self.force_n[i], grip_m_s2=self.grip_m_s2[i],
+                      wrist_m_s2=self.wrist_m_s2[i], speed_m_s=float(self.speed_m_s[i]),
+                      x_mm=float(self.x_mm[i]), y_mm=float(self.y_mm[i]),
+                      contact_time_s=float(self.contact_time_s[i]),
+                      reduced_mass_kg=float(self.reduced_mass_kg[i]),
+                      impulse_n_s=float(self.impulse_n_s[i]), peak_force_n=float(self.peak_force_n[i]),
+                      vibration_energy_j=float(self.vibration_energy_j[i]), cor=float(self.cor[i]),
+                      rebound_power=float(self.rebound_power[i]), method=self.method,
+                      hand_multiplier=self.hand_multiplier, wrist_multiplier=self.wrist_multiplier)
+
+
+_FACE_CACHE: dict[tuple[int, str], tuple[ModalModel, FaceModes]] = {}
+
+
+def face_modes(model: ModalModel, response: str = "G") -> FaceModes:
+    """FaceModes of a model, cached: the fit calls the predictor many times with one model.
+
+    The cache holds the model itself, so its id cannot be reused while the entry lives.
+    """
+    key = (id(model), response)
+    hit = _FACE_CACHE.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    modes = FaceModes.from_model(model, response)
+    if len(_FACE_CACHE) >= 8:
+        _FACE_CACHE.pop(next(iter(_FACE_CACHE)))
+    _FACE_CACHE[key] = (model, modes)
+    return modes
+
+
+def check_on_face(racket: Racket, x_mm: np.ndarray, y_mm: np.ndarray) -> None:
+    on = racket.on_face(x_mm, y_mm)
+    if not np.all(on):
+        i = int(np.flatnonzero(~np.asarray(on).ravel())[0])
+        a, b = racket.face_semi_axes_m
+        raise ImpactPointError(
+            f"impact point (x_mm={np.ravel(x_mm)[i]:g}, y_mm={np.ravel(y_mm)[i]:g}) is outside "
+            f"the face of {racket.racket_id} (ellipse centred at x = {racket.face_centre_mm:.0f} mm,"
+            f" semi-axes {a * 1e3:.0f} mm along and {b * 1e3:.0f} mm across)"
+        )
+
+
+def _check_multiplier(name: str, value: float, zeta: np.ndarray) -> float:
+    value = float(value)
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    if zeta.size and np.max(zeta) >= 1.0:
+        raise ValueError(f"{name} = {value!r} makes a damping ratio {np.max(zeta):.3g} >= 1")
+    return value
+
+
+def predict_strokes(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm=0.0, *,
+                    arm_mass_kg: float = DEFAULT_ARM_MASS_KG, method: str = "kawazoe",
+                    hand_multiplier: float = DEFAULT_HAND_MULTIPLIER,
+                    wrist_multiplier: float = DEFAULT_WRIST_MULTIPLIER, ball: Ball = Ball(),
+                    t_s=None, fs_hz: float = DEFAULT_FS_HZ, n_samples: int = DEFAULT_N_SAMPLES,
+                    self_consistent: bool = False, response: str = "G") -> StrokeBatch:
+    """Predict many strokes at once (vectorized), on one common time axis.
+
+    Parameters
+    ----------
+    racket : Racket
+    model : ModalModel
+        Needs the G row with its driving point G-G.
+    speed_m_s, x_mm, y_mm : array_like
+        Relative impact speed V = V_B0 - V_R0 (0 < V <= 80 m/s) and impact location on the
+        face (mm); broadcast together to n strokes.
+    arm_mass_kg : float
+        Equivalent arm mass at the grip axis (0 for a free racket).
+    method : ``"kawazoe"`` (equation 2) or ``"convolution"`` (exact modal response)
+    hand_multiplier, wrist_multiplier : float
+        ``zeta' = hand_multiplier * zeta`` at the grip, ``zeta'' = wrist_multiplier * zeta'``
+        at the wrist.
+    t_s : array_like (n_samples,), optional
+        The time axis (s, t = 0 at contact start), e.g. a measured stroke's sample clock;
+        default ``n_samples`` samples at ``fs_hz``.
+    self_consistent : bool
+        Iterate impulse and COR to self-consistency (off, as in the paper).
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    v, x, y = np.broadcast_arrays(np.atleast_1d(np.asarray(speed_m_s, float)),
+                                  np.asarray(x_mm, float), np.asarray(y_mm, float))
+    v, x, y = v.ravel().copy(), x.ravel().copy(), y.ravel().copy()
+    check_speed(v)
+    check_on_face(racket, x, y)
+    modes = face_modes(model, response)
+    if model.racket and racket.racket_id.upper() != str(model.racket).upper():
+        warnings.warn(f"the modal model is of racket {model.racket!r}, the racket is "
+                      f"{racket.racket_id!r}", UserWarning, stacklevel=2)
+    zeta_grip = hand_multiplier * modes.zeta
+    _check_multiplier("hand_multiplier", hand_multiplier, zeta_grip)
+    zeta_wrist = wrist_multiplier * zeta_grip
+    _check_multiplier("wrist_multiplier", wrist_multiplier, zeta_wrist)
+    t = time_axis(fs_hz, n_samples) if t_s is None else np.array(t_s, float).ravel()
+    if t.size < 1 or not np.all(np.isfinite(t)):
+        raise ValueError(f"t_s must be a non-empty array of finite times, got {t_s!r}")
+    a_gj, phi_j = modes.at(x, y)
+    system = racket_arm(racket, arm_mass_kg)
+    x_m, y_m = x * 1e-3, y * 1e-3
+    m_r = system.reduced_mass_kg(x_m, y_m)
+    result = impact(m_r, v, ball=ball, phi_j=phi_j, f_hz=modes.f_hz,
+                    self_consistent=self_consistent)
+    rigid = system.rigid_accel_per_n(x_m, y_m, modes.x_i_m, modes.y_i_m)
+    spectrum = half_sine_spectrum(modes.f_hz[None, :], result.peak_force_n[:, None],
+                                  result.contact_time_s[:, None])
+    force, grip, wrist = shock_waveforms(t, result.peak_force_n, result.contact_time_s, rigid,
+                                         a_gj, modes.f_hz, zeta_grip, zeta_wrist,
+                                         spectrum_n_s=spectrum, method=method)
+    scalars = (v, x, y, result.contact_time_s, result.reduced_mass_kg, result.impulse_n_s,
+               result.peak_force_n, result.vibration_energy_j, result.cor, result.rebound_power)
+    _readonly(t, force, grip, wrist, *scalars)
+    return StrokeBatch(t, force, grip, wrist, *scalars, method=method,
+                       hand_multiplier=float(hand_multiplier), wrist_multiplier=float(wrist_multiplier))
+
+
+def predict_stroke(racket: Racket, model: ModalModel, speed_m_s: float, x_mm: float,
+                   y_mm: float = 0.0, *, arm_mass_kg: float = DEFAULT_ARM_MASS_KG,
+                   method: str = "kawazoe", hand_multiplier: float = DEFAULT_HAND_MULTIPLIER,
+                   wrist_multiplier: float = DEFAULT_WRIST_MULTIPLIER, **options) -> Stroke:
+    """Predict one stroke (see :func:`predict_strokes` for the parameters and ``options``)."""
+    for name, value in (("speed_m_s", speed_m_s), ("x_mm", x_mm), ("y_mm", y_mm)):
+        if np.ndim(value) != 0:
+            raise ValueError(f"{name} must be a single number, got shape {np.shape(value)}; "
+                             "use predict_strokes for arrays")
+    batch = predict_strokes(racket, model, speed_m_s, x_mm, y_mm, arm_mass_kg=arm_mass_kg,
+                            method=method, hand_multiplier=hand_multiplier,
+                            wrist_multiplier=wrist_multiplier, **options)
+    return batch.stroke(0)

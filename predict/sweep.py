@@ -1,0 +1,181 @@
+"""Sweeps over the face and the sweet spots.
+
+A sweep predicts a stroke at every point of a line or grid (vectorized, in blocks) and keeps
+the figures of SWEEP.csv, one row a point: ``x_mm``, ``y_mm``, ``speed_m_s``,
+``reduced_mass_kg``, ``contact_time_s``, ``cor``, ``rebound_power``, ``grip_pp_m_s2``,
+``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2``.
+
+Sweet spots (PHYSICS.md section 2):
+
+- feel: the point of smallest wrist peak-to-peak, and the area (grid) or span (line) where it
+  is within 20 % of that minimum;
+- the node of the first mode on the centreline of the face (where its shape changes sign);
+- the centre of percussion for the grip point, where the rigid-body term vanishes,
+  ``x_c + I_c / (M (x_c - x_i))`` (analytic);
+- the point of largest COR.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ident.model import ModalModel
+from predict.arm import racket_arm
+from predict.catalog import Racket
+from predict.comfort import uniform_fs_hz, wh_rms
+from predict.impact import check_speed
+from predict.stroke import DEFAULT_ARM_MASS_KG, face_modes, predict_strokes
+
+SWEEP_COLUMNS = ("x_mm", "y_mm", "speed_m_s", "reduced_mass_kg", "contact_time_s", "cor",
+                 "rebound_power", "grip_pp_m_s2", "wrist_pp_m_s2", "wrist_wh_rms_m_s2")
+FEEL_TOLERANCE = 0.20
+_BLOCK = 512  # strokes predicted at once: bounds the memory of a sweep (~100 MB)
+
+
+def sweep_points(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm, *,
+                 response: str = "G", **options) -> pd.DataFrame:
+    """Predict at the given points (arrays broadcast together) and keep the SWEEP.csv figures.
+
+    ``options`` go to :func:`predict.predict_strokes` (arm_mass_kg, method, multipliers,
+    t_s or fs_hz / n_samples, ball, self_consistent).
+    """
+    v, x, y = (a.ravel() for a in np.broadcast_arrays(np.asarray(speed_m_s, float),
+                                                      np.asarray(x_mm, float),
+                                                      np.asarray(y_mm, float)))
+    check_speed(v)
+    parts = []
+    for s0 in range(0, len(v), _BLOCK):
+        sl = slice(s0, s0 + _BLOCK)
+        batch = predict_strokes(racket, model, v[sl], x[sl], y[sl], response=response, **options)
+        fs_hz = uniform_fs_hz(batch.t_s)
+        parts.append(pd.DataFrame({
+            "x_mm": batch.x_mm, "y_mm": batch.y_mm, "speed_m_s": batch.speed_m_s,
+            "reduced_mass_kg": batch.reduced_mass_kg, "contact_time_s": batch.contact_time_s,
+            "cor": batch.cor, "rebound_power": batch.rebound_power,
+            "grip_pp_m_s2": batch.grip_pp_m_s2, "wrist_pp_m_s2": batch.wrist_pp_m_s2,
+            "wrist_wh_rms_m_s2": wh_rms(batch.wrist_m_s2, fs_hz, axis=1),
+        }))
+    if not parts:
+        return pd.DataFrame({c: pd.Series(dtype=float) for c in SWEEP_COLUMNS})
+    return pd.concat(parts, ignore_index=True)[list(SWEEP_COLUMNS)]
+
+
+def _allowed(racket: Racket, model: ModalModel, x_mm, y_mm, response: str) -> np.ndarray:
+    return racket.on_face(x_mm, y_mm) & face_modes(model, response).inside(x_mm, y_mm)
+
+
+def centreline_sweep(racket: Racket, model: ModalModel, speed_m_s, *, step_mm: float = 5.0,
+                     response: str = "G", **options) -> pd.DataFrame:
+    """Sweep along the centreline (y = 0), every ``step_mm``, where the face and the
+    measured area overlap; several speeds give one block of rows per speed."""
+    a, _ = racket.face_semi_axes_m
+    x = np.arange(racket.face_centre_mm - a * 1e3, racket.face_centre_mm + a * 1e3 + 1e-9, step_mm)
+    x = x[_allowed(racket, model, x, np.zeros_like(x), response)]
+    if x.size == 0:
+        raise ValueError(f"the modal model measured no point of the centreline of the face of "
+                         f"{racket.racket_id}")
+    speeds = np.atleast_1d(check_speed(speed_m_s))
+    vv, xx = np.meshgrid(speeds, x, indexing="ij")
+    return sweep_points(racket, model, vv, xx, 0.0, response=response, **options)
+
+
+def grid_sweep(racket: Racket, model: ModalModel, speed_m_s, *, nx: int = 100, ny: int = 50,
+               response: str = "G", **options) -> pd.DataFrame:
+    """Sweep an nx x ny grid over the face's bounding box, keeping the points on the face and
+    in the measured area. With odd ``ny`` the centreline is one of the rows."""
+    if nx < 2 or ny < 1:
+        raise ValueError(f"nx >= 2 and ny >= 1 are needed, got nx={nx!r}, ny={ny!r}")
+    a, b = (v * 1e3 for v in racket.face_semi_axes_m)
+    c = racket.face_centre_mm
+    xs = np.linspace(c - a, c + a, int(nx))
+    ys = np.linspace(-b, b, int(ny)) if ny > 1 else np.zeros(1)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    keep = _allowed(racket, model, gx, gy, response)
+    gx, gy = gx[keep], gy[keep]
+    if gx.size == 0:
+        raise ValueError(f"no grid point lies both on the face of {racket.racket_id} and in the "
+                         "area the modal model measured")
+    speeds = np.atleast_1d(check_speed(speed_m_s))
+    vv = np.repeat(speeds, gx.size)
+    return sweep_points(racket, model, vv, np.tile(gx, speeds.size), np.tile(gy, speeds.size),
+                        response=response, **options)
+
+
+@dataclass(frozen=True)
+class SweetSpots:
+    """The sweet spots of one racket at one speed (positions in mm from the butt / axis)."""
+
+    speed_m_s: float
+    feel_x_mm: float
+    feel_y_mm: float
+    feel_wrist_pp_m_s2: float
+    feel_region_size: float          # cm^2 on a grid, mm along a line
+    feel_region_unit: str
+    node_x_mm: float                 # NaN when the first mode has no node on the face
+    cop_x_mm: float
+    max_cor_x_mm: float
+    max_cor_y_mm: float
+    max_cor: float
+
+    def as_dict(self) -> dict:
+        return {k: (float(v) if isinstance(v, (float, np.floating)) else v)
+                for k, v in self.__dict__.items()}
+
+
+def first_mode_node_mm(racket: Racket, model: ModalModel, *, response: str = "G",
+                       step_mm: float = 1.0) -> float:
+    """Where the first mode's shape changes sign on the face centreline (the crossing
+    nearest the face centre, linearly interpolated); NaN if it does not."""
+    modes = face_modes(model, response)
+    if modes.n_modes == 0:
+        return float("nan")
+    a, _ = racket.face_semi_axes_m
+    x = np.arange(racket.face_centre_mm - a * 1e3, racket.face_centre_mm + a * 1e3 + 1e-9, step_mm)
+    x = x[_allowed(racket, model, x, np.zeros_like(x), response)]
+    if x.size < 2:
+        return float("nan")
+    phi = modes.at(x, np.zeros_like(x))[1][:, int(np.argmin(modes.f_hz))]
+    sign_change = np.flatnonzero(np.sign(phi[:-1]) * np.sign(phi[1:]) < 0)
+    exact = np.flatnonzero(phi == 0)
+    candidates = [float(x[i]) for i in exact]
+    for i in sign_change:
+        candidates.append(float(x[i] - phi[i] * (x[i + 1] - x[i]) / (phi[i + 1] - phi[i])))
+    if not candidates:
+        return float("nan")
+    return min(candidates, key=lambda v: abs(v - racket.face_centre_mm))
+
+
+def sweet_spots(racket: Racket, model: ModalModel, sweep: pd.DataFrame, *,
+                arm_mass_kg: float = DEFAULT_ARM_MASS_KG, response: str = "G",
+                tolerance: float = FEEL_TOLERANCE) -> SweetSpots:
+    """Sweet spots from a sweep at one speed (see the module notes)."""
+    speeds = np.unique(sweep["speed_m_s"].to_numpy(float))
+    if speeds.size != 1:
+        raise ValueError(f"sweet_spots needs a sweep at one speed, got speeds {speeds.tolist()}")
+    if sweep.empty:
+        raise ValueError("sweet_spots needs a non-empty sweep")
+    pp = sweep["wrist_pp_m_s2"].to_numpy(float)
+    best = int(np.argmin(pp))
+    within = pp <= (1.0 + tolerance) * pp[best]
+    xs = np.unique(sweep["x_mm"].to_numpy(float))
+    ys = np.unique(sweep["y_mm"].to_numpy(float))
+    dx = float(np.median(np.diff(xs))) if xs.size > 1 else 0.0
+    if ys.size > 1:
+        dy = float(np.median(np.diff(ys)))
+        size, unit = int(np.count_nonzero(within)) * dx * dy / 100.0, "cm^2"
+    else:
+        size, unit = int(np.count_nonzero(within)) * dx, "mm"
+    modes = face_modes(model, response)
+    cop = racket_arm(racket, arm_mass_kg).centre_of_percussion_m(modes.x_i_m) * 1e3
+    cor = sweep["cor"].to_numpy(float)
+    top = int(np.argmax(cor))
+    return SweetSpots(
+        speed_m_s=float(speeds[0]), feel_x_mm=float(sweep["x_mm"].iloc[best]),
+        feel_y_mm=float(sweep["y_mm"].iloc[best]), feel_wrist_pp_m_s2=float(pp[best]),
+        feel_region_size=float(size), feel_region_unit=unit,
+        node_x_mm=first_mode_node_mm(racket, model, response=response), cop_x_mm=float(cop),
+        max_cor_x_mm=float(sweep["x_mm"].iloc[top]), max_cor_y_mm=float(sweep["y_mm"].iloc[top]),
+        max_cor=float(cor[top]))
