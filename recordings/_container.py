@@ -181,7 +181,10 @@ def decompress(compression: str, data, uncompressed_size: int, *, partial: bool 
     """
     complete = True
     if compression == "":
-        out = bytes(data)
+        # no copy for bytes-backed data (the reader's); a copy of anything else (the
+        # salvage scan's memory map must not stay exported)
+        out = data if isinstance(data, bytes) or (
+            isinstance(data, memoryview) and isinstance(data.obj, bytes)) else bytes(data)
     elif compression == "zstd" and not _stream and 0 <= _zstd_content_size(data) == uncompressed_size \
             and uncompressed_size <= _ONE_SHOT_LIMIT:
         # The frame states the size the chunk header says: decode in one call, about twice
@@ -210,13 +213,23 @@ def decompress(compression: str, data, uncompressed_size: int, *, partial: bool 
             complete = False
         out = b"".join(pieces)
     elif compression == "lz4":
+        # In pieces: lz4 allocates max_length up front, so a damaged size must not be it.
         dec = lz4.frame.LZ4FrameDecompressor()
+        pieces, total, feed = [], 0, bytes(data)
         try:
-            out = dec.decompress(bytes(data), max_length=uncompressed_size + 1)
+            while total <= uncompressed_size and not dec.eof:
+                piece = dec.decompress(feed, max_length=min(_PIECE,
+                                                            uncompressed_size - total + 1))
+                feed = b""
+                pieces.append(piece)
+                total += len(piece)
+                if not piece and dec.needs_input:
+                    break
         except RuntimeError as exc:
             if not partial:
                 raise Malformed(f"lz4 data does not decode ({exc})") from None
-            out, complete = b"", False
+            complete = False
+        out = b"".join(pieces)
         if not dec.eof:
             complete = False
             if not partial:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import bisect
 import math
 import os
 from dataclasses import dataclass, field
@@ -85,6 +84,7 @@ class Container:
     duplicate_metadata: list = field(default_factory=list)
     chunks: list = field(default_factory=list)     # ChunkRef, file order
     metadata_index: list = field(default_factory=list)  # (offset, length, name)
+    unchunked_messages: int = 0   # Message records outside chunks (not supported)
 
     def error(self, record: str, rule: str, value=None, hint=None) -> RecordingError:
         return RecordingError(self.path, record, rule, value, hint)
@@ -170,8 +170,7 @@ def open_container(path) -> Container:
         if f.read(len(MAGIC)) != MAGIC:
             raise con.error("file start", "not an MCAP file (the magic bytes are missing)")
         if path.name.endswith(".partial"):
-            raise con.error("file name", "this is an unfinished recording (.partial: its "
-                            "writer did not close it)", hint=hint)
+            hint = "a .partial file is what a writer leaves when it does not finish; " + hint
         tail_len = FOOTER_RECORD_SIZE + len(MAGIC)
         if size < len(MAGIC) + tail_len:
             raise con.error("end of file", "the file is truncated: no footer", size, hint)
@@ -207,6 +206,8 @@ def open_container(path) -> Container:
         try:
             _read_summary(con, summary, len(summary) - (FOOTER_RECORD_SIZE - 4))
             _read_header_and_metadata(con, f, summary_start - DATA_END_RECORD_SIZE)
+            if not con.chunks:
+                _find_chunks(con, f, summary_start - DATA_END_RECORD_SIZE)
         except Malformed as exc:
             raise con.error("summary section", f"malformed record: {exc}", hint=hint) from None
     return con
@@ -228,6 +229,23 @@ def _read_summary(con: Container, buf: bytes, end: int) -> None:
             offset, length = c.u64(), c.u64()
             con.metadata_index.append((offset, length, c.string()))
     con.chunks.sort(key=lambda ref: ref.offset)
+
+
+def _find_chunks(con: Container, f, data_end_pos: int) -> None:
+    """Locate the chunks of a file whose summary has no chunk index (another writer's):
+    walk the top-level records of the data section, reading only the chunk headers."""
+    pos = len(MAGIC)
+    while pos < data_end_pos:
+        head = _read_at(f, pos, 9)
+        length = int.from_bytes(head[1:9], "little")
+        if head[0] == OP_CHUNK:
+            chunk = parse_chunk_header(_read_at(f, pos + 9, min(length, 64)))
+            con.chunks.append(ChunkRef(pos, 9 + length, chunk.message_start_time,
+                                       chunk.message_end_time, chunk.compression,
+                                       mi_offsets={}))
+        elif head[0] == OP_MESSAGE:
+            con.unchunked_messages += 1
+        pos += 9 + length
 
 
 def _read_header_and_metadata(con: Container, f, data_end_pos: int) -> None:
@@ -278,6 +296,9 @@ def static_violations(con: Container) -> tuple[_Layout, list[Violation]]:
     """Check the metadata, channel and schema rules; return the parsed layout and the
     violations found."""
     out = rules.check_header_profile(con.header_profile)
+    if con.unchunked_messages:
+        out.append(Violation("data section", "messages must be in chunks (this reader does "
+                             "not read messages outside chunks)", con.unchunked_messages))
     for name in con.duplicate_metadata:
         out.append(Violation(f"metadata {name!r}", "metadata records must not be repeated"))
     session = con.metadata.get("session")
@@ -322,8 +343,8 @@ def static_violations(con: Container) -> tuple[_Layout, list[Violation]]:
     out += rules.check_common_rate(sensor_meta)
     kind = session.get("kind") if session else None
     out += rules.check_hammer_points(kind, points, sensor_meta)
-    fs_text = next(iter(sensor_meta.values()), {}).get("sample_rate_hz") if sensor_meta \
-        else None
+    rates = [m.get("sample_rate_hz", "") for m in sensor_meta.values()]
+    fs_text = next((r for r in rates if (rules.parse_decimal(r) or 0) > 0), None)
     start = session.get("start_time_ns", "0") if session else "0"
     start_time_ns = int(start) if start.isascii() and start.isdigit() else 0
     layout = _Layout(session, points, racket, sensors, events, sensor_meta, fs_text,
@@ -627,13 +648,16 @@ class Recording:
         lengths = np.array([len(b) for b in blocks])
         starts = np.array(firsts)
         if np.all(starts[1:] == starts[:-1] + lengths[:-1]):
-            n = starts[0] + np.arange(len(values), dtype=np.int64)
+            # contiguous: one float64 ramp, divided in place (exactly n / fs_hz)
+            t_s = np.arange(starts[0], starts[0] + len(values), dtype=np.float64)
         else:
             # n = first of the sample's block + position within the block
             block_of = np.repeat(np.arange(len(blocks)), lengths)
             offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]])
-            n = starts[block_of] + (np.arange(len(values)) - offsets[block_of])
-        return n / self.fs_hz, values
+            t_s = (starts[block_of] + (np.arange(len(values)) - offsets[block_of])).astype(
+                np.float64)
+        t_s /= self.fs_hz
+        return t_s, values
 
     def n_samples(self, topic: str) -> int:
         """How many samples the channel holds (gaps not counted)."""
@@ -722,7 +746,9 @@ def _blocks_violations(rec: Recording, limit: int) -> list[Violation]:
     out = []
     for topic in rec.sensor_topics:
         full, cid = rec._sensor(topic)
-        fs_text = rec._layout.sensor_meta[full]["sample_rate_hz"]
+        fs_text = rec._layout.sensor_meta[full].get("sample_rate_hz", "")
+        if not (rules.parse_decimal(fs_text) or 0) > 0:
+            continue    # already reported; without a rate there is no clock to check
         try:
             with rec._open() as f:
                 loader = _ChunkLoader(rec._con, f)
@@ -759,7 +785,8 @@ def check(path, *, limit: int = 100) -> list[str]:
     ----------
     path : str or os.PathLike
     limit : int
-        Stop listing sample-block violations after this many.
+        Stop looking for sample-block violations after this many (they are listed once per
+        channel and rule, with a count).
 
     Returns
     -------
@@ -777,7 +804,17 @@ def check(path, *, limit: int = 100) -> list[str]:
         return [Violation(exc.record, exc.rule if not exc.hint else f"{exc.rule}; {exc.hint}",
                           exc.value).describe()]
     layout, problems = static_violations(con)
+    lines = [p.describe() for p in problems]
     if layout.session is not None and {"kind", "racket", "synthetic"} <= set(layout.session):
         rec = Recording(con, layout)
-        problems += _blocks_violations(rec, limit)
-    return [p.describe() for p in problems]
+        # One line per channel and rule: the first message that breaks it, and a count.
+        grouped: dict[tuple, list] = {}
+        for v in _blocks_violations(rec, limit):
+            key = (v.record.split(" at log_time")[0], v.rule)
+            grouped.setdefault(key, []).append(v)
+        for found in grouped.values():
+            line = found[0].describe()
+            if len(found) > 1:
+                line += f" (and {len(found) - 1} more messages)"
+            lines.append(line)
+    return lines

@@ -18,6 +18,9 @@ Where the format leaves a choice, these rules decide:
   acceleration).
 - channels other than ``/daq/<sensor>``, ``/events/point`` and ``/events/stroke`` are
   refused (the profile defines the channels a recording has).
+- a point event names a point of the ``points`` record when there is one.
+- the MCAP header's profile is empty or ``wristshock-daq/1``; a metadata record name
+  appears once.
 - a message's ``log_time`` may differ from the shared clock by at most
   :data:`LOG_TIME_TOLERANCE_NS` (1 ns), which absorbs the rounding convention of the writer
   (half to even or half away from zero) and float64 evaluation of ``n * 1e9 / fs``.
@@ -290,12 +293,12 @@ def check_block(topic: str, log_time: int, first_sample: int, samples, expected_
     rec = f"message on {topic} at log_time {log_time}"
     if abs(log_time - expected_log_time) > LOG_TIME_TOLERANCE_NS:
         out.append(Violation(rec, "log_time must be the time of first_sample on the shared "
-                             f"clock ({expected_log_time} ns for sample {first_sample})",
-                             log_time))
+                             "clock", f"log_time {log_time} for sample {first_sample}, "
+                             f"whose time is {expected_log_time}"))
     if previous_end is not None and first_sample < previous_end:
-        out.append(Violation(rec, "blocks of a channel must not overlap: first_sample "
-                             f"before the end of the previous block ({previous_end})",
-                             first_sample))
+        out.append(Violation(rec, "blocks of a channel must not overlap",
+                             f"first_sample {first_sample} before the end of the previous "
+                             f"block, {previous_end}"))
     if len(samples) and _has_nan(samples):
         out.append(Violation(rec, "samples must not be NaN",
                              f"{_count_nan(samples)} NaN of {len(samples)}"))
@@ -305,7 +308,9 @@ def check_block(topic: str, log_time: int, first_sample: int, samples, expected_
 def _has_nan(samples) -> bool:
     # min() propagates NaN and, unlike sum(), cannot turn inf - inf into a false NaN; one
     # pass, no temporary boolean array.
-    return bool(np.isnan(np.min(samples)))
+    # (the ndarray method, not np.min: its Python wrapper costs more than the pass itself)
+    low = samples.min()
+    return bool(low != low)
 
 
 def _count_nan(samples) -> int:

@@ -48,7 +48,7 @@ from recordings.reader import (
     _parse_metadata,
     _parse_schema,
 )
-from recordings.schema import SCHEMA_NAME, SENSOR_TOPIC_PREFIX, decode_block
+from recordings.schema import SENSOR_TOPIC_PREFIX, decode_block
 
 _COMPRESSIONS = ("", "zstd", "lz4")
 
@@ -207,17 +207,15 @@ class _Scan:
         self.extent[ref.offset] = extent
         return count
 
-    def _block_span(self, cid: int, payload) -> tuple[int, int] | None:
-        channel = self.con.channels.get(cid)
-        if channel is None or not channel[0].startswith(SENSOR_TOPIC_PREFIX):
-            return None
-        schema = self.con.schemas.get(channel[2])
-        if schema is None or schema[0] != SCHEMA_NAME:
-            return None
+    @staticmethod
+    def _block_span(cid: int, payload) -> tuple[int, int] | None:
+        # The channel may not be known yet (a finished file repeats its Channel records in
+        # the summary, after the chunks): try every message as a SampleBlock and keep the
+        # spans of sensor channels only, once the scan is over.
         try:
             first, samples = decode_block(payload)
         except DecodeError:
-            return None   # the reader reports it when the block is read
+            return None   # an event, or a bad block that the reader reports when read
         return first, first + len(samples)
 
     def chunk(self, pos: int, length: int, cut: bool) -> None:

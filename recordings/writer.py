@@ -35,8 +35,11 @@ _MAX_CHUNK_BYTES = 16 * 1024 * 1024
 
 
 def _text(value) -> str:
-    if isinstance(value, float):
-        return repr(value)
+    """Metadata text of a value: floats (numpy's too) as their shortest round-trip repr."""
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, np.integer):
+        return str(int(value))
     return str(value)
 
 
@@ -132,10 +135,15 @@ class Writer:
         self.points_meta = None
         self.points = None
         if points is not None:
-            self.points_meta = {str(pid): json.dumps(
-                {"x_mm": float(p["x_mm"]), "y_mm": float(p["y_mm"]),
-                 "label": str(p.get("label", ""))}, separators=(",", ":"))
-                for pid, p in points.items()}
+            self.points_meta = {}
+            for pid, p in points.items():
+                try:
+                    obj = {"x_mm": float(p["x_mm"]), "y_mm": float(p["y_mm"]),
+                           "label": str(p.get("label", ""))}
+                except (KeyError, TypeError, ValueError):
+                    raise ValueError(f"points[{pid!r}] must have numbers x_mm and y_mm, got "
+                                     f"{p!r}") from None
+                self.points_meta[str(pid)] = json.dumps(obj, separators=(",", ":"))
             self.points, problems = rules.parse_points(self.points_meta)
             self._raise_first(problems, "points")
         elif kind == "hammer_test":
@@ -146,8 +154,8 @@ class Writer:
             self._raise_first(rules.parse_racket(self.racket_meta)[1], "racket_properties")
         self._mcap = None
         self._stream = None
-        self._sensors = {}      # name -> dict(channel_id, fs_text, end, sequence)
-        self._events = {}       # topic -> channel_id
+        self._sensors = {}      # name -> dict(channel_id, fs_text, end, sequence, meta)
+        self._events = {}       # topic -> [channel_id, sequence]
         self._block_schema_id = None
         self._fs_text = None
         self._window_first_ns = None

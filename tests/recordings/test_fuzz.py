@@ -22,12 +22,34 @@ SETTINGS = settings(max_examples=MAX_EXAMPLES, deadline=2000,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
-@pytest.fixture(scope="module", params=["zstd", "none"])
+@pytest.fixture(scope="module", params=["zstd", "lz4", "none"])
 def original(request, tmp_path_factory):
     path = tmp_path_factory.mktemp(f"fuzz_{request.param}") / "orig.mcap"
     truth = write_example(path, duration_s=2.0, fs_hz=FS_HZ, chunk_seconds=0.5,
                           compression=request.param)
     return truth, path.read_bytes()
+
+
+@pytest.fixture(scope="module")
+def chunk_blocks(original, tmp_path_factory):
+    """(end offset of the chunk, sensor name, first_sample) of every sensor block."""
+    from mcap.reader import make_reader
+
+    truth, raw = original
+    path = tmp_path_factory.mktemp("layout") / "orig.mcap"
+    path.write_bytes(raw)
+    start_ns = truth.writer_kwargs["start_time_ns"]
+    out = []
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    for ci in summary.chunk_indexes:
+        for cid in ci.message_index_offsets:
+            name = summary.channels[cid].topic.removeprefix("/daq/")
+            for first, _ in truth.blocks.get(name, []):
+                log_time = start_ns + round(first * 1e9 / FS_HZ)
+                if ci.message_start_time <= log_time <= ci.message_end_time:
+                    out.append((ci.chunk_start_offset + ci.chunk_length, name, first))
+    return out
 
 
 def everything(rec):
@@ -65,7 +87,7 @@ def try_read(path, salvage):
 
 @SETTINGS
 @given(data=st.data())
-def test_truncation_at_any_offset(original, data):
+def test_truncation_at_any_offset(original, chunk_blocks, data):
     truth, raw = original
     cut = data.draw(st.integers(0, len(raw) - 1), label="cut")
     with tempfile.TemporaryDirectory() as tmp:
@@ -76,6 +98,12 @@ def test_truncation_at_any_offset(original, data):
         rec, _ = try_read(path, salvage=True)
         if rec is not None:
             check_blocks_are_original(rec, truth)
+        # salvage loses nothing that was in a complete chunk
+        must = {(name, first) for end, name, first in chunk_blocks if end <= cut}
+        got = set() if rec is None else {
+            (t.removeprefix("/daq/"), first) for t in rec.sensor_topics
+            for first, _ in rec.iter_blocks(t)}
+        assert must <= got, sorted(must - got)[:5]
 
 
 @SETTINGS

@@ -5,6 +5,7 @@ they can break rules that recordings.Writer refuses to break."""
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -76,7 +77,15 @@ def rejects(path, pattern, record=None):
     if record is not None:
         assert info.value.record.startswith(record), info.value.record
     assert isinstance(info.value, ValueError)
+    # check() lists the same rule (among any others) instead of raising
+    problems = recordings.check(path)
+    assert any(re.search(pattern, p) for p in problems), (pattern, problems)
     return info.value
+
+
+def check_lists(path, pattern):
+    problems = recordings.check(path)
+    assert any(re.search(pattern, p) for p in problems), (pattern, problems)
 
 
 def test_the_reference_file_conforms(tmp_path):
@@ -272,11 +281,17 @@ def test_overlapping_blocks(tmp_path):
     path = write_raw(tmp_path / "o.mcap", messages=msgs)
     rec = recordings.read(path)
     with pytest.raises(recordings.RecordingError,
-                       match=r"blocks of a channel must not overlap: first_sample before the "
-                       r"end of the previous block \(250\) \(got 200\)") as info:
+                       match=r"blocks of a channel must not overlap \(got 'first_sample 200 "
+                       r"before the end of the previous block, 250'\)") as info:
         rec.samples("G")
     assert info.value.record == f"message on /daq/G at log_time {START_NS + 200_000_000}"
     assert len(rec.samples("hammer")[1]) == 100
+    check_lists(path, "blocks of a channel must not overlap")
+    # the same rule broken by many messages of a channel is one line, with a count
+    msgs = [("/daq/G", block(first)) for first in (0, 50, 100, 150)]
+    path = write_raw(tmp_path / "o2.mcap", messages=msgs + [("/daq/hammer", block(0))])
+    lines = [p for p in recordings.check(path) if "overlap" in p]
+    assert len(lines) == 1 and lines[0].endswith("(and 2 more messages)"), lines
 
 
 def test_nan_samples(tmp_path):
@@ -292,6 +307,7 @@ def test_nan_samples(tmp_path):
         rec.samples("G")
     # a span before the bad block reads fine: rules are checked on what is decoded
     assert len(rec.samples("G", 0.0, 0.05)[1]) == 50
+    check_lists(path, r"samples must not be NaN \(got '2 NaN of 100'\)")
 
 
 def test_log_time_off_the_shared_clock(tmp_path):
@@ -300,8 +316,10 @@ def test_log_time_off_the_shared_clock(tmp_path):
     path = write_raw(tmp_path / "clk.mcap", messages=msgs)
     with pytest.raises(recordings.RecordingError,
                        match=r"log_time must be the time of first_sample on the shared clock "
-                       r"\(1100000000 ns for sample 100\) \(got 1100000002\)"):
+                       r"\(got 'log_time 1100000002 for sample 100, whose time is "
+                       r"1100000000'\)"):
         recordings.read(path).samples("G")
+    check_lists(path, "log_time must be the time of first_sample")
 
 
 def test_log_time_rounding_within_a_nanosecond_is_accepted(tmp_path):
@@ -339,6 +357,7 @@ def test_malformed_event_json(tmp_path):
                        match="message on /events/stroke at log_time 1000000000: event messages "
                        "must be JSON"):
         rec.events("stroke")
+    check_lists(path, "event messages must be JSON")
 
 
 def test_event_that_is_not_an_object(tmp_path):
@@ -355,6 +374,7 @@ def test_missing_required_stroke_keys(tmp_path):
                        match=r"at log_time 1000001000: missing required stroke keys "
                        r"\(got \['impact_y_mm'\]\)"):
         recordings.read(path).events("stroke")
+    check_lists(path, "missing required stroke keys")
 
 
 def test_stroke_keys_are_numbers(tmp_path):

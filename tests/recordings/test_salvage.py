@@ -182,6 +182,26 @@ def test_damaged_chunk_is_refused_then_skipped(example, tmp_path):
     assert list(report.span_lost_s) == [topic]
 
 
+def test_damaged_first_chunk_keeps_the_channels_of_the_summary(example, tmp_path):
+    """The first chunk holds the Schema and Channel records; a finished file repeats them in
+    its summary, so the other chunks are still recovered."""
+    path, truth, raw = example
+    layout = chunk_layout(path)
+    offset, end, topic, _, _ = layout[0]
+    bad = tmp_path / "first.mcap"
+    bad.write_bytes(_flip(raw, end - 100))
+    rec = recordings.read(bad, salvage=True)
+    report = rec.salvage_report
+    assert report.chunks_recovered == len(layout) - 1
+    assert [o for o, _ in report.chunks_skipped] == [offset]
+    assert rec.sensor_topics == ["/daq/hammer", "/daq/G", "/daq/T"]
+    got = assert_blocks_are_original(rec, truth, truth.writer_kwargs["start_time_ns"])
+    assert len(got) == sum(len(truth.blocks[n]) for n in truth.sensors) - \
+        sum(1 for f, _ in truth.blocks[topic.removeprefix("/daq/")]
+            if f / 4096.0 < 0.5)
+    assert report.span_lost_s[topic][0][0] == 0.0
+
+
 def test_chunk_crc_is_checked_without_a_data_crc(tmp_path):
     """A file of another writer without the data section CRC: the chunk CRC still catches it."""
     from mcap.writer import CompressionType
@@ -260,13 +280,10 @@ def test_not_an_mcap_file(tmp_path):
 
 def test_summary_damage_is_refused(example, tmp_path):
     path, truth, raw = example
-    with open(path, "rb") as f:
-        summary_start = make_reader(f).get_summary() and None
     bad = tmp_path / "sum.mcap"
     bad.write_bytes(_flip(raw, len(raw) - 200))
     with pytest.raises(recordings.RecordingError, match="summary section: CRC mismatch"):
         recordings.read(bad)
     rec = recordings.read(bad, salvage=True)
     assert rec.salvage_report.chunks_recovered == len(chunk_layout(path))
-    assert summary_start is None
     assert_blocks_are_original(rec, truth, truth.writer_kwargs["start_time_ns"])

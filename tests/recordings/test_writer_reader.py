@@ -310,6 +310,40 @@ def _peak_bytes_iterating(path) -> tuple[int, int]:
     return peak, n * 4
 
 
+@pytest.mark.parametrize("index", ["CHUNK", "NONE", "no chunking"])
+def test_files_without_indexes(tmp_path, index):
+    """Another writer may write no message indexes, no chunk indexes or no chunks at all."""
+    from mcap.writer import IndexType
+
+    path = tmp_path / "noindex.mcap"
+    x = np.arange(3000, dtype=np.float32)
+    with open(path, "wb") as f:
+        w = McapWriter(f, index_types=IndexType.CHUNK if index == "CHUNK" else IndexType.NONE,
+                       use_chunking=index != "no chunking", chunk_size=4000)
+        w.start()
+        w.add_metadata("session", {"profile": "wristshock-daq/1", "kind": "strokes",
+                                   "racket": "R", "start_time_ns": "0",
+                                   "created": "2026-01-01", "synthetic": "false"})
+        sid = w.register_schema(SCHEMA_NAME, "protobuf", sample_block_descriptor_set())
+        cid = w.register_channel("/daq/grip", "protobuf", sid, {
+            "quantity": "acceleration", "unit": "m/s^2", "sample_rate_hz": "1000",
+            "full_scale": "10", "point": "G"})
+        for first in range(0, 3000, 500):
+            t = first * 1_000_000
+            w.add_message(cid, log_time=t, data=encode_block(first, x[first:first + 500]),
+                          publish_time=t)
+        w.finish()
+    if index == "no chunking":
+        with pytest.raises(recordings.RecordingError,
+                           match=r"data section: messages must be in chunks .* \(got 6\)"):
+            recordings.read(path)
+        return
+    rec = recordings.read(path)
+    assert len(rec._con.chunks) >= 3
+    np.testing.assert_array_equal(rec.samples("grip")[1], x)
+    np.testing.assert_array_equal(rec.samples("grip", 1.2, 2.0)[1], x[1200:2000])
+
+
 def test_iter_blocks_memory_stays_flat(tmp_path):
     peaks = {}
     for duration_s in (5.0, 40.0):

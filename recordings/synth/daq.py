@@ -1,0 +1,76 @@
+"""The data-acquisition chain of the virtual lab: sensor noise, anti-alias filter, decimation,
+full-scale clipping and 24-bit quantisation.
+
+The physics modules compute the "analog" signals exactly on an oversampled grid
+(``OVERSAMPLE`` times the recording's rate). This module then does what a delta-sigma DAQ
+does: add the sensor's noise, low-pass with a steep linear-phase FIR (pass band to
+0.45 fs, stop band from 0.55 fs, about 100 dB down), keep every ``OVERSAMPLE``-th sample,
+clip at the channel's full scale and round to the 24-bit step 2 FS / 2^24. Like the
+converters of real DAQs, the filter's constant group delay is compensated, so sample n is
+the signal at n / fs for every channel.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import scipy.signal
+
+OVERSAMPLE = 4
+ADC_BITS = 24
+
+
+@lru_cache(maxsize=4)
+def anti_alias_taps(oversample: int = OVERSAMPLE) -> np.ndarray:
+    """FIR taps (odd length) at the oversampled rate: pass to 0.45 fs, stop from 0.55 fs.
+
+    Kaiser design for 100 dB stop-band attenuation (scipy.signal.kaiserord / firwin); fs is the
+    rate after decimation, so the edges are 0.45 / oversample and 0.55 / oversample of the
+    oversampled rate (in units of its sample rate, Nyquist = 0.5).
+    """
+    width = 0.10 / oversample * 2  # transition width relative to the oversampled Nyquist
+    numtaps, beta = scipy.signal.kaiserord(100.0, width)
+    numtaps |= 1
+    return scipy.signal.firwin(numtaps, 0.5 / oversample * 2, window=("kaiser", beta))
+
+
+def lsb(full_scale: float, bits: int = ADC_BITS) -> float:
+    """Quantisation step of a bipolar converter spanning -FS .. +FS."""
+    return 2.0 * full_scale / 2**bits
+
+
+def digitise(analog: np.ndarray, *, full_scale: float, noise_rms: float,
+             rng: np.random.Generator, oversample: int = OVERSAMPLE,
+             hum_amplitude: float = 0.0, hum_hz: float = 50.0,
+             fs_hz: float | None = None) -> np.ndarray:
+    """One channel through the DAQ: noise, anti-alias FIR, decimation, clipping, quantisation.
+
+    Parameters
+    ----------
+    analog : array, the exact signal on the oversampled grid (channel unit).
+    full_scale : the channel's full scale (same unit); samples are clipped to +-full_scale.
+    noise_rms : RMS of the sensor and amplifier noise in the recorded band (white, added on the
+        oversampled grid with ``oversample`` times this variance so the band-limited output has
+        about ``noise_rms``).
+    rng : the random generator (the session's seed makes the recording reproducible).
+    hum_amplitude, hum_hz : mains pick-up added to the analog signal (accelerometer cables).
+    fs_hz : recording rate, needed only for the hum.
+
+    Returns float32 samples at the recording's rate.
+    """
+    x = np.asarray(analog, float)
+    noisy = x + rng.normal(0.0, noise_rms * np.sqrt(oversample), size=x.shape)
+    if hum_amplitude:
+        t = np.arange(len(x)) / (fs_hz * oversample)
+        noisy += hum_amplitude * np.sin(2 * np.pi * hum_hz * t + rng.uniform(0, 2 * np.pi))
+    taps = anti_alias_taps(oversample)
+    delay = (len(taps) - 1) // 2
+    filtered = scipy.signal.oaconvolve(noisy, taps, mode="full")[delay:delay + len(x)]
+    dec = filtered[::oversample]
+    step = lsb(full_scale)
+    # the converter's codes run from -2^23 to 2^23 - 1; at or beyond full scale is an overload
+    codes = np.clip(np.round(dec / step), -(2 ** (ADC_BITS - 1)), 2 ** (ADC_BITS - 1))
+    out = codes * step
+    out = np.clip(out, -full_scale, full_scale)
+    return out.astype(np.float32)

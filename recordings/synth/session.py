@@ -1,0 +1,261 @@
+"""Sessions of the virtual lab: simulate, write the recording through ``recordings.Writer``
+and the ground truth ``X.truth.json`` beside it.
+
+The truth (format in INTERFACES.md, extended) is written only to the JSON file, never into the
+recording. Modal constants follow PHYSICS.md: ``A_ijk = phi_ik phi_jk`` in 1/kg, receptance
+convention, for mass-normalised modes, response i = the sensor (measuring +z), reference j =
+the point (force +z).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from recordings.synth import fe_model as fm
+from recordings.synth import hammer as hm
+from recordings.synth.catalogue import GRIP_AXIS_M
+
+KINDS = ("hammer_test", "strokes")
+START_TIME_NS = 1_765_000_000_000_000_000  # a fixed session clock (Dec 2025) for reproducibility
+CREATED = "2025-12-06T10:00:00+00:00"
+
+
+@dataclass(frozen=True)
+class Channel:
+    name: str
+    quantity: str
+    unit: str
+    full_scale: float
+    point: str
+    samples: np.ndarray
+    direction: str = "+z"
+    sensor: str | None = None
+    sensitivity: str | None = None
+
+
+@dataclass(frozen=True)
+class SynthSession:
+    """Everything one recording needs, plus its truth (kept apart)."""
+
+    kind: str
+    racket_id: str
+    fs_hz: float
+    channels: tuple[Channel, ...]
+    events: tuple[tuple[str, float, dict], ...]  # (topic_name, t_s, payload)
+    points: dict[str, dict] | None
+    racket_properties: dict[str, float]
+    truth: dict
+    notes: tuple[str, ...] = field(default_factory=tuple)  # messages for the command line
+
+
+def _rigid_truth(model: fm.AssembledModel) -> dict:
+    rb = model.rigid_body()
+    rk = model.racket
+    return {
+        "mass_kg": rb["mass_kg"], "cg_from_butt_mm": rb["cg_from_butt_m"] * 1e3,
+        "I_GY_kg_m2": rb["I_GY_kg_m2"], "I_GX_kg_m2": rb["I_GX_kg_m2"],
+        "I_GR_kg_m2": rb["I_GR_kg_m2"],
+        "table1": {"mass_kg": rk.mass_kg, "cg_from_butt_mm": rk.cg_from_butt_m * 1e3,
+                   "I_GY_kg_m2": rk.I_GY_kg_m2, "I_GR_kg_m2": rk.I_GR_kg_m2,
+                   "I_GX_kg_m2": rk.I_GX_kg_m2},
+        "I_GR_parallel_axis_kg_m2": rk.I_GR_parallel_axis_kg_m2,
+        "I_GR_table_consistent": rk.I_GR_consistent,
+    }
+
+
+def i_gr_note(racket_id: str) -> str | None:
+    """The parallel-axis warning for a racket whose tabulated I_GR is inconsistent."""
+    from recordings.synth.catalogue import get
+
+    rk = get(racket_id)
+    if rk.I_GR_consistent:
+        return None
+    d = rk.cg_from_butt_m - GRIP_AXIS_M
+    return (f"{racket_id}: Table 1's I_GR = {rk.I_GR_kg_m2 * 1e3:.1f} g m^2 breaks the "
+            f"parallel-axis rule: I_GY + M d^2 = {rk.I_GY_kg_m2 * 1e3:.1f} + "
+            f"{rk.mass_kg * 1e3:.0f} g x ({d * 1e3:.0f} mm)^2 = "
+            f"{rk.I_GR_parallel_axis_kg_m2 * 1e3:.1f} g m^2; the model keeps I_GY and gives "
+            f"I_GR = {rk.I_GR_parallel_axis_kg_m2 * 1e3:.1f} g m^2")
+
+
+def modes_truth(basis: fm.ModalBasis, f_max_hz: float, hand_held: np.ndarray | None = None
+                ) -> tuple[list[dict], np.ndarray]:
+    """Truth ``modes`` (flexible modes below f_max_hz) and the column indices they came from."""
+    rows = {k: r for r, k in basis.tabulated.items()}
+    cols = [k for k in range(basis.n_rigid, len(basis.f_hz)) if basis.f_hz[k] <= f_max_hz]
+    out = []
+    for i, k in enumerate(cols):
+        d = {"f_hz": float(basis.f_hz[k]), "zeta": float(basis.zeta[k]),
+             "kind": basis.kind(k), "label": basis.labels[k],
+             "fe_f_hz": float(basis.fe_f_hz[k]),
+             "table2_row": int(rows[k][3:]) if k in rows else None}
+        if hand_held is not None:
+            d["zeta_hand_held"] = float(hand_held[i])
+        out.append(d)
+    return out, np.asarray(cols)
+
+
+def modal_constants(basis: fm.ModalBasis, cols: np.ndarray,
+                    sensors: dict[str, tuple[float, float]],
+                    points: dict[str, tuple[float, float]]) -> dict:
+    """``{sensor: {point: [A_k ...]}}`` in 1/kg, modes in truth order."""
+    out = {}
+    for s, (xs, ys) in sensors.items():
+        phi_s = basis.shapes_at(xs, ys)[cols]
+        out[s] = {pid: (phi_s * basis.shapes_at(x, y)[cols]).tolist()
+                  for pid, (x, y) in points.items()}
+    return out
+
+
+def hammer_session(racket_id: str, seed: int) -> SynthSession:
+    """Simulate a roving-hammer test of ``racket_id`` with random seed ``seed``."""
+    rng = np.random.default_rng(seed)
+    basis = fm.modal_basis(racket_id, suspension=True, f_max_hz=hm.F_MAX_MODEL_HZ)
+    plan = hm.plan_hammer_test(basis, rng)
+    sig = hm.simulate_hammer_test(basis, plan, rng)
+    geom = basis.model.geom
+    sens = hm.sensor_positions(geom)
+    points = {p.point_id: {"x_mm": round(p.x_m * 1e3, 3), "y_mm": round(p.y_m * 1e3, 3),
+                           "label": p.label} for p in plan.points}
+    points["T"] = {"x_mm": round(sens["T"][0] * 1e3, 3), "y_mm": round(sens["T"][1] * 1e3, 3),
+                   "label": "tip accelerometer on the frame (not struck)"}
+    channels = (
+        Channel("hammer", "force", "N", sig.full_scale["hammer"], "roving", sig.hammer_n,
+                sensor="virtual modal hammer, hard plastic tip", sensitivity="11.2 mV/N"),
+        Channel("G", "acceleration", "m/s^2", sig.full_scale["G"], "G", sig.accel_m_s2["G"],
+                sensor="virtual 1 g miniature accelerometer on the handle bevel",
+                sensitivity="1.02 mV/(m/s^2)"),
+        Channel("T", "acceleration", "m/s^2", sig.full_scale["T"], "T", sig.accel_m_s2["T"],
+                sensor="virtual 1 g miniature accelerometer on the frame near the tip",
+                sensitivity="1.02 mV/(m/s^2)"),
+    )
+    events = tuple(("point", t, {"point": pid}) for t, pid in plan.point_events)
+    f_max = 0.45 * hm.FS_HZ
+    modes, cols = modes_truth(basis, f_max)
+    all_pts = {pid: (p["x_mm"] * 1e-3, p["y_mm"] * 1e-3) for pid, p in points.items()}
+    susp = [{"f_hz": float(basis.f_hz[k]), "zeta": float(basis.zeta[k]), "kind": "suspension"}
+            for k in range(basis.n_rigid)]
+    truth = {
+        "racket": racket_id, "kind": "hammer_test", "seed": seed,
+        "fs_hz": hm.FS_HZ,
+        "modes": modes,
+        "modes_note": ("flexible modes of the suspended racket below 0.45 fs; Table-2 modes "
+                       "have table2_row; the model also holds modes up to "
+                       f"{hm.F_MAX_MODEL_HZ:.0f} Hz that the anti-alias filter removes"),
+        "suspension_modes": susp,
+        "modal_constants": modal_constants(basis, cols, sens, all_pts),
+        "modal_constants_convention": ("A = phi_i phi_j (1/kg), receptance, mass-normalised "
+                                       "modes; response = sensor (+z), reference = point "
+                                       "(force +z)"),
+        "sensors": {s: {"x_mm": x * 1e3, "y_mm": y * 1e3, "direction": "+z"}
+                    for s, (x, y) in sens.items()},
+        "hits": [{"t_s": h.t_s, "point": h.point, "fault": h.fault,
+                  "peak_force_n": h.peak_force_n, "duration_s": h.duration_s,
+                  **({"second_hit_delay_s": h.second_delay_s,
+                      "second_hit_ratio": h.second_ratio} if h.fault == "double_hit" else {})}
+                 for h in plan.hits],
+        "hits_note": ("t_s is the start of the force pulse; fault null = a good hit; "
+                      "double_hit: a second pulse second_hit_delay_s after the first ends, "
+                      "second_hit_ratio times as strong; overload: beyond the hammer's full "
+                      "scale (clipped); low_force: too weak to use"),
+        "rigid_body": _rigid_truth(basis.model),
+        "first_bending_node_from_butt_mm": fm.first_bending_node_m(basis) * 1e3,
+        "daq": {"oversample": hm.daq.OVERSAMPLE, "bits": hm.daq.ADC_BITS,
+                "anti_alias": "linear-phase FIR, pass to 0.45 fs, stop from 0.55 fs, 100 dB",
+                "noise_rms": {"hammer": hm.HAMMER_NOISE_N, "G": hm.ACCEL_NOISE_M_S2,
+                              "T": hm.ACCEL_NOISE_M_S2},
+                "hum_m_s2_at_50_hz": hm.ACCEL_HUM_M_S2},
+    }
+    note = i_gr_note(racket_id)
+    if note:
+        truth["I_GR_note"] = note
+    notes = tuple(n for n in (note,) if n)
+    return SynthSession("hammer_test", racket_id, hm.FS_HZ, channels, events, points,
+                        basis.model.racket.properties_for_recording(), truth, notes)
+
+
+def make_session(racket_id: str, kind: str, seed: int) -> SynthSession:
+    """Simulate a session: ``kind`` "hammer_test" or "strokes", random seed ``seed``.
+
+    Runs with one BLAS thread: the problems are small (threads only cost), and a fixed
+    summation order makes a session reproducible sample for sample on one machine (another
+    CPU's BLAS kernels may still round a few samples to the neighbouring 24-bit step).
+    """
+    from threadpoolctl import threadpool_limits
+
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {list(KINDS)}, got {kind!r}")
+    with threadpool_limits(1):
+        if kind == "hammer_test":
+            return hammer_session(racket_id, seed)
+        from recordings.synth.strokes import strokes_session
+
+        return strokes_session(racket_id, seed)
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def truth_path(recording_path: str | os.PathLike) -> Path:
+    """``X.mcap`` -> ``X.truth.json`` beside it."""
+    p = Path(recording_path)
+    stem = p.name[:-5] if p.name.endswith(".mcap") else p.name
+    return p.with_name(stem + ".truth.json")
+
+
+def write_session(session: SynthSession, path: str | os.PathLike, *, generator: str) -> Path:
+    """Write the recording through recordings.Writer and the truth beside it.
+
+    Returns the truth file's path. Both files appear complete or not at all (the writer renames
+    its .partial file; the truth goes to a temporary file first).
+    """
+    from recordings import Writer
+
+    path = Path(path)
+    with Writer(path, kind=session.kind, racket=session.racket_id,
+                start_time_ns=START_TIME_NS, created=CREATED, synthetic=True,
+                generator=generator,
+                extra_session={"operator": "virtual lab", "daq": "virtual 24-bit DAQ",
+                               "description": f"virtual-lab {session.kind} of {session.racket_id}"}
+                | ({"player": "virtual player", "stroke": "flat forehand"}
+                   if session.kind == "strokes" else {}),
+                points=session.points, racket_properties=session.racket_properties) as w:
+        for ch in session.channels:
+            w.add_sensor(ch.name, quantity=ch.quantity, unit=ch.unit,
+                         sample_rate_hz=session.fs_hz, full_scale=ch.full_scale, point=ch.point,
+                         direction=ch.direction, sensor=ch.sensor, sensitivity=ch.sensitivity)
+        # interleave per second of data so chunks stay time-ordered across channels
+        n = len(session.channels[0].samples)
+        step = int(session.fs_hz)
+        events = sorted(session.events, key=lambda e: e[1])
+        ei = 0
+        for start in range(0, n, step):
+            t_end = (start + step) / session.fs_hz
+            while ei < len(events) and events[ei][1] < t_end:
+                topic, t_s, payload = events[ei]
+                w.write_event(topic, t_s, payload)
+                ei += 1
+            for ch in session.channels:
+                w.write_samples(ch.name, start, ch.samples[start:start + step])
+        for topic, t_s, payload in events[ei:]:
+            w.write_event(topic, t_s, payload)
+    tp = truth_path(path)
+    truth = dict(session.truth, generator=generator, recording=path.name)
+    _atomic_write_text(tp, json.dumps(truth, indent=1, allow_nan=False) + "\n")
+    return tp

@@ -1,0 +1,651 @@
+"""Strokes in the virtual lab: ball, racket (rigid body plus its modes), hand and arm.
+
+The model (all motion along z, normal to the face; no gravity and no muscle force, which are
+an order of magnitude below the impact forces, as in Kawazoe's analysis):
+
+- the racket: the free-free modal model of fe_model (three rigid-body modes: translation,
+  pitch, roll, plus every flexible mode up to ``F_MAX_HZ``), mass-normalised, with its
+  free-free modal damping;
+- the hand: a rigid body (translation ``z_h`` at the grip centre x = 70 mm, pitch ``theta_h``,
+  roll ``psi_h``) joined to the handle by ``N_GRIP`` springs and dampers spread over the grip
+  (0 to 140 mm), each in translation and in roll (fingers wrapped round the handle);
+- the forearm (``z_f``, its effective mass at the wrist) joined to the hand by the wrist
+  spring and damper, and the upper arm (``z_u``, effective mass at the elbow) joined to the
+  forearm by the elbow's; the chain ends there (the shoulder is free on the impact's time
+  scale), so that no external force acts and the linear momentum of ball + racket + arm is
+  conserved;
+- the wrist accelerometer (``z_s``, sensor plus skin) sits on the forearm at the wrist through
+  a soft-tissue spring and damper;
+- the ball: a point mass on the hysteretic contact of contact.py, acting on the frame at the
+  impact point (the contact law lumps ball and string-bed deformation, as Kawazoe's K_GB; the
+  string-bed mode is therefore not driven directly by the ball, only through the frame).
+
+Integration: during contact the equations are nonlinear; scipy.integrate.solve_ivp (RK45,
+rtol 1e-9) integrates them branch by branch of the contact law (loading, unloading), with
+terminal events at the largest compression, at reloading and at separation, and it also
+integrates the energy dissipated by each damper group and the work of the contact force, for
+the energy balance. After separation the system is linear and free: it is advanced exactly
+with the matrix exponential of its state matrix, one step per output sample.
+
+Sign conventions: +z is the face normal towards the ball's side; the ball arrives moving -z;
+the contact force pushes the racket towards -z. The simulation runs in the frame where the
+racket and arm are at rest before impact (the swing's velocity changes no acceleration).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from functools import lru_cache
+
+import numpy as np
+import scipy.integrate
+import scipy.linalg
+import scipy.optimize
+import scipy.signal
+
+from recordings.synth import daq
+from recordings.synth import fe_model as fm
+from recordings.synth.contact import ContactLaw, tuned_contact_law
+
+F_MAX_HZ = 6000.0
+GRIP_CENTRE_M = 0.070
+GRIP_SPAN_M = (0.0, 0.140)
+N_GRIP = 8
+GRIP_RADIUS_M = 0.014  # lever of the fingers' forces about the handle's axis
+G_SENSOR_M = (0.070, 0.008)  # the grip accelerometer, as in the hammer test
+HAND_HELD_MULTIPLIER = 2.5  # target: zeta_1 hand-held / free-free (Kawazoe)
+WRIST_DECAY_RATIO = 3.0  # target: decay rate at the wrist / at the grip (Kawazoe)
+ARM_DOFS = ("z_hand", "theta_hand", "psi_hand", "z_forearm", "z_upper_arm", "z_wrist_sensor")
+
+
+@dataclass(frozen=True)
+class ArmParameters:
+    """Hand and arm (SI). Masses are effective masses for motion normal to the face."""
+
+    m_hand_kg: float = 0.40
+    J_hand_pitch_kg_m2: float = 6.0e-4
+    J_hand_roll_kg_m2: float = 3.0e-4
+    m_forearm_kg: float = 0.60
+    m_upper_arm_kg: float = 1.00
+    k_grip_n_m: float = 1.0e4  # total of the N_GRIP springs (keeps f1 within ~2 % of free)
+    c_grip_n_s_m: float = 20.0  # total; tuned (tune_hand)
+    k_wrist_n_m: float = 1.5e4
+    c_wrist_n_s_m: float = 25.0
+    k_elbow_n_m: float = 3.5e3
+    c_elbow_n_s_m: float = 20.0
+    m_tissue_kg: float = 0.015
+    k_tissue_n_m: float = 2.0e4  # set by tissue_for
+    c_tissue_n_s_m: float = 5.0
+
+
+@dataclass(frozen=True)
+class CoupledSystem:
+    """Linear racket + hand + arm system: M q'' + C q' + K q = f (q: racket modal, then arm).
+
+    ``C_parts`` splits C into racket (modal), grip, arm joints and tissue, for the energy
+    balance. ``b_*`` are output rows (displacement of a point = b @ q).
+    """
+
+    basis: fm.ModalBasis
+    arm: ArmParameters
+    m_diag: np.ndarray
+    K: np.ndarray
+    C: np.ndarray
+    C_parts: dict
+    n_racket: int
+    b_grip: np.ndarray
+    b_wrist: np.ndarray
+    p_vec: np.ndarray  # linear momentum = p_vec @ q'
+
+    @property
+    def n(self) -> int:
+        return len(self.m_diag)
+
+    def state_matrix(self) -> np.ndarray:
+        n = self.n
+        minv = 1.0 / self.m_diag
+        A = np.zeros((2 * n, 2 * n))
+        A[:n, n:] = np.eye(n)
+        A[n:, :n] = -minv[:, None] * self.K
+        A[n:, n:] = -minv[:, None] * self.C
+        return A
+
+    def contact_row(self, x_m: float, y_m: float) -> np.ndarray:
+        """Frame displacement at the impact point as b @ q (string-bed term excluded)."""
+        b = np.zeros(self.n)
+        b[:self.n_racket] = self.basis.shapes_at(x_m, y_m, frame_only=True)
+        return b
+
+
+def coupled_system(basis: fm.ModalBasis, arm: ArmParameters) -> CoupledSystem:
+    """Assemble the racket-hand-arm system from the free-free modal basis and the arm."""
+    nr = len(basis.f_hz)
+    n = nr + len(ARM_DOFS)
+    ih, ith, ips, if_, iu, is_ = range(nr, n)
+    w = 2 * np.pi * basis.f_hz
+    m = np.concatenate([np.ones(nr), [arm.m_hand_kg, arm.J_hand_pitch_kg_m2,
+                                      arm.J_hand_roll_kg_m2, arm.m_forearm_kg,
+                                      arm.m_upper_arm_kg, arm.m_tissue_kg]])
+    K = np.zeros((n, n))
+    parts = {key: np.zeros((n, n)) for key in ("racket", "grip", "arm", "tissue")}
+    K[:nr, :nr] = np.diag(w**2)
+    parts["racket"][:nr, :nr] = np.diag(2 * basis.zeta * w)
+
+    def spring(a: np.ndarray, k: float, c: float, part: str) -> None:
+        K[:] += k * np.outer(a, a)
+        parts[part][:] += c * np.outer(a, a)
+
+    xs = GRIP_SPAN_M[0] + (np.arange(N_GRIP) + 0.5) * (GRIP_SPAN_M[1] - GRIP_SPAN_M[0]) / N_GRIP
+    r2 = GRIP_RADIUS_M**2
+    for x in xs:
+        a = np.zeros(n)
+        a[:nr] = basis.shapes_at(x, 0.0, frame_only=True)
+        a[ih] -= 1.0
+        a[ith] -= x - GRIP_CENTRE_M
+        spring(a, arm.k_grip_n_m / N_GRIP, arm.c_grip_n_s_m / N_GRIP, "grip")
+        r = np.zeros(n)  # roll of the handle at x (d u / d y) against the hand's roll
+        r[:nr] = (basis.shapes_at(x, 1.0, frame_only=True)
+                  - basis.shapes_at(x, 0.0, frame_only=True))
+        r[ips] -= 1.0
+        spring(r, arm.k_grip_n_m * r2 / N_GRIP, arm.c_grip_n_s_m * r2 / N_GRIP, "grip")
+    for i, j, k, c, part in ((ih, if_, arm.k_wrist_n_m, arm.c_wrist_n_s_m, "arm"),
+                             (if_, iu, arm.k_elbow_n_m, arm.c_elbow_n_s_m, "arm"),
+                             (if_, is_, arm.k_tissue_n_m, arm.c_tissue_n_s_m, "tissue")):
+        a = np.zeros(n)
+        a[i], a[j] = 1.0, -1.0
+        spring(a, k, c, part)
+    C = sum(parts.values())
+    b_grip = np.zeros(n)
+    b_grip[:nr] = basis.shapes_at(*G_SENSOR_M)
+    b_wrist = np.zeros(n)
+    b_wrist[is_] = 1.0
+    # racket momentum: Phi^T M r_translation in modal coordinates
+    tr = basis.model.rigid_vectors()[0]
+    p_vec = np.concatenate([basis.phi.T @ (basis.model.M @ tr), m[nr:] * [1, 0, 0, 1, 1, 1]])
+    return CoupledSystem(basis, arm, m, K, C, parts, nr, b_grip, b_wrist, p_vec)
+
+
+def hand_held_modes(system: CoupledSystem) -> tuple[np.ndarray, np.ndarray]:
+    """Frequency and damping ratio of each racket mode in the coupled system.
+
+    From the complex eigenvalues of the state matrix: for racket mode k, the eigenvector whose
+    kinetic energy is most in racket mode k (|v_k|^2 over v^H M v) is that mode held in the
+    hand; zeta = -Re(lambda)/|lambda|. Rigid-body columns get NaN.
+    """
+    lam, vec = scipy.linalg.eig(system.state_matrix())
+    n = system.n
+    keep = lam.imag > 1.0
+    lam, v = lam[keep], vec[:n, keep]
+    energy = np.abs(v) ** 2 * system.m_diag[:, None]
+    frac = energy / energy.sum(axis=0)
+    f = np.full(system.n_racket, np.nan)
+    z = np.full(system.n_racket, np.nan)
+    nrig = system.basis.n_rigid
+    for k in range(nrig, system.n_racket):
+        j = int(np.argmax(frac[k]))
+        f[k] = abs(lam[j]) / (2 * np.pi)
+        z[k] = -lam[j].real / abs(lam[j])
+    return f, z
+
+
+@lru_cache(maxsize=8)
+def free_free_basis(racket_id: str) -> fm.ModalBasis:
+    return fm.modal_basis(racket_id, suspension=False, f_max_hz=F_MAX_HZ)
+
+
+def tune_hand(basis: fm.ModalBasis, arm: ArmParameters,
+              multiplier: float = HAND_HELD_MULTIPLIER) -> ArmParameters:
+    """Grip damping such that the first mode's hand-held zeta is ``multiplier`` x free-free."""
+    k1 = basis.labels.index("B1")
+    target = multiplier * basis.zeta[k1]
+
+    def err(log_c: float) -> float:
+        sys_ = coupled_system(basis, replace(arm, c_grip_n_s_m=float(np.exp(log_c))))
+        return hand_held_modes(sys_)[1][k1] - target
+
+    log_c = scipy.optimize.brentq(err, np.log(0.1), np.log(2000.0), xtol=1e-6)
+    return replace(arm, c_grip_n_s_m=float(np.exp(log_c)))
+
+
+# --------------------------------------------------------------------------- one stroke
+@dataclass(frozen=True)
+class StrokeResult:
+    """One simulated impact. Times from the first contact."""
+
+    t_s: np.ndarray  # output grid (oversampled), from t_start
+    grip_m_s2: np.ndarray
+    wrist_m_s2: np.ndarray
+    force_n: np.ndarray
+    contact_time_s: float
+    peak_force_n: float
+    cor: float
+    ball_rebound_m_s: float
+    energy: dict  # at separation: terms of the balance (J)
+    momentum: dict  # total linear momentum before and at separation (kg m/s)
+
+
+def _acc_rows(system: CoupledSystem, A: np.ndarray) -> np.ndarray:
+    """Rows (2, 2n) giving grip and wrist accelerations from the state (no contact force)."""
+    n = system.n
+    acc = A[n:]  # q'' = acc @ x (free)
+    return np.stack([system.b_grip @ acc, system.b_wrist @ acc])
+
+
+def simulate_stroke(system: CoupledSystem, law: ContactLaw, x_m: float, y_m: float,
+                    speed_m_s: float, *, t_start_s: float, fs_hz: float,
+                    n_samples: int, t0_offset_s: float = 0.0) -> StrokeResult:
+    """Ball at ``speed_m_s`` (relative) on (x, y); outputs on the grid t = t_start + i / fs.
+
+    ``t0_offset_s`` shifts the grid relative to the first contact (impact at t = 0 falls
+    between samples in general). The grid must start before contact (t_start < 0).
+    """
+    n = system.n
+    minv = 1.0 / system.m_diag
+    K, C = system.K, system.C
+    bc = system.contact_row(x_m, y_m)
+    Kc = law.modulus(speed_m_s)
+    mb = law.ball_mass_kg
+    # one matrix product per call: generalised forces from [q, q'] and the four damper
+    # groups' forces (their powers q'^T C_k q' are integrated for the energy balance)
+    KC = -minv[:, None] * np.hstack([K, C])
+    Cp = np.vstack([system.C_parts[k] for k in ("racket", "grip", "arm", "tissue")])
+    mb_bc = minv * bc
+    # state: q (n), q' (n), z_b, v_b, 4 dissipated energies, contact work
+    y0 = np.zeros(2 * n + 7)
+    y0[2 * n + 1] = -speed_m_s
+
+    def rhs_factory(dmax: float, loading: bool):
+        def rhs(t, y):
+            q, v = y[:n], y[n:2 * n]
+            zb, vb = y[2 * n], y[2 * n + 1]
+            d = bc @ q - zb
+            if d <= 0:
+                F = 0.0
+            elif loading:
+                F = Kc * d**law.p
+            else:
+                F = Kc * dmax**law.p * (d / dmax) ** law.q
+            out = np.empty_like(y)
+            out[:n] = v
+            out[n:2 * n] = KC @ y[:2 * n] - F * mb_bc
+            out[2 * n] = vb
+            out[2 * n + 1] = F / mb
+            out[2 * n + 2:2 * n + 6] = (Cp @ v).reshape(4, n) @ v
+            out[2 * n + 6] = F * (bc @ v - vb)
+            return out
+        return rhs
+
+    def ddelta(t, y):
+        return bc @ y[n:2 * n] - y[2 * n + 1]
+
+    def delta(t, y):
+        return bc @ y[:n] - y[2 * n]
+
+    # branches of the law: loading until d' = 0; unloading until separation or reloading
+    segments = []
+    t, y = 0.0, y0
+    dmax, fmax = 0.0, 0.0
+    loading = True
+    for _ in range(50):
+        if loading:
+            ev = lambda t, y: ddelta(t, y)  # noqa: E731
+            ev.terminal, ev.direction = True, -1
+            events = [ev]
+        else:
+            sep = lambda t, y: delta(t, y) + 1e-12 * (t == 0)  # noqa: E731
+            sep.terminal, sep.direction = True, -1
+            rel = lambda t, y, dm=dmax: delta(t, y) - dm  # noqa: E731
+            rel.terminal, rel.direction = True, +1
+            events = [sep, rel]
+        sol = scipy.integrate.solve_ivp(rhs_factory(dmax, loading), (t, t + 0.02), y,
+                                        method="RK45", rtol=1e-9, atol=1e-12,
+                                        max_step=2e-5, events=events, dense_output=True)
+        segments.append((t, sol.t[-1], sol.sol, dmax, loading))
+        t, y = sol.t[-1], sol.y[:, -1]
+        if loading:
+            dmax = max(dmax, delta(t, y))
+            fmax = max(fmax, Kc * dmax**law.p)
+            loading = False
+        else:
+            if sol.status == 1 and len(sol.t_events[0]):
+                break  # separated
+            loading = True
+    t_sep = t
+    y_sep = y
+    # outputs on the grid
+    dt = 1.0 / fs_hz
+    tg = t_start_s + t0_offset_s + np.arange(n_samples) * dt
+    grip = np.zeros(n_samples)
+    wrist = np.zeros(n_samples)
+    force = np.zeros(n_samples)
+    for (ta, tb, dense, dm, ld) in segments:
+        sel = (tg >= ta) & (tg < tb)
+        if not sel.any():
+            continue
+        rhs = rhs_factory(dm, ld)
+        for i in np.nonzero(sel)[0]:
+            yy = dense(tg[i])
+            dy = rhs(tg[i], yy)
+            acc = dy[n:2 * n]
+            grip[i] = system.b_grip @ acc
+            wrist[i] = system.b_wrist @ acc
+            force[i] = dy[2 * n + 1] * mb
+    A = system.state_matrix()
+    rows = _acc_rows(system, A)
+    after = np.nonzero(tg >= t_sep)[0]
+    if len(after):
+        # exact propagation x(t + m dt) = expm(A m dt) x(t), in blocks of B samples: the
+        # outputs of a block are (rows expm(A m dt)) x for m < B, then x jumps B steps
+        x = scipy.linalg.expm(A * (tg[after[0]] - t_sep)) @ y_sep[:2 * n]
+        step = scipy.linalg.expm(A * dt)
+        B = 256
+        Y = np.empty((B, 2, 2 * n))
+        P = np.eye(2 * n)
+        for m in range(B):
+            Y[m] = rows @ P
+            P = step @ P
+        n_after = len(after)
+        out = np.empty((-(-n_after // B) * B, 2))
+        for b0 in range(0, n_after, B):
+            out[b0:b0 + B] = Y @ x
+            x = P @ x
+        grip[after], wrist[after] = out[:n_after, 0], out[:n_after, 1]
+    # energy and momentum at separation
+    q, v = y_sep[:n], y_sep[n:2 * n]
+    vb = y_sep[2 * n + 1]
+    nr = system.n_racket
+    nrig = system.basis.n_rigid
+    ke = 0.5 * system.m_diag * v**2
+    pe_r = 0.5 * (2 * np.pi * system.basis.f_hz) ** 2 * q[:nr] ** 2
+    pe_total = 0.5 * q @ K @ q
+    energy = {
+        "initial_ball_j": 0.5 * mb * speed_m_s**2,
+        "ball_j": 0.5 * mb * vb**2,
+        "racket_rigid_j": float(ke[:nrig].sum()),
+        "racket_vibration_j": float(ke[nrig:nr].sum() + pe_r.sum()),
+        "arm_j": float(ke[nr:].sum() + pe_total - pe_r.sum()),
+        "dissipated_racket_j": float(y_sep[2 * n + 2]),
+        "dissipated_hand_j": float(y_sep[2 * n + 3]),
+        "dissipated_arm_joints_j": float(y_sep[2 * n + 4]),
+        "dissipated_tissue_j": float(y_sep[2 * n + 5]),
+        # int F d(delta)/dt: all of it is lost, since nothing stays stored at separation
+        "dissipated_contact_j": float(y_sep[2 * n + 6]),
+    }
+    p0 = -mb * speed_m_s
+    p1 = mb * vb + system.p_vec @ v
+    # COR: ball's rebound relative to the rigid-body motion of the racket at the point
+    v_point_rigid = bc[:nrig] @ v[:nrig]
+    cor = (vb - v_point_rigid) / speed_m_s
+    return StrokeResult(tg, grip, wrist, force, float(t_sep), float(fmax), float(cor),
+                        float(vb), energy, {"before": p0, "at_separation": float(p1)})
+
+
+# --------------------------------------------------------------------------- decay measure
+def decay_rate(signal: np.ndarray, fs_hz: float, f_hz: float) -> float:
+    """Decay rate sigma (1/s) of a signal's content around ``f_hz`` (band 0.6 to 1.5 f).
+
+    Schroeder's backward integration, as for reverberation times: with e(t) the Hilbert
+    envelope of the band-passed signal, E(t) = int_t^end e^2 dt decays as exp(-2 sigma t) for
+    an exponential decay; sigma is minus half the slope of a straight-line fit of ln E(t)
+    from where E has fallen to 80 % of its value at the envelope's peak to where it reaches
+    5 %. Unlike a fit of ln e between thresholds it does not jump when a weak slow tail
+    crosses a threshold. For a single mode sigma = zeta w.
+    """
+    sos = scipy.signal.butter(4, [0.6 * f_hz, 1.5 * f_hz], btype="bandpass", fs=fs_hz,
+                              output="sos")
+    x = scipy.signal.sosfiltfilt(sos, signal)
+    env2 = np.abs(scipy.signal.hilbert(x)) ** 2
+    i0 = int(np.argmax(env2))
+    E = np.cumsum(env2[i0:][::-1])[::-1]
+    E = E / E[0]
+    sel = (E <= 0.8) & (E >= 0.05)
+    t = np.arange(len(E))[sel] / fs_hz
+    return float(-0.5 * np.polyfit(t, np.log(E[sel]), 1)[0])
+
+
+def reference_stroke(system: CoupledSystem, law: ContactLaw, *, fs_hz: float = 51200.0,
+                     speed_m_s: float = 27.0, duration_s: float = 0.2) -> StrokeResult:
+    """Face centre, 27 m/s, noise-free: the stroke on which the tissue is tuned."""
+    return simulate_stroke(system, law, system.basis.model.geom.face_centre_m, 0.0, speed_m_s,
+                           t_start_s=-0.005, fs_hz=fs_hz, n_samples=int(duration_s * fs_hz))
+
+
+def measured_decay_ratio(system: CoupledSystem, law: ContactLaw,
+                         stroke: StrokeResult | None = None, fs_hz: float = 51200.0) -> float:
+    """Decay rate of the wrist signal over that of the grip signal (:func:`decay_rate` in the
+    band of the hand-held first mode)."""
+    res = stroke if stroke is not None else reference_stroke(system, law, fs_hz=fs_hz)
+    k1 = system.basis.labels.index("B1")
+    f1 = hand_held_modes(system)[0][k1]
+    return (decay_rate(res.wrist_m_s2, fs_hz, f1) / decay_rate(res.grip_m_s2, fs_hz, f1))
+
+
+TISSUE_ZETA = 0.2
+TISSUE_FREQ_RATIO = 0.6
+
+
+def tissue_for(basis: fm.ModalBasis, arm: ArmParameters) -> ArmParameters:
+    """The soft tissue under the wrist sensor: resonance 0.6 f_1, zeta 0.2.
+
+    A skin-mounted 15 g sensor has a heavily damped resonance of 100 to 150 Hz; that is all
+    this sets. It does not, and cannot, make the wrist signal decay 3 times faster than the
+    grip's: in a linear system every mode decays at the same rate wherever it is measured.
+    The wrist signal could only look faster if its content near f_1 were dominated by
+    something else than the racket's first mode (the tissue's own ringing), but the first
+    mode that the forearm carries holds most of that band's energy. Scanning the resonance
+    (0.45 to 1.2 f_1) and its damping (0.05 to 0.5) gave ratios of decay rates
+    (:func:`decay_rate`, Schroeder integration) of 1.0 to 1.5 for all three rackets (a fit of
+    the log envelope from its peak to a 10 % threshold gives up to about 2, depending on
+    where the slow tail crosses the threshold). The value each racket gets is measured and
+    written in the truth (``wrist_decay_ratio``), not assumed; Kawazoe's factor 3 is an
+    effective parameter of his waveform model that this simulator does not reproduce.
+    """
+    f1 = basis.f_hz[basis.labels.index("B1")]
+    m = arm.m_tissue_kg
+    k = m * (2 * np.pi * TISSUE_FREQ_RATIO * f1) ** 2
+    return replace(arm, k_tissue_n_m=float(k),
+                   c_tissue_n_s_m=float(2 * TISSUE_ZETA * np.sqrt(k * m)))
+
+
+def arm_apparent_mass_kg(system: CoupledSystem, f_hz: float) -> float:
+    """|F / a| of hand and arm when the handle is moved as a rigid body along z at ``f_hz``.
+
+    The racket's rigid translation in modal coordinates is e = Phi^T M r (Phi e = r exactly,
+    the rigid modes being in the basis); the arm answers x_a = -D_aa^-1 D_ar e with
+    D = K - w^2 M + i w C; the force the grip puts on the racket is
+    f = -(D_grip,rr e + D_ra x_a) (generalised), whose total along z is e^T f.
+    At low frequency this tends to the mass of the whole arm chain.
+    """
+    nr = system.n_racket
+    w = 2 * np.pi * f_hz
+    D = system.K - w**2 * np.diag(system.m_diag) + 1j * w * system.C
+    e = system.basis.phi.T @ (system.basis.model.M @ system.basis.model.rigid_vectors()[0])
+    arm = slice(nr, system.n)
+    x_arm = np.linalg.solve(D[arm, arm], -D[arm, :nr] @ e)
+    k_grip_rr = system.K[:nr, :nr] - np.diag(np.diag(system.K[:nr, :nr])) \
+        + np.diag(np.diag(system.K[:nr, :nr]) - (2 * np.pi * system.basis.f_hz) ** 2)
+    d_grip_rr = k_grip_rr + 1j * w * system.C_parts["grip"][:nr, :nr]
+    f = -(d_grip_rr @ e + D[:nr, arm] @ x_arm)
+    return float(abs((e @ f) / (-(w**2))))
+
+
+# --------------------------------------------------------------------------- a session
+FS_HZ = 12800.0
+N_STROKES = 24
+GRIP_FS_M_S2 = 32768.0  # a shock accelerometer (about 3300 g): the grip sees up to ~1000 g
+GRIP_NOISE_M_S2 = 0.05
+WRIST_FS_M_S2 = 1024.0
+WRIST_NOISE_M_S2 = 0.005
+HUM_M_S2 = 0.004
+CAMERA_XY_SD_M = 0.005
+RADAR_SPEED_SD_M_S = 0.5
+TRIGGER_TIME_SD_S = 0.001
+
+
+@dataclass(frozen=True)
+class PlannedStroke:
+    t_s: float
+    x_m: float
+    y_m: float
+    speed_m_s: float
+
+
+def plan_strokes(geom: fm.Geometry, rng: np.random.Generator, n: int = N_STROKES,
+                 spacing_s: float = 0.6) -> tuple[PlannedStroke, ...]:
+    """Impact points and speeds spread like play, in shuffled order.
+
+    A third along the centre line from the throat to the tip (evenly, jittered), a third off
+    the axis by 30 mm to 60 % of the half-width (either side), a third clustered about the
+    face centre, slightly towards the throat; speeds 20 to 35 m/s, stratified.
+    """
+    xc, a, b = geom.face_centre_m, geom.face_a_m, geom.face_b_m
+    n1 = n // 3
+    n2 = n // 3
+    n3 = n - n1 - n2
+    pts = []
+    xs = np.linspace(xc - 0.8 * a, xc + 0.8 * a, n1) + rng.uniform(-0.005, 0.005, n1)
+    pts += [(x, rng.uniform(-0.004, 0.004)) for x in xs]
+    for _ in range(n2):
+        x = xc + rng.uniform(-0.45, 0.45) * a
+        half = b * np.sqrt(max(1 - ((x - xc) / a) ** 2, 0.0))
+        y = rng.uniform(0.030, max(0.031, 0.6 * half)) * rng.choice([-1.0, 1.0])
+        pts.append((x, y))
+    pts += [(xc - 0.01 + rng.normal(0, 0.02), rng.normal(0, 0.012)) for _ in range(n3)]
+    speeds = 20.0 + 15.0 * (np.arange(n) + rng.uniform(0, 1, n)) / n
+    order = rng.permutation(n)
+    speeds = rng.permutation(speeds)
+    out = []
+    t = 0.3
+    for k, i in enumerate(order):
+        x, y = pts[i]
+        out.append(PlannedStroke(round(t, 6), float(x), float(y), float(speeds[k])))
+        t += spacing_s * rng.uniform(1.0, 1.1)
+    return tuple(out)
+
+
+def strokes_session(racket_id: str, seed: int):
+    """Simulate a session of strokes; returns a session.SynthSession."""
+    from recordings.synth.session import (Channel, SynthSession, _rigid_truth, i_gr_note,
+                                          modes_truth)
+
+    rng = np.random.default_rng(seed)
+    basis = free_free_basis(racket_id)
+    law = tuned_contact_law()
+    arm = tissue_for(basis, tune_hand(basis, ArmParameters()))
+    system = coupled_system(basis, arm)
+    f_hh, z_hh = hand_held_modes(system)
+    flex = np.arange(basis.n_rigid, len(basis.f_hz))
+    sigma_hh = 2 * np.pi * f_hh[flex] * z_hh[flex]
+    spacing = max(0.4, 5.0 / sigma_hh.min())
+    geom = basis.model.geom
+    plan = plan_strokes(geom, rng, spacing_s=spacing)
+    fs_os = FS_HZ * daq.OVERSAMPLE
+    duration = plan[-1].t_s + spacing + 0.1
+    n_total = int(np.ceil(duration * FS_HZ)) * daq.OVERSAMPLE
+    grip = np.zeros(n_total)
+    wrist = np.zeros(n_total)
+    n_resp = int(min(10.0 / sigma_hh.min(), 2.5 * spacing) * fs_os)
+    strokes_truth = []
+    events = []
+    for k, ps in enumerate(plan):
+        n0 = int(np.ceil((ps.t_s - 0.01) * fs_os))
+        n_len = min(n_resp, n_total - n0)
+        res = simulate_stroke(system, law, ps.x_m, ps.y_m, ps.speed_m_s,
+                              t_start_s=n0 / fs_os - ps.t_s, fs_hz=fs_os, n_samples=n_len)
+        grip[n0:n0 + n_len] += res.grip_m_s2
+        wrist[n0:n0 + n_len] += res.wrist_m_s2
+        e = res.energy
+        balance = sum(v for key, v in e.items() if key != "initial_ball_j")
+        strokes_truth.append({
+            "t_s": ps.t_s, "x_mm": ps.x_m * 1e3, "y_mm": ps.y_m * 1e3,
+            "speed_m_s": ps.speed_m_s, "contact_time_s": res.contact_time_s,
+            "peak_force_n": res.peak_force_n, "cor": res.cor,
+            "ball_rebound_m_s": res.ball_rebound_m_s,
+            "energy_j": e, "energy_balance_error_j": balance - e["initial_ball_j"],
+            "momentum_kg_m_s": res.momentum,
+        })
+        label = f"S{k + 1:02d}"
+        ann = {"relative_speed_m_s": round(ps.speed_m_s + rng.normal(0, RADAR_SPEED_SD_M_S), 2),
+               "impact_x_mm": round((ps.x_m + rng.normal(0, CAMERA_XY_SD_M)) * 1e3, 1),
+               "impact_y_mm": round((ps.y_m + rng.normal(0, CAMERA_XY_SD_M)) * 1e3, 1),
+               "label": label}
+        t_ann = ps.t_s + float(rng.normal(0, TRIGGER_TIME_SD_S))
+        events.append(("stroke", t_ann, ann))
+        strokes_truth[-1].update({"label": label, "annotated_t_s": t_ann,
+                                  "annotated": {k2: v for k2, v in ann.items() if k2 != "label"}})
+    ref = reference_stroke(system, law)
+    ratio_ref = measured_decay_ratio(system, law, ref)
+    grip_d = daq.digitise(grip, full_scale=GRIP_FS_M_S2, noise_rms=GRIP_NOISE_M_S2, rng=rng,
+                          hum_amplitude=HUM_M_S2, fs_hz=FS_HZ)
+    wrist_d = daq.digitise(wrist, full_scale=WRIST_FS_M_S2, noise_rms=WRIST_NOISE_M_S2,
+                           rng=rng, hum_amplitude=HUM_M_S2, fs_hz=FS_HZ)
+    channels = (
+        Channel("grip", "acceleration", "m/s^2", GRIP_FS_M_S2, "G", grip_d,
+                sensor="virtual shock accelerometer on the handle bevel",
+                sensitivity="0.05 mV/(m/s^2)"),
+        Channel("wrist", "acceleration", "m/s^2", WRIST_FS_M_S2, "wrist", wrist_d,
+                sensor="virtual accelerometer strapped on the wrist (forearm side)",
+                sensitivity="1.02 mV/(m/s^2)"),
+    )
+    modes, cols = modes_truth(basis, 0.45 * FS_HZ, hand_held=z_hh[
+        [k for k in range(basis.n_rigid, len(basis.f_hz)) if basis.f_hz[k] <= 0.45 * FS_HZ]])
+    for m, k in zip(modes, cols):
+        m["f_hand_held_hz"] = float(f_hh[k])
+    g_phi = basis.shapes_at(*G_SENSOR_M)[cols]
+    consts = {"G": (g_phi * g_phi).tolist()}
+    for st in strokes_truth:
+        consts[st["label"]] = (g_phi * basis.shapes_at(st["x_mm"] * 1e-3, st["y_mm"] * 1e-3,
+                                                       frame_only=True)[cols]).tolist()
+    k1 = basis.labels.index("B1")
+    contact_f = 1.0 / (2.0 * float(np.median([s["contact_time_s"] for s in strokes_truth])))
+    truth = {
+        "racket": racket_id, "kind": "strokes", "seed": seed, "fs_hz": FS_HZ,
+        "modes": modes,
+        "modes_note": ("free-free flexible modes below 0.45 fs (f_hz, zeta: free-free); "
+                       "zeta_hand_held and f_hand_held_hz from the complex eigenvalues of "
+                       "the coupled racket-hand-arm system"),
+        "modal_constants": {"grip": consts},
+        "modal_constants_note": ("A = phi_G phi_j (1/kg), grip sensor at G (70 mm, +8 mm, +z) "
+                                 "to G and to each stroke's true impact point (label), frame "
+                                 "shapes (the contact acts on the frame)"),
+        "strokes": strokes_truth,
+        "hand_held_multiplier_mode1": float(z_hh[k1] / basis.zeta[k1]),
+        "wrist_decay_ratio": ratio_ref,
+        "wrist_decay_ratio_note": ("decay rate (strokes.decay_rate, band 0.6-1.5 f1) of the "
+                                   "wrist over the grip signal, reference stroke at the face "
+                                   "centre, 27 m/s, noise-free. A linear model cannot make "
+                                   "a mode decay faster at the wrist than at the grip; "
+                                   "Kawazoe's 3 is not reproduced (strokes.tissue_for)"),
+        "arm_effective_mass_kg": arm_apparent_mass_kg(system, contact_f),
+        "arm_effective_mass_note": (f"|F/a| of hand and arm for a rigid handle motion at "
+                                    f"{contact_f:.0f} Hz = 1/(2 T_c) of the median stroke; "
+                                    "arm_apparent_mass_kg_by_hz gives other frequencies; "
+                                    "the arm chain's total mass is arm_total_mass_kg"),
+        "arm_apparent_mass_kg_by_hz": {f"{f:g}": arm_apparent_mass_kg(system, f)
+                                       for f in (1, 5, 10, 20, 50, 100, 150, 200, 300)},
+        "arm_total_mass_kg": float(arm.m_hand_kg + arm.m_forearm_kg + arm.m_upper_arm_kg
+                                   + arm.m_tissue_kg),
+        "arm_parameters": {k2: float(v) for k2, v in vars(arm).items()},
+        "contact_law": {"p": law.p, "q": law.q, "k30_n_per_m_p": law.k30, "beta": law.beta,
+                        "ball_mass_kg": law.ball_mass_kg, "cor_clamped": law.e,
+                        "clamped_contact_time_s": {"20": law.clamped(20)["contact_time_s"],
+                                                   "30": law.clamped(30)["contact_time_s"]}},
+        "annotation_errors": {"xy_sd_mm": CAMERA_XY_SD_M * 1e3,
+                              "speed_sd_m_s": RADAR_SPEED_SD_M_S,
+                              "time_sd_s": TRIGGER_TIME_SD_S},
+        "sensors": {"grip": {"point": "G", "x_mm": G_SENSOR_M[0] * 1e3,
+                             "y_mm": G_SENSOR_M[1] * 1e3, "direction": "+z"},
+                    "wrist": {"point": "wrist", "on": "forearm at the wrist, via soft tissue",
+                              "direction": "+z"}},
+        "rigid_body": _rigid_truth(basis.model),
+        "first_bending_node_from_butt_mm": fm.first_bending_node_m(basis) * 1e3,
+        "swing_note": "no swing or gravity: the racket and arm are at rest before each impact",
+    }
+    note = i_gr_note(racket_id)
+    if note:
+        truth["I_GR_note"] = note
+    points = {"G": {"x_mm": G_SENSOR_M[0] * 1e3, "y_mm": G_SENSOR_M[1] * 1e3,
+                    "label": "grip accelerometer (bevel)"}}
+    return SynthSession("strokes", racket_id, FS_HZ, channels, tuple(events), points,
+                        basis.model.racket.properties_for_recording(), truth,
+                        tuple(n for n in (note,) if n))

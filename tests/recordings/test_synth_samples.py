@@ -1,0 +1,160 @@
+"""The sample recordings in recordings/samples/: present, valid, small, faithful, reproducible."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import recordings
+
+SAMPLES = Path(__file__).parents[2] / "recordings" / "samples"
+RACKETS = ("IS-10", "TSL", "EOS120A")
+NAMES = [f"{r}_{k}.mcap" for r in RACKETS for k in ("hammer", "strokes")]
+
+
+def _truth(name: str) -> dict:
+    return json.loads((SAMPLES / name.replace(".mcap", ".truth.json")).read_text())
+
+
+def test_manifest_lists_every_sample_with_its_checksum():
+    manifest = json.loads((SAMPLES / "MANIFEST.json").read_text())
+    entries = {e["file"]: e for e in manifest["recordings"]}
+    assert sorted(entries) == sorted(NAMES)
+    for name, e in entries.items():
+        data = (SAMPLES / name).read_bytes()
+        assert hashlib.sha256(data).hexdigest() == e["sha256"], name
+        assert e["command"].startswith("wristshock recordings synth --racket"), e
+        assert f"--seed {e['seed']}" in e["command"], e
+
+
+def test_samples_are_small_enough():
+    sizes = {n: (SAMPLES / n).stat().st_size for n in NAMES}
+    assert sum(sizes.values()) <= 30e6, sizes
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_sample_passes_check_and_hides_the_truth(name):
+    assert recordings.check(SAMPLES / name) == [], name
+    rec = recordings.read(SAMPLES / name)
+    assert rec.synthetic and rec.fs_hz >= 12800.0
+    text = json.dumps([rec.session, rec.points, rec.channels])
+    for word in ("fault", "double_hit", "zeta", "contact_time"):
+        assert word not in text, (name, word)
+
+
+@pytest.mark.parametrize("racket", RACKETS)
+def test_hammer_sample_layout(racket):
+    rec = recordings.read(SAMPLES / f"{racket}_hammer.mcap")
+    pts = rec.points
+    centre = [p for pid, p in pts.items() if pid.startswith("P")]
+    face = [p for pid, p in pts.items() if pid.startswith("F")]
+    assert len(centre) >= 25 and len(face) >= 8, (len(centre), len(face))
+    assert all(abs(p["y_mm"]) >= 40.0 for p in face)
+    xs = sorted(p["x_mm"] for p in centre)
+    assert xs[0] < 20.0 and xs[-1] > rec.racket_properties["length_mm"] - 20.0, xs
+    struck = [e["point"] for _, e in rec.events("point")]
+    assert "G" in struck and len(struck) == len(set(struck)) == len(centre) + len(face) + 1
+    assert {rec.channels[t]["point"] for t in rec.sensor_topics} == {"roving", "G", "T"}
+    truth = _truth(f"{racket}_hammer.mcap")
+    per_point = {}
+    for h in truth["hits"]:
+        per_point[h["point"]] = per_point.get(h["point"], 0) + 1
+    assert set(per_point.values()) == {3}, per_point
+    # the slowest mode has decayed to ~1 % before the next hit
+    slowest = min(2 * np.pi * m["f_hz"] * m["zeta"] for m in truth["modes"])
+    gaps = np.diff([h["t_s"] for h in truth["hits"]])
+    assert gaps.min() * slowest >= 4.5, (gaps.min(), slowest)
+
+
+def test_hammer_faults_present_labelled_and_visible():
+    rec = recordings.read(SAMPLES / "IS-10_hammer.mcap")
+    truth = _truth("IS-10_hammer.mcap")
+    hits = truth["hits"]
+    faults = [h["fault"] for h in hits]
+    n = len(hits)
+    assert faults.count("double_hit") >= max(1, round(n / 30) - 1), faults
+    assert faults.count("overload") >= 1 and faults.count("low_force") >= 1, faults
+    fs = rec.fs_hz
+    fs_n = rec.full_scale("hammer")
+    median = np.median([h["peak_force_n"] for h in hits if h["fault"] is None])
+    for h in hits:
+        _, f = rec.samples("hammer", h["t_s"] - 0.001, h["t_s"] + 0.012)
+        peak = np.abs(f).max()
+        if h["fault"] == "overload":
+            assert peak >= fs_n, (h, peak)
+        elif h["fault"] == "low_force":
+            assert peak < 0.05 * median, (h, peak)
+        elif h["fault"] == "double_hit":
+            i1 = int(np.argmax(f))
+            later = f[i1 + int((h["duration_s"] + 1e-3) * fs):]
+            assert later.max() > 0.1 * peak, (h, later.max(), peak)
+        else:
+            assert peak < fs_n and peak > 0.3 * median, (h, peak)
+
+
+@pytest.mark.parametrize("racket", RACKETS)
+def test_stroke_sample_truth(racket):
+    rec = recordings.read(SAMPLES / f"{racket}_strokes.mcap")
+    truth = _truth(f"{racket}_strokes.mcap")
+    strokes = truth["strokes"]
+    events = rec.events("stroke")
+    assert len(strokes) == len(events) >= 20
+    v = np.array([s["speed_m_s"] for s in strokes])
+    y = np.array([s["y_mm"] for s in strokes])
+    x = np.array([s["x_mm"] for s in strokes])
+    assert v.min() >= 20.0 and v.max() <= 35.0 and np.ptp(v) > 10.0, v
+    assert np.sum(np.abs(y) >= 30.0) >= 4 and np.sum(np.abs(y) < 5.0) >= 4, y
+    assert np.ptp(x[np.abs(y) < 5.0]) > 150.0, x
+    for s, (t_ann, ev) in zip(strokes, events):
+        assert abs(t_ann - s["t_s"]) < 0.005, (t_ann, s["t_s"])
+        assert abs(ev["relative_speed_m_s"] - s["speed_m_s"]) < 2.5, (ev, s["speed_m_s"])
+        assert abs(s["energy_balance_error_j"]) < 1e-6 * s["energy_j"]["initial_ball_j"]
+        mom = s["momentum_kg_m_s"]
+        np.testing.assert_allclose(mom["at_separation"], mom["before"], rtol=1e-6)
+    np.testing.assert_allclose(truth["hand_held_multiplier_mode1"], 2.5, rtol=1e-3)
+    assert all("zeta_hand_held" in m for m in truth["modes"])
+    for topic in rec.sensor_topics:
+        _, vals = rec.samples(topic)
+        assert np.all(np.isfinite(vals)) and np.abs(vals).max() < rec.full_scale(topic)
+
+
+@pytest.mark.slow
+def test_regenerated_sample_has_the_same_content(tmp_path):
+    """Deterministic given the seed: remake TSL_hammer with the manifest's seed and compare."""
+    from recordings.synth.session import make_session, write_session
+
+    manifest = json.loads((SAMPLES / "MANIFEST.json").read_text())
+    entry = next(e for e in manifest["recordings"] if e["file"] == "TSL_hammer.mcap")
+    out = tmp_path / "TSL_hammer.mcap"
+    write_session(make_session("TSL", "hammer_test", entry["seed"]), out,
+                  generator=entry["command"])
+    a, b = recordings.read(SAMPLES / entry["file"]), recordings.read(out)
+    assert a.session == b.session and a.points == b.points and a.channels == b.channels
+    for topic in a.sensor_topics:
+        # identical on the machine that made them; another CPU's BLAS may round a sample to
+        # the neighbouring 24-bit step, hence one step of tolerance
+        step = 2 * a.full_scale(topic) / 2**24
+        np.testing.assert_allclose(a.samples(topic)[1], b.samples(topic)[1], rtol=0,
+                                   atol=1.01 * step, err_msg=topic)
+    assert a.events("point") == b.events("point")
+    _assert_same_json(json.loads(out.with_name("TSL_hammer.truth.json").read_text()),
+                      _truth("TSL_hammer.mcap"))
+
+
+def _assert_same_json(x, y, where="truth"):
+    if isinstance(x, dict):
+        assert sorted(x) == sorted(y), where
+        for k in x:
+            _assert_same_json(x[k], y[k], f"{where}.{k}")
+    elif isinstance(x, list):
+        assert len(x) == len(y), where
+        for i, (u, v) in enumerate(zip(x, y)):
+            _assert_same_json(u, v, f"{where}[{i}]")
+    elif isinstance(x, float):
+        np.testing.assert_allclose(x, y, rtol=1e-9, atol=1e-12, err_msg=where)
+    else:
+        assert x == y, where

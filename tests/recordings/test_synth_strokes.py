@@ -1,0 +1,79 @@
+"""The stroke simulation of the virtual lab: conservation laws, contact, hand-held damping."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from recordings.synth import strokes as st
+from recordings.synth.contact import tuned_contact_law
+
+
+@pytest.fixture(scope="module")
+def tsl_system():
+    basis = st.free_free_basis("TSL")
+    arm = st.tissue_for(basis, st.tune_hand(basis, st.ArmParameters()))
+    return st.coupled_system(basis, arm)
+
+
+@pytest.fixture(scope="module")
+def strokes(tsl_system):
+    law = tuned_contact_law()
+    geom = tsl_system.basis.model.geom
+    cases = [(geom.face_centre_m, 0.0, 20.0), (geom.face_centre_m, 0.0, 30.0),
+             (geom.face_centre_m + 0.1, 0.05, 35.0), (geom.bridge_m + 0.04, -0.03, 25.0)]
+    return [(c, st.simulate_stroke(tsl_system, law, *c, t_start_s=-0.002, fs_hz=51200.0,
+                                   n_samples=4000)) for c in cases]
+
+
+def test_momentum_conserved(strokes):
+    for case, res in strokes:
+        p0, p1 = res.momentum["before"], res.momentum["at_separation"]
+        np.testing.assert_allclose(p1, p0, rtol=1e-6, err_msg=f"stroke {case}")
+
+
+def test_energy_balance_closes(strokes):
+    for case, res in strokes:
+        e = dict(res.energy)
+        e0 = e.pop("initial_ball_j")
+        assert all(v >= -1e-12 for v in e.values()), (case, e)
+        np.testing.assert_allclose(sum(e.values()), e0, rtol=1e-6, err_msg=f"{case}: {e}")
+        # the contact returns e^2 of what it stores, and it stores at most the ball energy
+        assert 0.05 * e0 < e["dissipated_contact_j"] <= (1 - 0.82**2) * e0 * 1.0001, (case, e)
+
+
+def test_contact_time_and_cor_on_the_racket(strokes):
+    law = tuned_contact_law()
+    for (x, y, v), res in strokes:
+        clamped = law.clamped(v)
+        ratio = res.contact_time_s / clamped["contact_time_s"]
+        # a free racket is lighter than a clamped head: shorter contact, lower COR
+        assert 0.75 < ratio < 1.05, ((x, y, v), res.contact_time_s, clamped)
+        assert 0.3 < res.cor < 0.82, ((x, y, v), res.cor)
+        assert 300.0 < res.peak_force_n < 3000.0, ((x, y, v), res.peak_force_n)
+
+
+def test_no_nan_and_signals_start_at_impact(strokes):
+    for case, res in strokes:
+        for sig in (res.grip_m_s2, res.wrist_m_s2, res.force_n):
+            assert np.all(np.isfinite(sig)), case
+        before = res.t_s < 0
+        assert np.all(res.grip_m_s2[before] == 0.0), case
+        assert np.abs(res.grip_m_s2).max() > 100.0, case
+
+
+def test_hand_held_damping_of_first_mode(tsl_system):
+    basis = tsl_system.basis
+    f, z = st.hand_held_modes(tsl_system)
+    k1 = basis.labels.index("B1")
+    np.testing.assert_allclose(z[k1] / basis.zeta[k1], st.HAND_HELD_MULTIPLIER, rtol=1e-3)
+    # the hand barely moves the first frequency (published: about the same as free-free)
+    np.testing.assert_allclose(f[k1], basis.f_hz[k1], rtol=0.05)
+    flex = np.arange(basis.n_rigid, len(basis.f_hz))
+    assert np.all(z[flex] >= basis.zeta[flex] * 0.999), z[flex] / basis.zeta[flex]
+
+
+def test_arm_apparent_mass_tends_to_arm_mass(tsl_system):
+    arm = tsl_system.arm
+    total = arm.m_hand_kg + arm.m_forearm_kg + arm.m_upper_arm_kg + arm.m_tissue_kg
+    np.testing.assert_allclose(st.arm_apparent_mass_kg(tsl_system, 0.05), total, rtol=0.02)

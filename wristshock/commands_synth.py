@@ -1,0 +1,131 @@
+"""``wristshock recordings synth``: the virtual lab on the command line.
+
+``synth --racket ID --kind hammer_test|strokes -o OUT.mcap [--seed N]`` simulates one session
+and writes OUT.mcap with OUT.truth.json beside it; ``synth --all -o DIR`` makes the six sample
+recordings (one hammer test and one stroke session per catalogue racket, fixed seeds) with
+``DIR/MANIFEST.json`` (file, command, seed, sha256 of each). Both print how long they took.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+#: The fixed seeds of the sample recordings: (racket, kind) -> seed.
+SAMPLE_SEEDS = {
+    ("IS-10", "hammer_test"): 101, ("TSL", "hammer_test"): 102, ("EOS120A", "hammer_test"): 103,
+    ("IS-10", "strokes"): 201, ("TSL", "strokes"): 202, ("EOS120A", "strokes"): 203,
+}
+_FILE_SUFFIX = {"hammer_test": "hammer", "strokes": "strokes"}
+
+
+def sample_name(racket: str, kind: str) -> str:
+    """File name of a sample recording: ``IS-10_hammer.mcap``, ``TSL_strokes.mcap``."""
+    return f"{racket}_{_FILE_SUFFIX[kind]}.mcap"
+
+
+def single_command(racket: str, kind: str, out: str, seed: int) -> str:
+    return f"wristshock recordings synth --racket {racket} --kind {kind} -o {out} --seed {seed}"
+
+
+def register(subparsers) -> None:
+    """Add ``synth`` to the ``wristshock recordings`` subcommands."""
+    from recordings.synth.catalogue import RACKETS
+
+    p = subparsers.add_parser(
+        "synth", help="simulate a hammer test or a stroke session (the virtual lab)",
+        description="Simulate a roving-hammer test or a session of strokes of a catalogue "
+        "racket and write it as a recording, with the ground truth in OUT.truth.json beside "
+        "it (only tests read the truth). --all makes the six sample recordings and their "
+        "MANIFEST.json in the directory given by -o.")
+    p.add_argument("--racket", choices=sorted(RACKETS), help="catalogue racket")
+    p.add_argument("--kind", choices=("hammer_test", "strokes"), help="what to simulate")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="the recording to write (.mcap); with --all a directory")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--all", action="store_true",
+                   help="make all sample recordings (fixed seeds) into the directory OUT")
+    p.add_argument("--only", choices=("hammer_test", "strokes"), default=None,
+                   help="with --all: make only this kind (the manifest keeps the others)")
+    p.set_defaults(func=run_synth)
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _one(racket: str, kind: str, out: Path, seed: int, command: str) -> list[str]:
+    from recordings.synth.session import make_session, write_session
+
+    if out.suffix != ".mcap":
+        raise ValueError(f"-o must name a .mcap file, got {str(out)!r}")
+    if not out.parent.is_dir():
+        raise FileNotFoundError(f"-o: directory {str(out.parent)!r} does not exist")
+    session = make_session(racket, kind, seed)
+    write_session(session, out, generator=command)
+    return list(session.notes)
+
+
+def run_synth(args) -> int:
+    t0 = time.perf_counter()
+    if args.all:
+        out_dir = Path(args.output)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        manifest_path = out_dir / "MANIFEST.json"
+        old = {}
+        if manifest_path.exists():
+            old = {e["file"]: e for e in json.loads(manifest_path.read_text())["recordings"]}
+        entries = []
+        notes: list[str] = []
+        for (racket, kind), seed in SAMPLE_SEEDS.items():
+            name = sample_name(racket, kind)
+            path = out_dir / name
+            if args.only is None or kind == args.only:
+                t1 = time.perf_counter()
+                cmd = single_command(racket, kind, name, seed)
+                notes += _one(racket, kind, path, seed, cmd)
+                print(f"{name}: {os.path.getsize(path) / 1e6:.2f} MB in "
+                      f"{time.perf_counter() - t1:.1f} s")
+            if path.exists():
+                truth = path.with_name(name[:-5] + ".truth.json")
+                entries.append({"file": name, "truth": truth.name, "racket": racket,
+                                "kind": kind, "seed": seed,
+                                "command": single_command(racket, kind, name, seed),
+                                "bytes": os.path.getsize(path), "sha256": _sha256(path),
+                                "truth_sha256": _sha256(truth)})
+            elif name in old:
+                entries.append(old[name])
+        manifest = {"description": "sample recordings of the virtual lab (recordings/synth); "
+                    "run the command in this directory to remake a file",
+                    "all_command": f"wristshock recordings synth --all -o {args.output}",
+                    "recordings": entries}
+        fd, tmp = tempfile.mkstemp(dir=out_dir, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(json.dumps(manifest, indent=1) + "\n")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, manifest_path)
+        total = sum(e["bytes"] for e in entries)
+        for n in dict.fromkeys(notes):
+            print(f"note: {n}")
+        print(f"{len(entries)} recordings, {total / 1e6:.2f} MB in all; "
+              f"took {time.perf_counter() - t0:.1f} s", file=sys.stdout)
+        return 0
+    if args.racket is None or args.kind is None:
+        raise ValueError("synth needs --racket and --kind (or --all)")
+    out = Path(args.output)
+    notes = _one(args.racket, args.kind, out, args.seed,
+                 single_command(args.racket, args.kind, args.output, args.seed))
+    for n in notes:
+        print(f"note: {n}")
+    print(f"wrote {out} ({os.path.getsize(out) / 1e6:.2f} MB) and "
+          f"{out.name[:-5]}.truth.json; took {time.perf_counter() - t0:.1f} s")
+    return 0
