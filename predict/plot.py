@@ -5,9 +5,6 @@ Every function returns the matplotlib Figure; ``path`` (optional) writes it atom
 
 from __future__ import annotations
 
-import os
-import tempfile
-from pathlib import Path
 
 import matplotlib
 
@@ -17,6 +14,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from predict.catalog import Racket  # noqa: E402
+from recordings.files import atomic_path  # noqa: E402
 from predict.stroke import predict_strokes  # noqa: E402
 from predict.sweep import SweetSpots  # noqa: E402
 
@@ -24,16 +22,8 @@ from predict.sweep import SweetSpots  # noqa: E402
 def _save(fig, path):
     if path is None:
         return
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def close(*figures) -> None:

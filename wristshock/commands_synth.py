@@ -8,13 +8,13 @@ recordings (one hammer test and one stroke session per catalogue racket, fixed s
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+from recordings.files import sha256_file, write_text_atomic
 
 #: The fixed seeds of the sample recordings: (racket, kind) -> seed.
 SAMPLE_SEEDS = {
@@ -55,13 +55,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=run_synth)
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
 
 def _one(racket: str, kind: str, out: Path, seed: int, command: str) -> list[str]:
     from recordings.synth.session import make_session, write_session
@@ -100,19 +93,15 @@ def run_synth(args) -> int:
                 entries.append({"file": name, "truth": truth.name, "racket": racket,
                                 "kind": kind, "seed": seed,
                                 "command": single_command(racket, kind, name, seed),
-                                "bytes": os.path.getsize(path), "sha256": _sha256(path),
-                                "truth_sha256": _sha256(truth)})
+                                "bytes": os.path.getsize(path), "sha256": sha256_file(path),
+                                "truth_sha256": sha256_file(truth)})
             elif name in old:
                 entries.append(old[name])
         manifest = {"description": "sample recordings of the virtual lab (recordings/synth); "
                     "run the command in this directory to remake a file",
                     "all_command": f"wristshock recordings synth --all -o {args.output}",
                     "recordings": entries}
-        fd, tmp = tempfile.mkstemp(dir=out_dir, suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            f.write(json.dumps(manifest, indent=1) + "\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, manifest_path)
+        write_text_atomic(manifest_path, json.dumps(manifest, indent=1) + "\n")
         total = sum(e["bytes"] for e in entries)
         for n in dict.fromkeys(notes):
             print(f"note: {n}")

@@ -31,7 +31,6 @@ and how each column was mapped (``import_channels``, JSON).
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import math
 import os
@@ -57,6 +56,7 @@ from recordings.importers._source import (
     SourceData,
     check_readable,
 )
+from recordings.files import sha256_file
 from recordings.importers._time import parse_iso
 from recordings.importers.csv import read_csv
 from recordings.importers.lvm import read_lvm
@@ -220,13 +220,6 @@ class ImportResult:
         return self.n_samples / self.fs_hz
 
 
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for piece in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(piece)
-    return digest.hexdigest()
-
 
 def _mapping_arg(value, option: str) -> dict | None:
     """A dict, or an iterable of ``COLUMN=VALUE`` strings (as the command line gives)."""
@@ -375,7 +368,7 @@ def import_file(path, out_path, *, kind: str | None = None, racket: str = "unkno
         "description": source.metadata.get("description")
         or f"imported from {path.name} ({source.format_detail})",
         "import_source": path.name,
-        "import_source_sha256": _sha256(path),
+        "import_source_sha256": sha256_file(path),
         "import_format": source.format_detail,
         "import_channels": json.dumps(channel_summary, separators=(",", ":")),
         "import_notes": json.dumps([n.text for n in notes]),
