@@ -1,7 +1,86 @@
-"""Subcommands of `wristshock` (group: ident). Filled in by the ident work."""
+"""Subcommands of `wristshock` (group: ident): modal identification of a hammer test."""
 
 from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
 
 
 def register(subparsers) -> None:
     """Add this group's subcommands to the `wristshock` parser."""
+    p = subparsers.add_parser(
+        "ident",
+        help="modal identification of a hammer test (or of UFF 58 FRFs) into MODEL.json",
+        description=(
+            "Find and check the hammer hits, form H1 FRFs, fit a global rational-fraction "
+            "polynomial over model orders, select the stable physical modes, fit the modal "
+            "constants and write MODEL.json (format wristshock-modal/1). RECORDING is a "
+            "hammer_test MCAP file or a UFF file (.uff/.unv) of FRFs (dataset 58)."
+        ),
+    )
+    p.add_argument("recording", metavar="RECORDING", help="hammer_test MCAP recording or UFF 58 FRF file")
+    p.add_argument("-o", "--output", metavar="MODEL.json", required=True, help="the modal model to write")
+    p.add_argument("--band", nargs=2, type=float, metavar=("LO", "HI"), default=None,
+                   help="fitted band in Hz (default 80 Hz to min(1200 Hz, 0.4 fs) for a "
+                        "recording, all lines of a FRF file)")
+    p.add_argument("--max-order", type=int, default=None, metavar="N",
+                   help="highest model order of the stabilization diagram (poles; default 60)")
+    p.add_argument("--plots", metavar="DIR", default=None,
+                   help="also write the FRF, stabilization, mode-shape and MAC figures into DIR")
+    p.add_argument("--uff", metavar="PREFIX", default=None,
+                   help="also write PREFIX_modes.uff (UFF 55) and PREFIX_frfs.uff (UFF 58)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(func=run_ident)
+
+
+def _summary(model) -> str:
+    lines = []
+    header = f"{'mode':>4} {'f_hz':>10} {'95% CI f_hz':>23} {'zeta_%':>8} {'95% CI zeta_%':>17}"
+    mpc_cols = [c for c in model.modes.columns if c.startswith("mpc_")]
+    header += "".join(f" {c:>8}" for c in mpc_cols)
+    lines.append(header)
+    for k, row in model.modes.iterrows():
+        line = (f"{k + 1:>4} {row['f_hz']:>10.3f} "
+                f"{row['f_ci95_lo_hz']:>11.3f}-{row['f_ci95_hi_hz']:<11.3f} "
+                f"{100 * row['zeta']:>8.4f} "
+                f"{100 * row['zeta_ci95_lo']:>8.4f}-{100 * row['zeta_ci95_hi']:<8.4f}")
+        line += "".join(f" {row[c]:>8.4f}" for c in mpc_cols)
+        lines.append(line)
+    hits = model.quality.get("hits")
+    if hits:
+        rejected = ", ".join(f"{k} {v}" for k, v in hits["rejected"].items() if v) or "none"
+        lines.append(f"hits: {hits['used']} used of {hits['detected']}; rejected: {rejected}")
+    corr = model.quality.get("frf_correlation", [])
+    if corr:
+        worst = min(corr, key=lambda c: c["frac"])
+        lines.append(f"FRF fit: worst correlation {worst['frac']:.4f} "
+                     f"({worst['response']}/{worst['point']}) of {len(corr)} FRFs")
+    prov = model.provenance
+    lines.append(f"band {prov['band_hz'][0]:g}-{prov['band_hz'][1]:g} Hz, max order "
+                 f"{prov['max_order']}, {model.n_modes} modes")
+    return "\n".join(lines)
+
+
+def run_ident(args: argparse.Namespace) -> int:
+    from ident.identify import identify_detailed
+
+    result = identify_detailed(args.recording, band_hz=args.band, max_order=args.max_order,
+                               progress=not args.no_progress)
+    out = result.model.save(args.output)
+    print(_summary(result.model))
+    print(f"wrote {out}")
+    if args.uff:
+        from ident.uff import write_frfs, write_modes
+
+        prefix = Path(args.uff)
+        if result.model.n_modes:
+            print(f"wrote {write_modes(prefix.with_name(prefix.name + '_modes.uff'), result.model)}")
+        print(f"wrote {write_frfs(prefix.with_name(prefix.name + '_frfs.uff'), result.frfs, points=result.model.points)}")
+    if args.plots:
+        from ident import plot
+
+        for path in plot.write_all(result, args.plots):
+            print(f"wrote {path}")
+    sys.stdout.flush()
+    return 0

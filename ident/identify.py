@@ -1,0 +1,323 @@
+"""From a hammer test (or measured FRFs) to a ModalModel: the whole data reduction.
+
+``identify(source)`` dispatches on the source like MNE's ``read_raw``: a ``hammer_test``
+recording (path to an MCAP file or a ``recordings.Recording``) or a UFF file of FRFs (dataset
+58). Steps: hits -> quality checks -> windows -> H1 FRFs -> global RFP over model orders ->
+stabilization diagram -> automatic pole selection -> modal constants (LSFD with residuals) ->
+bootstrap intervals -> :class:`ident.ModalModel`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ident import hits as hits_mod
+from ident.constants import ConstantsFit, fit_constants
+from ident.frf import FRFSet, frfs_from_hits
+from ident.model import ModalModel
+from ident.rfp import RFP, check_band
+from ident.uncertainty import bootstrap_intervals
+
+try:  # the tool version for the provenance
+    from importlib.metadata import version as _pkg_version
+
+    TOOL_VERSION = _pkg_version("wristshock")
+except Exception:  # noqa: BLE001 - not installed: still usable from a checkout
+    TOOL_VERSION = "unknown"
+
+UFF_SUFFIXES = {".uff", ".unv", ".uf"}
+DEFAULT_MAX_ORDER = 60
+FIT_BAND_MARGIN = 1.2
+
+
+class IdentError(ValueError):
+    """A source that cannot be identified (names the file, the rule and the value)."""
+
+
+@dataclass(frozen=True)
+class IdentResult:
+    """Everything the identification produced (the plots and the report use it)."""
+
+    model: ModalModel
+    frfs: FRFSet            # all lines
+    band_hz: tuple
+    rfp: RFP
+    constants: ConstantsFit
+    hits: pd.DataFrame | None
+    source: str
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _auto_tau_s(resp: np.ndarray, fs_hz: float, target: float = 0.001) -> float | None:
+    """The weakest exponential window that brings the records' tails to ``target`` of their
+    start (None when the responses have decayed that far already)."""
+    n = resp.shape[-1]
+    k = max(8, n // 20)
+    head = np.sqrt(np.mean(resp[..., :k] ** 2 + resp[..., k:2 * k] ** 2, axis=-1) / 2)
+    tail = np.sqrt(np.mean(resp[..., -k:] ** 2, axis=-1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = float(np.nanmedian(tail / head))
+    if not np.isfinite(ratio) or ratio <= target:
+        return None
+    record_s = n / fs_hz
+    return record_s / np.log(ratio / target)
+
+
+def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None,
+                        progress=None):
+    """Hits, checks and H1 FRFs of a ``hammer_test`` recording: ``(frfs, hit_table, points,
+    responses)``."""
+    where = str(getattr(rec, "path", "<recording>"))
+    if rec.kind != "hammer_test":
+        raise IdentError(f"{where}: ident needs a recording of kind 'hammer_test', got {rec.kind!r}")
+    force_topic, resp_topics = None, []
+    for topic, meta in rec.channels.items():
+        if meta.get("quantity") == "force":
+            if force_topic is not None:
+                raise IdentError(f"{where}: more than one force channel ({force_topic}, {topic})")
+            force_topic = topic
+        elif meta.get("quantity") == "acceleration":
+            resp_topics.append(topic)
+    if force_topic is None:
+        raise IdentError(f"{where}: a hammer test needs a force channel (quantity 'force'), "
+                         f"found {sorted(rec.channels)}")
+    if not resp_topics:
+        raise IdentError(f"{where}: a hammer test needs an acceleration channel, found none")
+    fs_hz = float(rec.fs_hz)
+    _, force = rec.samples(force_topic)
+    responses, full_scale, names = {}, {"hammer": rec.full_scale(force_topic)}, []
+    for topic in resp_topics:
+        point = rec.channels[topic].get("point", topic.rsplit("/", 1)[-1])
+        if point in responses:
+            raise IdentError(f"{where}: two response channels at point {point!r}")
+        _, x = rec.samples(topic)
+        if x.size != force.size:
+            raise IdentError(f"{where}: channel {topic} has {x.size} samples, the force "
+                             f"{force.size}; ident needs gap-free channels of equal length")
+        responses[point] = x
+        full_scale[point] = rec.full_scale(topic)
+        names.append(point)
+    if progress is not None:
+        progress.set_postfix_str("hits")
+    events = [(t, e.get("point")) for t, e in rec.events("/events/point")]
+    if not events:
+        raise IdentError(f"{where}: no /events/point events: the hits cannot be attributed to points")
+    table = hits_mod.find_hits(force, fs_hz, responses=responses, full_scale=full_scale,
+                               point_events=events, settings=hit_settings)
+    hit_points = set(table.loc[table["accepted"], "point"])
+    driving = [r for r in names if r in hit_points]
+    if not driving:
+        raise IdentError(
+            f"{where}: no driving point: no accepted hit at a response point {names} "
+            f"(accepted hits at {sorted(hit_points)}); mode shapes cannot be scaled")
+    for point in sorted(set(p for _, p in events) - hit_points):
+        rows = table[table["point"] == point]
+        why = ", ".join(f"{k} {v}" for k, v in rows["drop_reason"].value_counts().items())
+        warnings.warn(f"{where}: point {point} has no accepted hit ({why or 'no hit'}); it is "
+                      "left out of the model", stacklevel=3)
+    force_rec, resp_rec, used = hits_mod.cut_records(table, force, responses)
+    if used.empty:
+        raise IdentError(f"{where}: no accepted hit")
+    tau_s = _auto_tau_s(resp_rec, fs_hz)
+    pulse = float(used["pulse_width_s"].max())
+    pre = table.attrs["pretrigger_s"]
+    frfs = frfs_from_hits(
+        force_rec, resp_rec, list(used["point"]), names, fs_hz, tau_s=tau_s,
+        force_end_s=pre + 2 * pulse + 0.001, force_taper_s=0.001,
+        meta={"source": where, "fs_hz": fs_hz})
+    points = {p: dict(v) for p, v in rec.points.items()}
+    for r in names:
+        if r not in points:
+            raise IdentError(f"{where}: response point {r!r} is not in the points metadata")
+    return frfs, table, points, names
+
+
+def _default_band(frfs: FRFSet, from_recording: bool) -> tuple[float, float]:
+    if not from_recording:
+        return float(frfs.freq_hz[0]), float(frfs.freq_hz[-1])
+    fs_hz = float(frfs.meta.get("fs_hz", 2 * frfs.freq_hz[-1]))
+    return 80.0, float(min(1200.0, 0.4 * fs_hz))
+
+
+def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = False,
+                      n_boot: int = 20, hit_settings=None) -> IdentResult:
+    """:func:`identify` returning every intermediate result (FRFs, hits, diagram, fit)."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=6, desc="ident", unit="step", disable=not progress, leave=False)
+    try:
+        return _identify(source, band_hz, max_order, bar, n_boot, hit_settings)
+    finally:
+        bar.close()
+
+
+def _identify(source, band_hz, max_order, bar, n_boot, hit_settings) -> IdentResult:
+    import recordings
+
+    sha = None
+    if isinstance(source, (str, os.PathLike)):
+        path = Path(source)
+        if not path.exists():
+            raise FileNotFoundError(f"{path}: no such file")
+        sha = _sha256(path)
+        if path.suffix.lower() in UFF_SUFFIXES:
+            from ident.uff import read_frfs
+
+            frfs, points = read_frfs(path)
+            table, responses, rec_racket = None, list(dict.fromkeys(frfs.responses)), path.stem
+        else:
+            rec = recordings.read(path)
+            frfs, table, points, responses = frfs_from_recording(rec, hit_settings=hit_settings,
+                                                                 progress=bar)
+            rec_racket = rec.racket_id
+        where = str(path)
+    elif hasattr(source, "kind") and hasattr(source, "samples"):
+        frfs, table, points, responses = frfs_from_recording(source, hit_settings=hit_settings,
+                                                             progress=bar)
+        rec_racket = source.racket_id
+        where = str(getattr(source, "path", "<recording>"))
+        path = getattr(source, "path", None)
+        sha = _sha256(Path(path)) if path is not None and Path(path).is_file() else None
+    else:
+        raise IdentError(f"source must be a path (MCAP recording or UFF 58 file) or a "
+                         f"recordings.Recording, got {type(source).__name__}")
+    bar.update(1)
+    # the driving point of a FRF file: a response that was also hit
+    if table is None and not any(r in frfs.points for r in responses):
+        raise IdentError(f"{where}: no driving point: no FRF has the same response and "
+                         f"force point (responses {responses}, points {sorted(set(frfs.points))})")
+    band = check_band(frfs, band_hz if band_hz is not None else _default_band(frfs, table is not None))
+    order = DEFAULT_MAX_ORDER if max_order is None else int(max_order)
+    bar.set_postfix_str("poles")
+    # Fit a band 20 % wider than the one reported (as far as the data go): a strong mode just
+    # outside the reported band is then a mode of the fit, not a residual term it cannot be.
+    top = float(frfs.freq_hz[-1])
+    if table is not None:
+        top = min(top, 0.45 * float(frfs.meta.get("fs_hz", 2 * top)))
+    fit_band = (band[0] / FIT_BAND_MARGIN, max(band[1], min(band[1] * FIT_BAND_MARGIN, top)))
+    est = RFP(band_hz=fit_band, max_order=order).fit(frfs)
+    bar.update(1)
+    modes = est.modes_
+    keep = np.flatnonzero((modes["f_hz"] >= band[0]) & (modes["f_hz"] <= band[1])) \
+        if len(modes) else np.zeros(0, int)
+    if keep.size == 0:
+        warnings.warn(f"{where}: no stable mode found in {band[0]:g}-{band[1]:g} Hz", stacklevel=3)
+    data = frfs.band(est.band_hz_)
+    bar.set_postfix_str("constants")
+    fit = fit_constants(data, est.poles_) if len(modes) else None
+    bar.update(1)
+    bar.set_postfix_str("bootstrap")
+    if keep.size and n_boot > 0:
+        ci = bootstrap_intervals(
+            data, orders=[o for o in est.orders_ if o >= int(modes["first_order"].iloc[keep].min())],
+            ref_poles=est.poles_[keep], system=est.system_,
+            synthesized=fit.synthesized, components=est.components_, n_boot=n_boot)
+    else:
+        ci = pd.DataFrame(index=range(keep.size),
+                          columns=["f_ci95_lo_hz", "f_ci95_hi_hz", "zeta_ci95_lo", "zeta_ci95_hi"],
+                          dtype=float)
+    bar.update(1)
+    model = _build_model(frfs, est, fit, ci, table, points, responses, rec_racket, where, sha,
+                         band, order, keep, fit_band)
+    bar.update(2)
+    return IdentResult(model=model, frfs=frfs, band_hz=band, rfp=est, constants=fit,
+                       hits=table, source=where)
+
+
+def _build_model(frfs, est, fit, ci, table, points, responses, racket, where, sha, band, order,
+                 keep, fit_band):
+    modes = est.modes_.iloc[keep]
+    table_modes = pd.DataFrame({
+        "f_hz": modes["f_hz"].to_numpy(float),
+        "zeta": modes["zeta"].to_numpy(float),
+        "f_ci95_lo_hz": ci["f_ci95_lo_hz"].to_numpy(float),
+        "f_ci95_hi_hz": ci["f_ci95_hi_hz"].to_numpy(float),
+        "zeta_ci95_lo": ci["zeta_ci95_lo"].to_numpy(float),
+        "zeta_ci95_hi": ci["zeta_ci95_hi"].to_numpy(float),
+        "f_spread_hz": modes["f_spread_hz"].to_numpy(float),
+        "zeta_spread": modes["zeta_spread"].to_numpy(float),
+        "n_stable_orders": modes["n_stable"].to_numpy(int),
+    })
+    if fit is not None:
+        for response in responses:
+            rows = fit.mpc[fit.mpc["response"] == response].sort_values("mode")
+            table_modes[f"mpc_{response}"] = rows["mpc"].to_numpy(float)[keep]
+        constants = fit.table()
+        renumber = {int(k): i for i, k in enumerate(keep)}
+        constants = constants[constants["mode"].isin(list(renumber))].copy()
+        constants["mode"] = constants["mode"].map(renumber).astype(int)
+        constants = constants.reset_index(drop=True)
+        correlation = [
+            {"response": r, "point": p, "frac": float(c), "nrmse": float(e)}
+            for r, p, c, e in fit.correlation[["response", "point", "frac", "nrmse"]].itertuples(
+                index=False)]
+    else:
+        constants = pd.DataFrame({"response": pd.Series(dtype=str), "point": pd.Series(dtype=str),
+                                  "mode": pd.Series(dtype=int), "A_per_kg": pd.Series(dtype=float)})
+        correlation = []
+    used_points = sorted(set(frfs.points) | set(responses))
+    model_points = {p: {"x_mm": float(points[p]["x_mm"]), "y_mm": float(points[p].get("y_mm", 0.0)),
+                        "label": str(points[p].get("label", ""))} for p in used_points}
+    quality = {"frf_correlation": correlation}
+    if table is not None:
+        quality["hits"] = hits_mod.hit_counts(table)
+        quality["hits"]["by_point"] = {
+            str(p): {"used": int(g["accepted"].sum()), "rejected": int((~g["accepted"]).sum())}
+            for p, g in table.groupby("point")}
+    provenance = {
+        "source": where, "sha256": sha, "band_hz": [float(band[0]), float(band[1])],
+        "fit_band_hz": [float(fit_band[0]), float(fit_band[1])],
+        "modes_outside_band_hz": [float(f) for i, f in enumerate(est.modes_["f_hz"])
+                                  if i not in set(keep.tolist())],
+        "max_order": int(est.orders_[-1]), "requested_max_order": int(order),
+        "orders": [int(o) for o in est.orders_],
+        "method": "global RFP (orthonormal polynomials, Sanathanan-Koerner weights), "
+                  "stabilization diagram, LSFD with residuals",
+        "frf_kind": frfs.kind, "estimator": frfs.meta.get("estimator", "given"),
+        "exp_window_tau_s": float(1.0 / frfs.decay_rate_1_s) if frfs.decay_rate_1_s > 0 else None,
+        "tool": "wristshock ident", "tool_version": TOOL_VERSION,
+    }
+    return ModalModel(racket=str(racket), points=model_points, responses=list(responses),
+                      modes=table_modes, modal_constants=constants, provenance=provenance,
+                      quality=quality)
+
+
+def identify(source, *, band_hz=None, max_order=None, progress: bool = False) -> ModalModel:
+    """Modal identification of a hammer test or of measured FRFs.
+
+    Parameters
+    ----------
+    source : path or recordings.Recording
+        A ``hammer_test`` MCAP recording, or a UFF file (``.uff``/``.unv``) of FRFs (dataset
+        58, func_type 4).
+    band_hz : (lo, hi), optional
+        The fitted band; default 80 Hz to min(1200 Hz, 0.4 fs) for a recording, all lines of
+        a FRF file.
+    max_order : int, optional
+        Highest model order of the stabilization diagram (number of poles, default 60); capped
+        with a warning when the band has too few lines.
+    progress : bool
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    ModalModel
+        Modes sorted by frequency (window-corrected damping, 95 % intervals, spread across
+        orders, MPC), real modal constants in 1/kg of the receptance convention.
+    """
+    return identify_detailed(source, band_hz=band_hz, max_order=max_order,
+                             progress=progress).model

@@ -1,0 +1,175 @@
+"""Figures a modal engineer looks at: FRF with coherence and the fit, stabilization diagram,
+mode shapes along the racket, MAC matrix. Matplotlib with the Agg backend, files written
+atomically (temporary name in the same folder, then renamed)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ident.stabilization import mac_matrix
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    finally:
+        _plt().close(fig)
+    return path
+
+
+def plot_frf(result, response: str, point: str, ax=None):
+    """Magnitude of one measured FRF, the synthesized fit over the band, and the coherence."""
+    plt = _plt()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+    else:
+        fig = ax.figure
+    frfs = result.frfs
+    i = frfs.index(response, point)
+    unit = {"accelerance": "m/s$^2$/N", "mobility": "m/s/N", "receptance": "m/N"}[frfs.kind]
+    ax.semilogy(frfs.freq_hz, np.abs(frfs.frf[i]), color="0.3", lw=0.8, label="measured")
+    fit = result.constants
+    if fit is not None:
+        j = [k for k, (r, p) in enumerate(zip(fit.responses, fit.points))
+             if r == response and p == point][0]
+        frac = fit.correlation["frac"].iloc[j]
+        ax.semilogy(fit.freq_hz, np.abs(fit.synthesized[j]), color="C3", lw=1.0,
+                    label=f"model (correlation {frac:.4f})")
+        for f in result.model.f_hz:
+            ax.axvline(f, color="C0", lw=0.5, alpha=0.5)
+    ax.set_xlim(0, min(frfs.freq_hz[-1], 1.3 * result.band_hz[1]))
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel(f"|H| ({unit})")
+    ax.set_title(f"FRF {response}/{point}")
+    ax.legend(loc="upper left", fontsize=8)
+    if frfs.coherence is not None:
+        ax2 = ax.twinx()
+        ax2.plot(frfs.freq_hz, frfs.coherence[i], color="C2", lw=0.6, alpha=0.7)
+        ax2.set_ylim(0, 1.05)
+        ax2.set_ylabel("coherence", color="C2")
+    return fig
+
+
+def plot_stabilization(result, ax=None):
+    """Poles per order over the driving-point FRF: stable ones filled, selected modes lines."""
+    plt = _plt()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 5))
+    else:
+        fig = ax.figure
+    d = result.rfp.diagram_
+    styles = {"new": ("x", "0.6"), "f": ("o", "0.6"), "fd": ("s", "C1"), "fv": ("^", "C0"),
+              "s": ("o", "C3")}
+    labels = {"new": "new", "f": "stable f", "fd": "stable f, zeta", "fv": "stable f, vector",
+              "s": "stable"}
+    for status, (marker, color) in styles.items():
+        sel = d[d["status"] == status]
+        if len(sel):
+            if marker == "x":
+                ax.scatter(sel["f_hz"], sel["order"], marker=marker, s=14, c=color,
+                           label=labels[status], linewidths=0.8)
+            else:
+                filled = status in ("s", "fv")
+                ax.scatter(sel["f_hz"], sel["order"], marker=marker, s=14,
+                           facecolors=color if filled else "none", edgecolors=color,
+                           label=labels[status], linewidths=0.8)
+    for f in result.model.f_hz:
+        ax.axvline(f, color="C3", lw=0.6, alpha=0.4)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("model order")
+    ax.set_xlim(*result.band_hz)
+    ax.legend(loc="lower right", fontsize=8)
+    ax2 = ax.twinx()
+    frfs = result.frfs.band(result.band_hz)
+    ax2.semilogy(frfs.freq_hz, np.sqrt(np.mean(np.abs(frfs.frf) ** 2, axis=0)), color="0.5", lw=0.6)
+    ax2.set_yticks([])
+    ax.set_title("stabilization diagram (RMS of all FRFs behind)")
+    return fig
+
+
+def plot_mode_shapes(model, response: str | None = None, ax=None):
+    """Mass-normalised mode shapes of the centreline points (y = 0) along the racket."""
+    plt = _plt()
+    response = response or model.responses[0]
+    shapes = model.mode_shapes(response)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+    else:
+        fig = ax.figure
+    x = np.array([model.points[p]["x_mm"] for p in shapes.index])
+    y = np.array([model.points[p].get("y_mm", 0.0) for p in shapes.index])
+    on_axis = np.abs(y) < 1e-6
+    order = np.argsort(x)
+    order = order[on_axis[order]] if on_axis.sum() >= 2 else order
+    for k in range(model.n_modes):
+        phi = shapes[k].to_numpy(float)
+        ax.plot(x[order], phi[order], marker="o", ms=3, label=f"{model.f_hz[k]:.1f} Hz")
+    ax.axhline(0, color="0.5", lw=0.5)
+    ax.set_xlabel("x from the butt (mm)")
+    ax.set_ylabel(r"$\phi$ (1/$\sqrt{kg}$)")
+    ax.set_title(f"mode shapes (row {response})")
+    ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
+def plot_mac(model, response: str | None = None, ax=None):
+    """Auto-MAC of the identified mode shapes."""
+    plt = _plt()
+    response = response or model.responses[0]
+    shapes = model.constants(response).to_numpy(float).T
+    m = mac_matrix(shapes, shapes)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(5.5, 4.8))
+    else:
+        fig = ax.figure
+    im = ax.imshow(m, vmin=0, vmax=1, cmap="viridis")
+    labels = [f"{f:.0f}" for f in model.f_hz]
+    ax.set_xticks(range(len(labels)), labels, rotation=90, fontsize=7)
+    ax.set_yticks(range(len(labels)), labels, fontsize=7)
+    for i in range(m.shape[0]):
+        for j in range(m.shape[1]):
+            ax.text(j, i, f"{m[i, j]:.2f}", ha="center", va="center", fontsize=6,
+                    color="w" if m[i, j] < 0.5 else "k")
+    fig.colorbar(im, ax=ax)
+    ax.set_title(f"auto-MAC (row {response})")
+    return fig
+
+
+def write_all(result, directory) -> list[Path]:
+    """All figures of one identification into ``directory``; returns the paths written."""
+    directory = Path(directory)
+    out = []
+    model = result.model
+    response = model.responses[0]
+    driving = response if response in result.frfs.points else result.frfs.points[0]
+    out.append(_save(plot_frf(result, response, driving), directory / f"frf_{response}_{driving}.png"))
+    for r in model.responses:
+        for p in dict.fromkeys(result.frfs.points):
+            if (r, p) != (response, driving):
+                out.append(_save(plot_frf(result, r, p), directory / f"frf_{r}_{p}.png"))
+    out.append(_save(plot_stabilization(result), directory / "stabilization.png"))
+    if model.n_modes:
+        out.append(_save(plot_mode_shapes(model, response), directory / "mode_shapes.png"))
+        out.append(_save(plot_mac(model, response), directory / "mac.png"))
+    return out

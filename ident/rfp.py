@@ -1,0 +1,500 @@
+"""Global rational-fraction polynomial (RFP) fit: one denominator common to all FRFs.
+
+Notes
+-----
+Model of FRF r (any kind, in the data's own units), with ``s = i w``::
+
+    H_r(s) ~ N_r(s) / D(s),   D(s) = sum_k a_k q_k(s/w_s),   N_r(s) = sum_j b_rj p_j(s/w_s)
+
+with real coefficients a, b_r, so that H(-i w) = conj(H(i w)). The poles are the roots of D,
+common to all FRFs (Richardson and Formenti, IMAC 1982 and 1985). The linearised error
+``N_r - H_r D`` is minimised in least squares over the band, with ``a_m = 1`` (m = model order
+= degree of D = number of poles; the numerator has the same degree, which lets it carry the
+residual terms of the modes outside the band).
+
+Conditioning. The bases ``p_j`` and ``q_k`` are polynomials with real coefficients that are
+orthonormal on the band's lines (and their mirror images on the negative axis) under the real
+inner product ``<u, v> = Re sum_f w_f u_f conj(v_f)``: ``p`` with weight ``w_f``, ``q`` with
+weight ``w_f sum_r |H_r(f)|^2``. That is Richardson and Formenti's Forsythe construction,
+computed by Arnoldi with re-orthogonalisation (Brubeck, Nakatsukasa and Trefethen, "Vandermonde
+with Arnoldi", SIAM Review 2021) instead of the three-term recurrence, which loses
+orthogonality at high degree. The polynomials are never converted to the power basis: the roots
+of D come from the eigenvalues of the confederate (Hessenberg) matrix of the ``q`` recurrence.
+Orthonormal ``p`` eliminates each FRF's numerator analytically, leaving the small
+``(m+1) x (m+1)`` common-denominator problem ``(I - sum_r X_r^T X_r) a = 0`` with
+``X_r = Re(P^H W H_r Q)``; the per-FRF blocks ``X_r`` are built once for the highest order and
+every lower order uses their leading sub-blocks (and cumulative sums of their products), so
+a stabilization diagram over many orders costs little more than the highest order alone.
+
+Accuracy at high order. The linearised error carries the factor |D|, which varies by many
+decades over the band at high order; one or more Sanathanan-Koerner re-weightings (lines
+weighted by 1/|D_prev|^2, with the bases re-orthonormalised under that weight) remove it, so a
+synthetic set with 40 modes comes back to 1e-9 at order 80 (tests/ident/test_rfp.py).
+
+Speed. The FRFs are first replaced by their principal FRFs (real orthogonal combinations
+that keep all but 1e-7 of the energy; a real combination of FRFs has the same denominator and
+the common-denominator problem is invariant under such a mixing), so the cost grows with the
+number of modes rather than the number of FRFs; the bases keep only the non-zero half of their
+values (a real-coefficient orthogonal polynomial on the imaginary axis is even or odd).
+
+This module is plain numerics (no matplotlib); the estimator :class:`RFP` follows the
+scikit-learn shape (``__init__`` stores, ``fit`` validates and returns ``self``, results end in
+``_``).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pandas as pd
+
+from ident.frf import FRFSet, correct_poles, poles_to_f_zeta
+
+
+class RFPError(ValueError):
+    """A bad RFP request: names the argument, the rule and the value."""
+
+
+class NotFittedError(RFPError, AttributeError):
+    """An RFP estimator used before ``fit``."""
+
+
+# ---------------------------------------------------------------------------- bases
+def parity_signs(n: int) -> np.ndarray:
+    """s_k = (-1)^floor(k/2): ``i^k = s_k`` for even k and ``s_k i`` for odd k."""
+    k = np.arange(n)
+    return np.where((k // 2) % 2 == 0, 1.0, -1.0)
+
+
+def orthonormal_basis(z: np.ndarray, start: np.ndarray, rho: np.ndarray, degree: int):
+    """Real-coefficient polynomials orthonormal on ``z`` (points on the imaginary axis).
+
+    The inner product is ``<u, v> = Re sum_f rho_f u_f conj(v_f)`` on the *scaled* values
+    ``u_k = start * q_k(z)`` (``start = sqrt(w)``, the square root of the line weights), so a
+    weight with a huge range (the Sanathanan-Koerner weight 1/|D|^2) never under- or
+    overflows.
+
+    On the imaginary axis a real-coefficient polynomial orthogonal to all lower degrees has
+    the parity of its degree, so ``u_k = i^k a_k`` with ``a_k`` real: the basis is kept as the
+    real rows ``a`` (degree+1, n_points), multiplication by ``z = i y`` is ``a -> y a`` with
+    the degree raised by one, and vectors of different parity are orthogonal by construction
+    (Forsythe's recurrence, here with full re-orthogonalisation against the vectors of the
+    same parity). Returns ``a``, ``hess`` (degree+1, degree) with ``z q_k = sum_j hess[j, k]
+    q_j`` and the constant ``q0 = q_0``.
+    """
+    z = np.asarray(z, complex)
+    start = np.asarray(start, float)
+    rho = np.asarray(rho, float)
+    n = z.size
+    if 2 * n <= degree:
+        raise RFPError(
+            f"a polynomial basis of degree {degree} needs more than {degree // 2} frequency "
+            f"lines, got {n}"
+        )
+    if np.any(z.real != 0):
+        raise RFPError("orthonormal_basis expects points on the imaginary axis (s = i w)")
+    y = z.imag
+    a = np.zeros((degree + 1, n))
+    hess = np.zeros((degree + 1, max(degree, 1)))
+    q0 = 1.0 / np.sqrt(np.sum(rho * start**2))
+    a[0] = q0 * start
+    for k in range(degree):
+        u = y * a[k]
+        same = np.arange((k + 1) % 2, k + 1, 2)  # lower degrees of the parity of k+1
+        basis = a[same]
+        norm0 = np.sqrt(np.dot(rho * u, u))
+        coef_sum = np.zeros(same.size)
+        for _ in range(2):  # classical Gram-Schmidt, a second time when the first lost much
+            coef = basis @ (rho * u)
+            u -= coef @ basis
+            coef_sum += coef
+            norm = np.sqrt(np.dot(rho * u, u))
+            if norm > 0.5 * norm0:  # Kahan-Parlett: no cancellation, orthogonal enough
+                break
+            norm0 = norm
+        if not np.isfinite(norm) or norm <= 1e-300:
+            raise RFPError(f"the polynomial basis broke down at degree {k + 1} (too few lines)")
+        # z q_k = i^(k+1) (y a_k) = sum_j c_j i^(k+1) a_j + ...: h_jk = i^(k+1-j) c_j, real
+        hess[same, k] = np.where(((k + 1 - same) // 2) % 2 == 0, 1.0, -1.0) * coef_sum
+        hess[k + 1, k] = norm
+        a[k + 1] = u / norm
+    return a, hess, q0
+
+
+def basis_values(a: np.ndarray) -> np.ndarray:
+    """The complex scaled values ``u_k = i^k a_k`` (n_points, degree+1) of a parity basis."""
+    return (a * (1j ** np.arange(a.shape[0]))[:, None]).T
+
+
+def evaluate_basis(hess: np.ndarray, q0: float, z: np.ndarray, degree: int) -> np.ndarray:
+    """The orthonormal basis of :func:`orthonormal_basis` at new points ``z`` (n, degree+1)."""
+    z = np.asarray(z, complex).ravel()
+    out = np.empty((z.size, degree + 1), complex)
+    out[:, 0] = q0
+    for k in range(degree):
+        v = z * out[:, k] - out[:, : k + 1] @ hess[: k + 1, k]
+        out[:, k + 1] = v / hess[k + 1, k]
+    return out
+
+
+# ---------------------------------------------------------------------------- the system
+@dataclass(frozen=True)
+class RFPSystem:
+    """The reduced normal-equation blocks of one FRF set and band, up to ``max_order``."""
+
+    freq_hz: np.ndarray
+    omega_scale: float
+    p_hess: np.ndarray
+    p_q0: float
+    q_hess: np.ndarray
+    q_q0: float
+    x_blocks: np.ndarray  # (n_frf, max_order+1, max_order+1): Re(P^H W H_r Q)
+    max_order: int
+    n_frf: int
+    line_weights: np.ndarray  # the weights of the lines in freq_hz (SK weights, or 1)
+    gram_cum: np.ndarray | None = None  # [n] = sum_r X_r[:n+1]^T X_r[:n+1] (all orders at once)
+    t_matrix: np.ndarray | None = None  # sum_r Re((H_r Q)^H W H_r Q); None: the identity
+    bases: tuple | None = None  # the real parity rows of p and q (orthonormal_basis), for reuse
+
+    def solve(self, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Poles (rad/s, all roots of D), denominator a (order+1,), numerators b (n_frf, order+1)."""
+        m = int(order)
+        if not 1 <= m <= self.max_order:
+            raise RFPError(f"order must be in 1..{self.max_order}, got {m}")
+        mat = -self.gram_cum[m, : m + 1, : m + 1]
+        if self.t_matrix is None:
+            mat[np.diag_indices(m + 1)] += 1.0
+        else:
+            mat += self.t_matrix[: m + 1, : m + 1]
+        try:
+            a_low = np.linalg.solve(mat[:m, :m], -mat[:m, m])
+        except np.linalg.LinAlgError:
+            a_low = np.linalg.lstsq(mat[:m, :m], -mat[:m, m], rcond=None)[0]
+        a = np.append(a_low, 1.0)
+        colleague = self.q_hess[:m, :m].copy()
+        colleague[:, m - 1] -= self.q_hess[m, m - 1] * a_low
+        poles = np.linalg.eigvals(colleague) * self.omega_scale
+        b = self.x_blocks[:, : m + 1, : m + 1] @ a
+        return poles, a, b
+
+    def numerators_at(self, b: np.ndarray, poles: np.ndarray) -> np.ndarray:
+        """N_r(poles) (n_frf, n_poles): proportional to the residues, so the modal vector."""
+        n = b.shape[1] - 1
+        basis = evaluate_basis(self.p_hess, self.p_q0, np.asarray(poles) / self.omega_scale, n)
+        return b @ basis.T
+
+
+def build_system(frfs: FRFSet, max_order: int, *, line_weights: np.ndarray | None = None,
+                 frf_weights: np.ndarray | None = None,
+                 reuse: "RFPSystem | None" = None) -> RFPSystem:
+    """Bases and blocks for ``frfs`` (already cut to the band) up to ``max_order``.
+
+    ``line_weights`` (n_freq,) weight the equations of each line (default 1);
+    ``frf_weights`` (n_frf,) scale each FRF. ``reuse``: take the bases (and line weights) of
+    another system on the same lines (a bootstrap replicate of its data), so that only the
+    blocks are formed; the denominator basis is then not exactly orthonormal for these data
+    and the Gram matrix ``t_matrix`` is kept.
+    """
+    freq = frfs.freq_hz
+    if freq.size == 0 or freq[0] <= 0:
+        raise RFPError("the FRF set must have lines, all above 0 Hz, to fit")
+    max_order = int(max_order)
+    h = frfs.frf
+    if frf_weights is not None:
+        h = h * np.asarray(frf_weights, float)[:, None]
+    if reuse is not None:
+        if reuse.bases is None or reuse.freq_hz.size != freq.size or max_order > reuse.max_order:
+            raise RFPError("reuse needs a system on the same lines, of at least this order")
+        vp, vq = (b[: max_order + 1] for b in reuse.bases)
+        p_hess, p_q0, q_hess, q_q0 = reuse.p_hess, reuse.p_q0, reuse.q_hess, reuse.q_q0
+        w = reuse.line_weights
+        omega_scale = reuse.omega_scale
+    else:
+        w = np.ones(freq.size) if line_weights is None else np.asarray(line_weights, float)
+        good = np.all(np.isfinite(h), axis=0) & np.isfinite(w)
+        if not np.all(good):
+            freq, h, w = freq[good], h[:, good], w[good]
+        omega_scale = 2 * np.pi * freq[-1]
+        z = 1j * freq / freq[-1]
+        sqrt_w = np.sqrt(w)
+        vp, p_hess, p_q0 = orthonormal_basis(z, sqrt_w, np.ones(freq.size), max_order)
+        power = np.sum(np.abs(h) ** 2, axis=0)
+        vq, q_hess, q_q0 = orthonormal_basis(z, sqrt_w, power, max_order)
+    # X_r[i, j] = Re sum_f conj(p_i) H_r q_j with p_i = i^i a_i, q_j = i^j b_j: with the
+    # signs s_k of parity_signs, s_i s_j times sum a_i b_j of hr (i, j of equal parity),
+    # -hi (i even, j odd) or hi (i odd, j even); four real BLAS products, stacked over r
+    n_frf, m1 = h.shape[0], max_order + 1
+    sign = parity_signs(m1)[:, None]
+    ps, qs = sign * vp, sign * vq
+    ev, od = np.arange(0, m1, 2), np.arange(1, m1, 2)
+    hr = np.ascontiguousarray(h.real)[:, None, :]
+    hi = np.ascontiguousarray(h.imag)[:, None, :]
+    x = np.empty((n_frf, m1, m1))
+
+    def block(weight, rows_p, rows_q):
+        g = (weight * qs[rows_q][None]).reshape(n_frf * rows_q.size, -1)
+        return (g @ ps[rows_p].T).reshape(n_frf, rows_q.size, rows_p.size).transpose(0, 2, 1)
+
+    x[:, ev[:, None], ev[None, :]] = block(hr, ev, ev)
+    x[:, od[:, None], od[None, :]] = block(hr, od, od)
+    x[:, ev[:, None], od[None, :]] = -block(hi, ev, od)
+    x[:, od[:, None], ev[None, :]] = block(hi, od, ev)
+    # sum_r X_r[:n+1, :]^T X_r[:n+1, :] for every numerator degree n: cumulative sums over the
+    # numerator index of the per-row products, so that each order's reduced matrix is a slice
+    rows = np.ascontiguousarray(x.transpose(1, 0, 2))  # (m+1, R, m+1)
+    gram_cum = np.cumsum(rows.transpose(0, 2, 1) @ rows, axis=0)
+    t_matrix = None
+    if reuse is not None:
+        power = np.sum(np.abs(h) ** 2, axis=0)
+        qs_sign = parity_signs(m1)[:, None] * vq
+        t_matrix = (qs_sign * power) @ qs_sign.T
+        odd_even = (np.arange(m1)[:, None] + np.arange(m1)[None, :]) % 2 == 1
+        t_matrix[odd_even] = 0.0  # different parity: orthogonal exactly
+    return RFPSystem(freq, omega_scale, p_hess, p_q0, q_hess, q_q0, x, max_order, n_frf, w,
+                     gram_cum, t_matrix, (vp, vq))
+
+
+def sk_weights(freq_hz: np.ndarray, poles: np.ndarray) -> np.ndarray:
+    """Sanathanan-Koerner line weights 1/|D(i w)|^2 from the roots of D, scaled to max 1
+    (computed in logarithms: |D| spans hundreds of decades at high order)."""
+    s = 2j * np.pi * np.asarray(freq_hz, float)
+    log_d = np.sum(np.log(np.abs(s[:, None] - np.asarray(poles)[None, :])), axis=1)
+    return np.exp(-2.0 * (log_d - log_d.min()))
+
+
+def build_system_sk(frfs: FRFSet, max_order: int, *, iterations: int = 1, rtol: float = 1e-7,
+                    frf_weights: np.ndarray | None = None,
+                    first_order: int | None = None) -> RFPSystem:
+    """:func:`build_system` with Sanathanan-Koerner iterations at ``max_order``.
+
+    The linearised error ``N - H D`` carries the factor |D|, which at high order varies by
+    many decades across the band, so that part of the band drops out of the fit; weighting the
+    lines by 1/|D_prev|^2 (D of the previous iteration) makes the error that of the FRF itself.
+    The first D comes from an unweighted fit at ``first_order`` (default a third of
+    ``max_order``: its poles only have to put the weights' peaks at the resonances; on every
+    other line when the band has lines to spare), the
+    following ones from ``max_order``. The weights of the last iteration are kept for every
+    order of the diagram.
+    """
+    if iterations <= 0:
+        return build_system(frfs, max_order, frf_weights=frf_weights)
+    order0 = max(2, max_order // 3) if first_order is None else int(first_order)
+    order0 = min(order0, max_order)
+    # the first, rough D from every other line when there are plenty (half the cost)
+    coarse = frfs
+    if frfs.freq_hz.size >= 4 * (order0 + 1):
+        coarse = replace(frfs, freq_hz=frfs.freq_hz[::2], frf=frfs.frf[:, ::2], coherence=None,
+                         h2=None, hit_spectra=None)
+    system = build_system(coarse, order0, frf_weights=frf_weights)
+    poles = system.solve(order0)[0]
+    prev = None
+    for it in range(int(iterations)):
+        system = build_system(frfs, max_order, line_weights=sk_weights(frfs.freq_hz, poles),
+                              frf_weights=frf_weights)
+        if it == iterations - 1:
+            break
+        poles = system.solve(max_order)[0]
+        upper = np.sort_complex(poles[poles.imag > 0])
+        if prev is not None and prev.size == upper.size and upper.size and np.all(
+                np.abs(upper - prev) <= rtol * np.abs(upper)):
+            break
+        prev = upper
+    return system
+
+
+def compress(frfs: FRFSet, tol: float) -> tuple[FRFSet, np.ndarray]:
+    """Principal FRFs: real orthogonal combinations of the FRFs that keep all but ``tol`` of
+    their energy over the band, and the (n_frf, k) basis ``u`` (``H ~ u @ H_principal``).
+
+    A real combination of FRFs with one denominator has that denominator too, and the
+    common-denominator problem sums over the FRFs a quantity invariant under a real orthogonal
+    mixing of them, so the fit of all FRFs and of all their principal FRFs are the same; the
+    components dropped hold only noise (and ``tol`` of the energy). It makes the fit's cost
+    grow with the number of modes instead of the number of FRFs.
+    """
+    h = frfs.frf
+    gram = h.real @ h.real.T + h.imag @ h.imag.T
+    vals, vecs = np.linalg.eigh(gram)
+    vals, vecs = vals[::-1], vecs[:, ::-1]
+    total = max(float(np.sum(vals)), 1e-300)
+    tail = np.concatenate([np.cumsum(vals[::-1])[::-1], [0.0]]) / total  # energy left out
+    k = int(np.argmax(tail[1:] <= tol)) + 1 if tol > 0 else h.shape[0]
+    k = min(max(k, 1), h.shape[0])
+    u = vecs[:, :k]
+    principal = replace(frfs, frf=u.T @ h, responses=("principal",) * k,
+                        points=tuple(f"PC{i + 1}" for i in range(k)), coherence=None, h2=None,
+                        n_averages=(), hit_spectra=None)
+    return principal, u
+
+
+def max_order_for(frfs: FRFSet) -> int:
+    """The highest order the band's lines support (numerator and denominator of that degree
+    need fewer unknowns than half the real equations of one FRF)."""
+    return max(1, frfs.freq_hz.size // 2 - 1)
+
+
+def check_band(frfs: FRFSet, band_hz) -> tuple[float, float]:
+    """Validate ``band_hz`` against the data: ``0 <= lo < hi <= highest line``."""
+    top = float(frfs.freq_hz[-1])
+    if band_hz is None:
+        return float(frfs.freq_hz[0]), top
+    try:
+        lo, hi = (float(v) for v in band_hz)
+    except (TypeError, ValueError):
+        raise RFPError(f"band_hz must be two numbers (lo, hi), got {band_hz!r}") from None
+    fs_hz = frfs.meta.get("fs_hz") if frfs.meta else None
+    if not (0 <= lo < hi):
+        raise RFPError(f"band_hz must satisfy 0 <= low < high, got ({lo}, {hi})")
+    df = float(frfs.freq_hz[1] - frfs.freq_hz[0]) if frfs.freq_hz.size > 1 else 0.0
+    if hi > top + df:
+        if fs_hz is not None and hi > fs_hz / 2:
+            where = f"Nyquist {fs_hz / 2:g} Hz (fs_hz {fs_hz:g})"
+        else:
+            where = f"the highest FRF line {top:g} Hz"
+        raise RFPError(f"band_hz high edge {hi:g} Hz is beyond {where}; got ({lo}, {hi})")
+    hi = min(hi, top)
+    return lo, hi
+
+
+def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float = 0.0):
+    """For each order: physical-looking poles in the band (upper half plane, decaying after the
+    window correction) and their modal vectors.
+
+    Returns a list of ``(order, poles_measured, shapes)`` with ``poles_measured`` in rad/s of
+    the (windowed) data and ``shapes`` (n_poles, n_frf), the numerators at the poles.
+    """
+    lo, hi = band_hz
+    picked = []
+    for m in orders:
+        poles, a, b = system.solve(int(m))
+        f_hz = np.abs(poles) / (2 * np.pi)
+        keep = (poles.imag > 0) & (f_hz >= lo) & (f_hz <= hi)
+        keep &= correct_poles(poles, decay_rate_1_s).real < 0
+        sel = poles[keep]
+        picked.append((int(m), sel[np.argsort(sel.imag)], b))
+    # the numerator basis at every selected pole of every order, in one pass
+    every = np.concatenate([sel for _, sel, _ in picked]) if picked else np.zeros(0, complex)
+    degree = max((b.shape[1] - 1 for _, _, b in picked), default=0)
+    basis = evaluate_basis(system.p_hess, system.p_q0, every / system.omega_scale, degree)
+    out, start = [], 0
+    for m, sel, b in picked:
+        vals = basis[start:start + sel.size, : b.shape[1]]
+        start += sel.size
+        out.append((m, sel, vals @ b.T))
+    return out
+
+
+# ---------------------------------------------------------------------------- estimator
+class RFP:
+    """Global RFP with a stabilization diagram and automatic selection of the physical poles.
+
+    Parameters
+    ----------
+    band_hz : (lo, hi) or None (all lines of the set).
+    max_order : highest model order (number of poles, the degree of the common denominator).
+    min_order : lowest order of the diagram.
+    order_step : step between orders (2: one mode more each order).
+    tol_f, tol_zeta, tol_mac : stability tolerances between consecutive orders.
+    min_fraction : a mode must be stable in at least this fraction of the orders.
+    sk_iterations : Sanathanan-Koerner re-weightings at ``max_order`` (0: plain linearised LS).
+    compress_tol : fit the principal FRFs that keep all but this fraction of the energy
+        (see :func:`compress`; 0: fit every FRF as it is).
+
+    Attributes (after ``fit``)
+    --------------------------
+    modes_ : DataFrame ``f_hz``, ``zeta`` (window-corrected), ``f_spread_hz``, ``zeta_spread``,
+        ``n_stable``, ``pole_re``, ``pole_im`` (measured, windowed-data pole in rad/s).
+    poles_ : complex poles of the structure (rad/s, window-corrected), one per mode.
+    diagram_ : the stabilization diagram (DataFrame, see :mod:`ident.stabilization`).
+    components_ : (n_frf, k) the principal-FRF basis fitted (identity without compression).
+    system_ : the reduced normal equations (for reuse at other orders).
+    band_hz_, orders_ : what was fitted.
+    """
+
+    def __init__(self, band_hz=None, max_order: int = 60, *, min_order: int = 2,
+                 order_step: int = 2, tol_f: float = 0.01, tol_zeta: float = 0.05,
+                 tol_mac: float = 0.98, min_fraction: float = 0.4, sk_iterations: int = 1,
+                 compress_tol: float = 1e-7):
+        self.band_hz = band_hz
+        self.max_order = max_order
+        self.min_order = min_order
+        self.order_step = order_step
+        self.tol_f = tol_f
+        self.tol_zeta = tol_zeta
+        self.tol_mac = tol_mac
+        self.min_fraction = min_fraction
+        self.sk_iterations = sk_iterations
+        self.compress_tol = compress_tol
+
+    def fit(self, frfs: FRFSet) -> "RFP":
+        from ident import stabilization  # the diagram module uses no RFP internals
+
+        if not isinstance(frfs, FRFSet):
+            raise RFPError(f"fit expects an ident.frf.FRFSet, got {type(frfs).__name__}")
+        band = check_band(frfs, self.band_hz)
+        data = frfs.band(band)
+        if data.freq_hz.size < 4:
+            raise RFPError(f"band_hz {band} holds {data.freq_hz.size} lines; at least 4 are needed")
+        max_order = int(self.max_order)
+        if max_order < 2:
+            raise RFPError(f"max_order must be >= 2, got {self.max_order!r}")
+        limit = max_order_for(data)
+        if max_order > limit:
+            warnings.warn(
+                f"max_order {max_order} is too high for the {data.freq_hz.size} lines in band "
+                f"{band[0]:g}-{band[1]:g} Hz; using max_order {limit} instead",
+                stacklevel=2,
+            )
+            max_order = limit
+        orders = list(range(max(1, int(self.min_order)), max_order + 1, max(1, int(self.order_step))))
+        if orders[-1] != max_order:
+            orders.append(max_order)
+        if self.compress_tol and self.compress_tol > 0 and data.n_frf > 1:
+            fitted, basis = compress(data, float(self.compress_tol))
+        else:
+            fitted, basis = data, np.eye(data.n_frf)
+        system = build_system_sk(fitted, max_order, iterations=self.sk_iterations)
+        per_order = poles_over_orders(system, orders, band, data.decay_rate_1_s)
+        diagram, shapes = stabilization.stabilization_diagram(
+            per_order, decay_rate_1_s=data.decay_rate_1_s, tol_f=self.tol_f,
+            tol_zeta=self.tol_zeta, tol_mac=self.tol_mac)
+        modes = stabilization.select_modes(diagram, shapes, min_fraction=self.min_fraction,
+                                           decay_rate_1_s=data.decay_rate_1_s)
+        self.system_ = system
+        self.components_ = basis
+        self.orders_ = orders
+        self.band_hz_ = band
+        self.diagram_ = diagram
+        self.shapes_ = shapes
+        self.modes_ = modes
+        self.poles_ = correct_poles(modes["pole_re"].to_numpy() + 1j * modes["pole_im"].to_numpy(),
+                                    data.decay_rate_1_s)
+        self.decay_rate_1_s_ = data.decay_rate_1_s
+        return self
+
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "modes_"):
+            raise NotFittedError("this RFP estimator is not fitted yet; call fit(frfs) first")
+
+    def poles_at(self, order: int) -> np.ndarray:
+        """All poles of the fit at one order (structure, window-corrected, rad/s)."""
+        self._check_fitted()
+        return correct_poles(self.system_.solve(order)[0], self.decay_rate_1_s_)
+
+    def predict(self, freq_hz, order: int | None = None) -> np.ndarray:
+        """The rational fraction N_r/D of the windowed data at ``freq_hz`` (n_frf, n_freq),
+        at ``order`` (default the highest)."""
+        self._check_fitted()
+        m = self.system_.max_order if order is None else int(order)
+        _, a, b = self.system_.solve(m)
+        z = 2j * np.pi * np.asarray(freq_hz, float) / self.system_.omega_scale
+        p = evaluate_basis(self.system_.p_hess, self.system_.p_q0, z, m)
+        q = evaluate_basis(self.system_.q_hess, self.system_.q_q0, z, m)
+        return self.components_ @ ((b @ p.T) / (q @ a)[None, :])
+
+
+def modes_table(poles: np.ndarray) -> pd.DataFrame:
+    f_hz, zeta = poles_to_f_zeta(poles)
+    return pd.DataFrame({"f_hz": f_hz, "zeta": zeta})
