@@ -1,7 +1,293 @@
-"""Subcommands of `wristshock` (group: validate). Filled in by the validate work."""
+"""Subcommands of `wristshock` (group: validate): ``fit-damping`` (and ``report``, ``demo``).
+
+``register`` adds every subcommand of the group; each has its own ``register_*`` function so
+that the pieces can be written (and tested) apart.
+"""
 
 from __future__ import annotations
+
+import argparse
+import hashlib
+import sys
+from pathlib import Path
+
+from wristshock import __version__
 
 
 def register(subparsers) -> None:
     """Add this group's subcommands to the `wristshock` parser."""
+    register_fit_damping(subparsers)
+    register_report(subparsers)
+    register_demo(subparsers)
+
+
+# ---------------------------------------------------------------------- fit-damping
+def register_fit_damping(subparsers) -> argparse.ArgumentParser:
+    """``wristshock fit-damping STROKES.mcap --model MODEL.json -o FIT.json``."""
+    parser = subparsers.add_parser(
+        "fit-damping",
+        help="fit the hand-held and wrist damping multipliers to measured strokes",
+        description=(
+            "Fit the hand-held damping multiplier (zeta' = a zeta) and the wrist multiplier "
+            "(zeta'' = b zeta') of the predictor to the measured grip and wrist signals of a "
+            "strokes recording, by nonlinear least squares over all its strokes, with 95 % "
+            "intervals from a bootstrap over strokes. Writes FIT.json; prints a summary."
+        ),
+    )
+    parser.add_argument("strokes", metavar="STROKES.mcap", help="a strokes recording")
+    parser.add_argument("--model", required=True, metavar="MODEL.json",
+                        help="the racket's modal model (wristshock ident)")
+    parser.add_argument("-o", "--output", required=True, metavar="FIT.json",
+                        help="where to write the fit")
+    parser.add_argument("--racket", metavar="ID",
+                        help="catalogue racket id (default: the recording's racket)")
+    parser.add_argument("--racket-file", metavar="R.toml",
+                        help="a racket described in a TOML file instead of the catalogue")
+    parser.add_argument("--arm-mass-kg", type=float, default=1.0, metavar="M",
+                        help="equivalent arm mass at the grip axis, kg (default 1.0; the "
+                             "start value with --fit-arm-mass)")
+    parser.add_argument("--fit-arm-mass", action=argparse.BooleanOptionalAction, default=False,
+                        help="fit the arm mass too (default: no; slower, the bootstrap refits)")
+    parser.add_argument("--fit-wrist-gain", action=argparse.BooleanOptionalAction, default=True,
+                        help="fit a gain on the wrist signal (default: yes; the wrist "
+                             "accelerometer sits behind soft tissue)")
+    parser.add_argument("--fit-frequency", action=argparse.BooleanOptionalAction, default=True,
+                        help="fit one scale on the modal frequencies (default: yes; the hand "
+                             "shifts the modes a little, and a waveform fit with frequencies "
+                             "off by 1 %% over-estimates the damping)")
+    parser.add_argument("--objective", choices=("decay", "waveform"), default="decay",
+                        help="decay (default): fit the decay of the first mode (grip and "
+                             "wrist band-passed around it, after the contact, each stroke its "
+                             "own amplitude); waveform: fit the whole windows (least NRMSE)")
+    parser.add_argument("--method", choices=("kawazoe", "convolution"), default="convolution",
+                        help="predictor method the multipliers are fitted for "
+                             "(default convolution, the exact modal response)")
+    parser.add_argument("--n-boot", type=int, default=400, metavar="N",
+                        help="bootstrap replicates over strokes (default 400)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
+    parser.set_defaults(func=run_fit_damping)
+    return parser
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _racket(args, rec):
+    import predict
+
+    if args.racket_file:
+        return predict.Racket.from_toml(args.racket_file)
+    return predict.Racket.from_catalog(args.racket or rec.racket_id)
+
+
+def run_fit_damping(args) -> int:
+    from tqdm import tqdm
+
+    import recordings
+    from ident import ModalModel
+    from predict.validation import extract_strokes, fit_multipliers, package_predictor
+
+    strokes_path = Path(args.strokes)
+    model_path = Path(args.model)
+    if args.arm_mass_kg <= 0:
+        raise ValueError(f"--arm-mass-kg must be > 0, got {args.arm_mass_kg}")
+    # the stages vary (outliers, frequency search), so a spinner with the stage, not a count
+    with tqdm(desc="fit-damping", file=sys.stderr, leave=False,
+              bar_format="{desc} [{elapsed}]") as bar:
+        def progress(message: str) -> None:
+            bar.set_description_str(f"fit-damping: {message}", refresh=False)
+            bar.update(1)
+
+        progress(f"reading {strokes_path.name}")
+        rec = recordings.read(strokes_path)
+        model = ModalModel.load(model_path)
+        racket = _racket(args, rec)
+        strokes = extract_strokes(rec)
+        progress(f"{strokes.n_strokes} strokes, {strokes.n_used} usable")
+        predictor = package_predictor(racket, model, method=args.method)
+        provenance = {
+            "tool": f"wristshock {__version__}",
+            "command": "fit-damping",
+            "strokes": {"path": str(strokes_path), "sha256": _sha256(strokes_path)},
+            "model": {"path": str(model_path), "sha256": _sha256(model_path)},
+            "racket": racket.racket_id,
+            "racket_file": args.racket_file,
+        }
+        fit = fit_multipliers(
+            strokes, predictor, method=args.method, fit_arm_mass=args.fit_arm_mass,
+            fit_wrist_gain=args.fit_wrist_gain, fit_frequency=args.fit_frequency,
+            objective=args.objective,
+            arm_mass_kg=args.arm_mass_kg,
+            n_boot=args.n_boot, seed=args.seed, provenance=provenance, progress=progress)
+        progress(f"writing {args.output}")
+        fit.to_json(args.output)
+    print(summary(fit))
+    print(f"wrote {args.output}")
+    return 0
+
+
+def summary(fit) -> str:
+    """A few lines on the fit, for the terminal."""
+    def ci(values):
+        return "fixed" if values is None else f"95 % {values[0]:.3g} to {values[1]:.3g}"
+
+    rejected = ", ".join(f"{k} {v}" for k, v in fit.rejected_by_reason.items()) or "none"
+    lines = [
+        f"{fit.racket} ({fit.method}, {fit.settings.get('objective', '')} objective): "
+        f"hand-held multiplier {fit.hand_held_multiplier:.3g} "
+        f"({ci(fit.hand_held_multiplier_ci95)}), wrist multiplier {fit.wrist_multiplier:.3g} "
+        f"({ci(fit.wrist_multiplier_ci95)})",
+        f"  arm mass {fit.arm_mass_kg:.3g} kg ({ci(fit.arm_mass_kg_ci95)}), wrist gain "
+        f"{fit.wrist_gain:.3g} ({ci(fit.wrist_gain_ci95)}), frequency scale "
+        f"{fit.frequency_scale:.4f}",
+        f"  strokes: {fit.n_used} used, {fit.n_rejected} rejected ({rejected})",
+        f"  95 % intervals: {fit.settings.get('ci_method', '')}",
+        f"  mean NRMSE grip {fit.nrmse['fitted']['grip']:.3f} (default "
+        f"{fit.nrmse['default']['grip']:.3f}), wrist {fit.nrmse['fitted']['wrist']:.3f} "
+        f"(default {fit.nrmse['default']['wrist']:.3f})",
+    ]
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------- report and demo
+def _add_pipeline_options(parser: argparse.ArgumentParser) -> None:
+    """The knobs of ``wristshock.pipeline.Settings`` that a user may want to change."""
+    parser.add_argument("--band", nargs=2, type=float, metavar=("LO", "HI"), default=None,
+                        help="frequency band of the identification, Hz (default: ident's)")
+    parser.add_argument("--max-order", type=int, default=None, metavar="N",
+                        help="largest model order of the identification (default: ident's)")
+    parser.add_argument("--method", choices=("kawazoe", "convolution"), default="convolution",
+                        help="the predictor method whose fit is written and swept (both are "
+                             "fitted and compared; default convolution, as fit-damping)")
+    parser.add_argument("--arm-mass-kg", type=float, default=1.0, metavar="M",
+                        help="equivalent arm mass at the grip axis, kg (default 1.0)")
+    parser.add_argument("--fit-wrist-gain", action=argparse.BooleanOptionalAction, default=True,
+                        help="fit a gain on the wrist signal (default: yes, as fit-damping)")
+    parser.add_argument("--fit-frequency", action=argparse.BooleanOptionalAction, default=True,
+                        help="fit a scale of the modal frequencies of the hand-held racket "
+                             "(default: yes, as fit-damping)")
+    parser.add_argument("--speed", type=float, default=30.0, metavar="V",
+                        help="impact speed of the sweep and the along-the-face figures, m/s "
+                             "(default 30, the paper's)")
+    parser.add_argument("--n-boot", type=int, default=400, metavar="N",
+                        help="bootstrap replicates of the fit (default 400)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="rackets analysed in parallel processes (default: one per core)")
+
+
+def _settings(args):
+    from wristshock.pipeline import Settings
+
+    if args.arm_mass_kg <= 0:
+        raise ValueError(f"--arm-mass-kg must be > 0, got {args.arm_mass_kg}")
+    if not 0 < args.speed <= 80:
+        raise ValueError(f"--speed must be in (0, 80] m/s, got {args.speed}")
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
+    methods = ("kawazoe", "convolution")
+    return Settings(band_hz=tuple(args.band) if args.band else None, max_order=args.max_order,
+                    fit_method=args.method, methods=methods, arm_mass_kg=args.arm_mass_kg,
+                    fit_wrist_gain=args.fit_wrist_gain, fit_frequency=args.fit_frequency,
+                    n_boot=args.n_boot, seed=args.seed,
+                    speed_m_s=args.speed, jobs=args.jobs)
+
+
+def register_report(subparsers) -> argparse.ArgumentParser:
+    """``wristshock report --hammer H.mcap --strokes S.mcap [...] -o REPORT.html``."""
+    parser = subparsers.add_parser(
+        "report",
+        help="write the validation report (one self-contained HTML file)",
+        description=(
+            "Identify each hammer test, fit the damping multipliers to its strokes, sweep the "
+            "face, and write one self-contained HTML validation report (figures embedded, "
+            "nothing fetched from elsewhere). Give --hammer and --strokes once per racket, in "
+            "the same order; --racket names each pair when the recordings do not."
+        ),
+    )
+    parser.add_argument("--hammer", action="append", required=True, metavar="H.mcap",
+                        help="a hammer-test recording (repeat for more rackets)")
+    parser.add_argument("--strokes", action="append", default=[], metavar="S.mcap",
+                        help="the strokes recording of the same racket (repeat, same order)")
+    parser.add_argument("--racket", action="append", default=[], metavar="ID",
+                        help="racket id of each pair (default: the recording's racket)")
+    parser.add_argument("-o", "--output", required=True, metavar="REPORT.html",
+                        help="where to write the report")
+    parser.add_argument("--outputs", metavar="DIR", default=None,
+                        help="also write DIR/<racket>/model.json, fit.json and sweep.csv")
+    _add_pipeline_options(parser)
+    parser.set_defaults(func=run_report)
+    return parser
+
+
+def run_report(args) -> int:
+    import shlex
+
+    from wristshock import pipeline, report
+
+    hammers = [Path(p) for p in args.hammer]
+    strokes = [Path(p) for p in args.strokes]
+    if strokes and len(strokes) != len(hammers):
+        raise ValueError(f"give one --strokes per --hammer (or none): got {len(hammers)} "
+                         f"--hammer and {len(strokes)} --strokes")
+    if args.racket and len(args.racket) != len(hammers):
+        raise ValueError(f"give one --racket per --hammer (or none): got {len(hammers)} "
+                         f"--hammer and {len(args.racket)} --racket")
+    for path in hammers + strokes:
+        if not path.is_file():
+            raise FileNotFoundError(f"recording {path} does not exist")
+    output = Path(args.output)
+    if output.is_dir():
+        raise ValueError(f"-o {output} is a directory; give a file name such as report.html")
+    settings = _settings(args)
+    racket_ids = args.racket or [None] * len(hammers)
+    jobs = [(r, h, strokes[i] if strokes else None) for i, (r, h) in enumerate(zip(racket_ids, hammers))]
+    analyses = pipeline.analyse_many(jobs, settings)
+    if args.outputs:
+        for analysis in analyses:
+            pipeline.write_outputs(analysis, Path(args.outputs) / analysis.racket)
+    command = "wristshock " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else None
+    doc = pipeline.build_report(analyses, settings, command=command)
+    path = report.write_html(doc, output)
+    print(f"wrote {path}")
+    return 0
+
+
+def register_demo(subparsers) -> argparse.ArgumentParser:
+    """``wristshock demo [-o out]``."""
+    parser = subparsers.add_parser(
+        "demo",
+        help="run everything on the sample recordings and write out/report.html",
+        description=(
+            "Run the whole pipeline (recordings -> ident -> fit -> predict -> report) on the "
+            "sample recordings of IS-10, TSL and EOS120A shipped with the package. Writes "
+            "OUT/report.html and, per racket, OUT/<racket>/model.json, fit.json, sweep.csv."
+        ),
+    )
+    parser.add_argument("-o", "--output", default="out", metavar="OUT",
+                        help="output directory (default: out)")
+    parser.add_argument("--samples", default=None, metavar="DIR",
+                        help="directory of the sample recordings (default: the package's)")
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="rackets analysed in parallel processes (default: one per core)")
+    parser.set_defaults(func=run_demo)
+    return parser
+
+
+def run_demo(args) -> int:
+    from wristshock import demo, pipeline
+
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
+    result = demo.run_demo(args.output, samples_dir=args.samples,
+                           settings=pipeline.Settings(jobs=args.jobs))
+    for racket, files in result.outputs.items():
+        print(f"{racket}: " + ", ".join(str(p) for p in files.values()))
+    print(f"demo took {result.timings_s['total']:.0f} s")
+    print(f"report: {result.report.resolve()}")
+    return 0

@@ -403,6 +403,26 @@ def decay_rate(signal: np.ndarray, fs_hz: float, f_hz: float) -> float:
     return float(-0.5 * np.polyfit(t, np.log(E[sel]), 1)[0])
 
 
+def early_decay_rate(signal: np.ndarray, t_s: np.ndarray, fs_hz: float, f_hz: float, *,
+                     t_contact_end_s: float,
+                     window_s: tuple[float, float] = (0.001, 0.015)) -> float:
+    """Decay rate sigma (1/s) of the visible shock: the slope of the log envelope early on.
+
+    The signal (sampled at times ``t_s`` from the first contact) is band-passed around ``f_hz`` as in
+    :func:`decay_rate`; sigma is minus the slope of a straight-line fit of ln e(t) over
+    ``window_s`` after the end of the contact (1 to 15 ms by default), the part of the
+    waveform that a plot of the shock shows and that Kawazoe's damped sinusoids are fitted
+    to. Where a fast-decaying component (the tissue's own ringing) dominates the start of a
+    signal, this rate is larger than the late rate of :func:`decay_rate`.
+    """
+    sos = scipy.signal.butter(4, [0.6 * f_hz, 1.5 * f_hz], btype="bandpass", fs=fs_hz,
+                              output="sos")
+    env = np.abs(scipy.signal.hilbert(scipy.signal.sosfiltfilt(sos, signal)))
+    t = np.asarray(t_s) - t_contact_end_s
+    sel = (t >= window_s[0]) & (t <= window_s[1]) & (env > 0)
+    return float(-np.polyfit(t[sel], np.log(env[sel]), 1)[0])
+
+
 def reference_stroke(system: CoupledSystem, law: ContactLaw, *, fs_hz: float = 51200.0,
                      speed_m_s: float = 27.0, duration_s: float = 0.2) -> StrokeResult:
     """Face centre, 27 m/s, noise-free: the stroke on which the tissue is tuned."""
@@ -418,6 +438,16 @@ def measured_decay_ratio(system: CoupledSystem, law: ContactLaw,
     k1 = system.basis.labels.index("B1")
     f1 = hand_held_modes(system)[0][k1]
     return (decay_rate(res.wrist_m_s2, fs_hz, f1) / decay_rate(res.grip_m_s2, fs_hz, f1))
+
+
+def measured_early_decay_ratio(system: CoupledSystem, law: ContactLaw, stroke: StrokeResult,
+                               fs_hz: float = 51200.0) -> float:
+    """:func:`early_decay_rate` of the wrist over the grip's, on the reference stroke."""
+    k1 = system.basis.labels.index("B1")
+    f1 = hand_held_modes(system)[0][k1]
+    rates = [early_decay_rate(x, stroke.t_s, fs_hz, f1, t_contact_end_s=stroke.contact_time_s)
+             for x in (stroke.wrist_m_s2, stroke.grip_m_s2)]
+    return rates[0] / rates[1]
 
 
 TISSUE_ZETA = 0.2
@@ -575,6 +605,7 @@ def strokes_session(racket_id: str, seed: int):
                                   "annotated": {k2: v for k2, v in ann.items() if k2 != "label"}})
     ref = reference_stroke(system, law)
     ratio_ref = measured_decay_ratio(system, law, ref)
+    ratio_early = measured_early_decay_ratio(system, law, ref)
     grip_d = daq.digitise(grip, full_scale=GRIP_FS_M_S2, noise_rms=GRIP_NOISE_M_S2, rng=rng,
                           hum_amplitude=HUM_M_S2, fs_hz=FS_HZ)
     wrist_d = daq.digitise(wrist, full_scale=WRIST_FS_M_S2, noise_rms=WRIST_NOISE_M_S2,
@@ -615,7 +646,13 @@ def strokes_session(racket_id: str, seed: int):
                                    "wrist over the grip signal, reference stroke at the face "
                                    "centre, 27 m/s, noise-free. A linear model cannot make "
                                    "a mode decay faster at the wrist than at the grip; "
-                                   "Kawazoe's 3 is not reproduced (strokes.tissue_for)"),
+                                   "late decay of the first mode is not 3 times faster at "
+                                   "the wrist (strokes.tissue_for)"),
+        "wrist_decay_ratio_early": ratio_early,
+        "wrist_decay_ratio_early_note": ("slope of the log envelope (strokes.early_decay_rate, "
+                                         "band 0.6-1.5 f1) 1 to 15 ms after the contact, wrist "
+                                         "over grip, same reference stroke: the decay of the "
+                                         "visible shock, which Kawazoe's factor 3 describes"),
         "arm_effective_mass_kg": arm_apparent_mass_kg(system, contact_f),
         "arm_effective_mass_note": (f"|F/a| of hand and arm for a rigid handle motion at "
                                     f"{contact_f:.0f} Hz = 1/(2 T_c) of the median stroke; "

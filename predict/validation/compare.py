@@ -1,0 +1,350 @@
+"""Measured strokes against predicted ones: waveform metrics, alignment, aggregates.
+
+A *predictor* here is any callable::
+
+    predictor(speed_m_s, x_mm, y_mm, t_s, *, hand_multiplier, wrist_multiplier, arm_mass_kg
+              [, frequency_scale])
+        -> (grip_m_s2, wrist_m_s2)      # each ndarray of shape (n_strokes, t_s.size)
+
+for strokes given as arrays, on one time axis ``t_s`` relative to the start of contact, in
+the direction of the force on the racket. ``package_predictor`` makes one from the
+``predict`` package (``predict.predict_strokes``); tests make their own.
+
+Notes
+-----
+Metrics, per stroke and signal, over the whole window (``StrokeSet.t_s``):
+
+- ``nrmse`` = ||p - m|| / ||m||: the RMS error relative to the RMS of the measured signal
+  (0 is perfect, 1 is as good as predicting nothing);
+- ``corr``: Pearson correlation of p and m;
+- ``pp_error_m_s2`` = pp(p) - pp(m), and ``pp_error_rel`` = that / pp(m), pp the
+  peak-to-peak value (the paper's comfort measure);
+- ``t_peak_*_s``: the time of the first peak, the first local extremum after t = 0 whose
+  magnitude reaches half the largest magnitude of the window; ``t_peak_error_s`` = predicted
+  minus measured.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Callable, Mapping
+
+import numpy as np
+import pandas as pd
+
+from predict.validation.strokes import StrokeError, StrokeSet
+
+Predictor = Callable[..., tuple]
+
+METHODS = ("kawazoe", "convolution")
+
+
+# ------------------------------------------------------------------ the predict package
+def package_predictor(racket, model, *, method: str = "kawazoe", **options) -> Predictor:
+    """A predictor (see the module notes) from ``predict.predict_strokes``.
+
+    ``racket`` is a ``predict.Racket`` (or a catalogue id), ``model`` an ``ident.ModalModel``;
+    ``options`` go to ``predict.predict_strokes`` unchanged (ball, stiffness, ...).
+    """
+    import predict  # imported here: predict imports this subpackage's parent
+
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if isinstance(racket, str):
+        racket = predict.Racket.from_catalog(racket)
+    batch = getattr(predict, "predict_strokes", None)
+    if batch is None:
+        raise ImportError("predict.predict_strokes is not available in this installation")
+
+    scaled: dict = {}
+
+    def model_at(frequency_scale: float):
+        """The model with every modal frequency scaled (kept, so predict's cache works)."""
+        if frequency_scale == 1.0:
+            return model
+        key = float(frequency_scale)
+        if key not in scaled:
+            if len(scaled) >= 4:
+                scaled.pop(next(iter(scaled)))
+            modes = model.modes.copy()
+            modes["f_hz"] = modes["f_hz"].to_numpy(float) * key
+            scaled[key] = dataclasses.replace(model, modes=modes)
+        _seed_face_modes(model, scaled[key], key)
+        return scaled[key]
+
+    def predictor(speed_m_s, x_mm, y_mm, t_s, *, hand_multiplier, wrist_multiplier,
+                  arm_mass_kg, frequency_scale=1.0):
+        result = batch(racket, model_at(frequency_scale), np.asarray(speed_m_s, float),
+                       np.asarray(x_mm, float),
+                       np.asarray(y_mm, float), t_s=np.asarray(t_s, float),
+                       arm_mass_kg=float(arm_mass_kg), method=method,
+                       hand_multiplier=float(hand_multiplier),
+                       wrist_multiplier=float(wrist_multiplier), **options)
+        return np.asarray(result.grip_m_s2, float), np.asarray(result.wrist_m_s2, float)
+
+    def covers(x_mm, y_mm) -> np.ndarray:
+        """True where the predictor can answer: on the face and in the measured area."""
+        from predict.stroke import face_modes
+
+        x = np.asarray(x_mm, float)
+        y = np.asarray(y_mm, float)
+        return np.asarray(racket.on_face(x, y), bool) & np.asarray(
+            face_modes(model).inside(x, y), bool)
+
+    predictor.method = method  # type: ignore[attr-defined]
+    predictor.f_hz = np.asarray(model.f_hz, float)  # type: ignore[attr-defined]
+    predictor.zeta = np.asarray(model.zeta, float)  # type: ignore[attr-defined]
+    predictor.covers = covers  # type: ignore[attr-defined]
+    return predictor
+
+
+def _seed_face_modes(model, scaled_model, scale: float) -> None:
+    """Give predict's face-mode cache the scaled model's entry, made from the base model's
+    by scaling the frequencies (same points, constants and interpolator).
+
+    Setting up a model's face modes (triangulation, first interpolation) takes most of a
+    second, and a frequency search asks for a dozen scales. This reaches into
+    ``predict.stroke``'s cache (``_FACE_CACHE``, keyed by the model's id) and does nothing
+    if it is not there, which only costs time.
+    """
+    try:
+        from predict import stroke as _stroke
+
+        cache = _stroke._FACE_CACHE
+        key = (id(scaled_model), "G")
+        hit = cache.get(key)
+        if hit is not None and hit[0] is scaled_model:
+            return
+        base = _stroke.face_modes(model)
+        cache[key] = (scaled_model, dataclasses.replace(base, f_hz=base.f_hz * scale))
+    except (ImportError, AttributeError, TypeError):
+        return
+
+
+def reject_uncovered(strokes: StrokeSet, predictor: Predictor) -> StrokeSet:
+    """Strokes outside what the predictor covers (``predictor.covers``, when it has one:
+    off the face, or outside the area the hammer test measured) rejected as ``outside_model``."""
+    covers = getattr(predictor, "covers", None)
+    if covers is None:
+        return strokes
+    table = strokes.table
+    ok = np.asarray(covers(table["x_mm"].to_numpy(float), table["y_mm"].to_numpy(float)), bool)
+    out = strokes.used & ~ok
+    if not out.any():
+        return strokes
+    return strokes.with_rejections(
+        {s: "outside_model" for s in table.index[out]},
+        "impact point off the face or outside the area the modal model measured")
+
+
+def predict_for(strokes: StrokeSet, predictor: Predictor, *, hand_multiplier: float = 2.5,
+                wrist_multiplier: float = 3.0, arm_mass_kg: float = 1.0,
+                wrist_gain: float = 1.0,
+                frequency_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Predicted grip and wrist windows for every stroke of ``strokes`` (its ``t_s`` axis).
+
+    ``wrist_gain`` scales the predicted wrist signal; ``frequency_scale`` (passed on only
+    when it is not 1) scales every modal frequency of predictors that take it.
+    """
+    table = strokes.table
+    extra = {} if frequency_scale == 1.0 else {"frequency_scale": frequency_scale}
+    grip, wrist = predictor(table["speed_m_s"].to_numpy(float), table["x_mm"].to_numpy(float),
+                            table["y_mm"].to_numpy(float), strokes.t_s,
+                            hand_multiplier=hand_multiplier, wrist_multiplier=wrist_multiplier,
+                            arm_mass_kg=arm_mass_kg, **extra)
+    grip = np.asarray(grip, float)
+    wrist = np.asarray(wrist, float) * wrist_gain
+    expected = (strokes.n_strokes, strokes.t_s.size)
+    if grip.shape != expected or wrist.shape != expected:
+        raise StrokeError(
+            f"the predictor returned shapes {grip.shape} and {wrist.shape}, expected {expected}"
+        )
+    return grip, wrist
+
+
+# ------------------------------------------------------------------ alignment
+def align_to_prediction(strokes: StrokeSet, predicted_grip_m_s2: np.ndarray, *,
+                        max_shift_s: float | None = None) -> StrokeSet:
+    """Impact times refined by cross-correlating the measured grip with the predicted one.
+
+    For each stroke, the shift within ``max_shift_s`` (default: the search margin the
+    strokes were cut with) that maximises the normalised cross-correlation, refined to a
+    fraction of a sample by a parabola through the three best lags. Returns a new StrokeSet.
+    """
+    if max_shift_s is None:
+        max_shift_s = float(strokes.settings.get("search_s", 0.002))
+    fs = strokes.fs_hz
+    n_lag = int(np.floor(max_shift_s * fs))
+    t_s = strokes.t_s
+    table = strokes.table
+    t_new = table["t_impact_s"].to_numpy(float).copy()
+    offsets = table["shift_s"].to_numpy(float)
+    ext_t = np.arange(-n_lag, t_s.size + n_lag) / fs + t_s[0]
+    for i in range(strokes.n_strokes):
+        p = np.asarray(predicted_grip_m_s2[i], float)
+        raw = strokes.raw_grip_m_s2[i]
+        if n_lag == 0 or np.all(np.isnan(raw)) or not np.any(p):
+            continue
+        e = np.interp(offsets[i] + ext_t, strokes.raw_t_s, raw, left=np.nan, right=np.nan)
+        missing = np.isnan(e)
+        e = np.where(missing, 0.0, e)
+        num = np.correlate(e, p, mode="valid")            # lag -n_lag .. +n_lag
+        ones = np.ones(t_s.size)
+        e2 = np.convolve(e * e, ones, mode="valid")
+        # lags whose window leaves what was read around the annotation are not candidates
+        holes = np.convolve(missing.astype(float), ones, mode="valid") > 0.5
+        score = np.where(holes, -np.inf, num / np.sqrt(np.maximum(e2, 1e-300)))
+        if not np.any(np.isfinite(score)):
+            continue
+        k = int(np.argmax(score))
+        frac = 0.0
+        if 0 < k < score.size - 1 and np.isfinite(score[k - 1]) and np.isfinite(score[k + 1]):
+            y0, y1, y2 = score[k - 1], score[k], score[k + 1]
+            den = y0 - 2 * y1 + y2
+            if den < 0:
+                frac = float(np.clip(0.5 * (y0 - y2) / den, -0.5, 0.5))
+        t_new[i] = t_new[i] + (k - n_lag + frac) / fs
+    return strokes.with_impact_times(t_new)
+
+
+# ------------------------------------------------------------------ metrics
+def _first_peak_times(t_s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    out = np.full(x.shape[0], np.nan)
+    after = t_s >= 0
+    t_after = t_s[after]
+    for i, row in enumerate(x[:, after]):
+        a = np.abs(row)
+        if not np.all(np.isfinite(a)) or a.max() == 0:
+            continue
+        k = int(np.argmax(a >= 0.5 * a.max()))
+        while k + 1 < a.size and a[k + 1] >= a[k] and np.sign(row[k + 1]) == np.sign(row[k]):
+            k += 1
+        out[i] = t_after[k]
+    return out
+
+
+def waveform_metrics(t_s: np.ndarray, measured: np.ndarray, predicted: np.ndarray) -> pd.DataFrame:
+    """Per row of ``measured`` and ``predicted`` (same shape): the metrics of the module notes."""
+    m = np.atleast_2d(np.asarray(measured, float))
+    p = np.atleast_2d(np.asarray(predicted, float))
+    if m.shape != p.shape or m.shape[1] != np.asarray(t_s).size:
+        raise StrokeError(f"measured {m.shape}, predicted {p.shape} and t_s {np.shape(t_s)} differ")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        nrmse = np.sqrt(np.sum((p - m) ** 2, axis=1) / np.sum(m * m, axis=1))
+        mc = m - m.mean(axis=1, keepdims=True)
+        pc = p - p.mean(axis=1, keepdims=True)
+        corr = np.sum(mc * pc, axis=1) / np.sqrt(np.sum(mc * mc, axis=1) * np.sum(pc * pc, axis=1))
+        pp_m = m.max(axis=1) - m.min(axis=1)
+        pp_p = p.max(axis=1) - p.min(axis=1)
+        t_m = _first_peak_times(t_s, m)
+        t_p = _first_peak_times(t_s, p)
+        return pd.DataFrame({
+            "nrmse": nrmse, "corr": corr, "pp_measured_m_s2": pp_m, "pp_predicted_m_s2": pp_p,
+            "pp_error_m_s2": pp_p - pp_m, "pp_error_rel": (pp_p - pp_m) / pp_m,
+            "t_peak_measured_s": t_m, "t_peak_predicted_s": t_p, "t_peak_error_s": t_p - t_m,
+        })
+
+
+def compare_strokes(strokes: StrokeSet, predictions: Mapping[str, tuple]) -> pd.DataFrame:
+    """Metrics of every used stroke against each prediction, in long form.
+
+    ``predictions`` maps a label (a method, or "fitted" / "default") to the pair
+    ``(grip_m_s2, wrist_m_s2)`` on the strokes' axis (``predict_for``). One row per
+    stroke, label and signal, with the stroke's racket, location and speed.
+    """
+    used = strokes.used
+    table = strokes.table.loc[used]
+    frames = []
+    for label, (grip, wrist) in predictions.items():
+        for signal, measured, predicted in (("grip", strokes.grip_m_s2, grip),
+                                            ("wrist", strokes.wrist_m_s2, wrist)):
+            metrics = waveform_metrics(strokes.t_s, measured[used], np.asarray(predicted)[used])
+            metrics.insert(0, "stroke", table.index.to_numpy())
+            metrics.insert(1, "racket", strokes.racket)
+            metrics.insert(2, "method", label)
+            metrics.insert(3, "signal", signal)
+            for column in ("x_mm", "y_mm", "speed_m_s"):
+                metrics[column] = table[column].to_numpy(float)
+            frames.append(metrics)
+    if not frames:
+        return pd.DataFrame()
+    return pd.concat(frames, ignore_index=True)
+
+
+def compare_methods(strokes: StrokeSet, racket, model, *, methods=METHODS,
+                    hand_multiplier: float = 2.5, wrist_multiplier: float = 3.0,
+                    arm_mass_kg: float = 1.0, wrist_gain: float = 1.0, align: bool = True,
+                    predictor_factory=package_predictor, **options) -> pd.DataFrame:
+    """``compare_strokes`` for the predictor's methods (kawazoe and convolution) at given knobs.
+
+    Strokes the predictor cannot answer are rejected first (``outside_model``); with
+    ``align``, each impact time is refined on the predicted grip pulse of the *last* method
+    (``convolution`` by default, the exact modal response), once for all methods, so that
+    the methods are compared on the same windows.
+    """
+    predictors = {m: predictor_factory(racket, model, method=m, **options) for m in methods}
+    strokes = reject_uncovered(strokes, predictors[methods[0]])
+    if align and strokes.n_used:
+        used = strokes.select(strokes.used)
+        grip, _ = predict_for(used, predictors[methods[-1]], hand_multiplier=hand_multiplier,
+                              wrist_multiplier=wrist_multiplier, arm_mass_kg=arm_mass_kg)
+        t_new = strokes.table["t_impact_s"].to_numpy(float).copy()
+        t_new[strokes.used] = align_to_prediction(used, grip).table["t_impact_s"].to_numpy()
+        strokes = strokes.with_impact_times(t_new)
+    predictions = {}
+    for method, predictor in predictors.items():
+        predictions[method] = predict_for(
+            strokes, predictor, hand_multiplier=hand_multiplier,
+            wrist_multiplier=wrist_multiplier, arm_mass_kg=arm_mass_kg, wrist_gain=wrist_gain)
+    return compare_strokes(strokes, predictions)
+
+
+def aggregate(metrics: pd.DataFrame, by=("racket", "method", "signal")) -> pd.DataFrame:
+    """Per group: number of strokes, median and mean NRMSE, median correlation, median and
+    median absolute peak-to-peak error (relative), median and median absolute first-peak
+    timing error."""
+    if metrics.empty:
+        return pd.DataFrame()
+    work = metrics.assign(abs_pp_error_rel=metrics["pp_error_rel"].abs(),
+                          abs_t_peak_error_s=metrics["t_peak_error_s"].abs())
+    grouped = work.groupby(list(by), sort=True)
+    out = grouped.agg(
+        n_strokes=("stroke", "size"),
+        nrmse_median=("nrmse", "median"), nrmse_mean=("nrmse", "mean"),
+        corr_median=("corr", "median"),
+        pp_error_rel_median=("pp_error_rel", "median"),
+        abs_pp_error_rel_median=("abs_pp_error_rel", "median"),
+        t_peak_error_median_s=("t_peak_error_s", "median"),
+        abs_t_peak_error_median_s=("abs_t_peak_error_s", "median"),
+    )
+    return out.reset_index()
+
+
+def face_map(metrics: pd.DataFrame, *, x_edges_mm=None, y_edges_mm=None,
+             by=("racket", "method", "signal")) -> pd.DataFrame:
+    """``aggregate`` over cells of the face: bins along x and across y (millimetres).
+
+    Default bins: 40 mm along the face between the extreme impacts, and three across
+    (y < -30, -30 to 30, > 30 mm). Adds the cell centres ``x_mm`` and ``y_mm``.
+    """
+    if metrics.empty:
+        return pd.DataFrame()
+    if x_edges_mm is None:
+        lo = np.floor(metrics["x_mm"].min() / 40.0) * 40.0
+        hi = np.ceil(metrics["x_mm"].max() / 40.0) * 40.0
+        x_edges_mm = np.arange(lo, max(hi, lo + 40.0) + 1e-9, 40.0)
+    if y_edges_mm is None:
+        y_edges_mm = [-np.inf, -30.0, 30.0, np.inf]
+    x_edges_mm = np.asarray(x_edges_mm, float)
+    y_edges_mm = np.asarray(y_edges_mm, float)
+    xi = np.clip(np.searchsorted(x_edges_mm, metrics["x_mm"], side="right") - 1, 0,
+                 x_edges_mm.size - 2)
+    yi = np.clip(np.searchsorted(y_edges_mm, metrics["y_mm"], side="right") - 1, 0,
+                 y_edges_mm.size - 2)
+    x_c = 0.5 * (x_edges_mm[:-1] + x_edges_mm[1:])
+    y_lo, y_hi = y_edges_mm[:-1], y_edges_mm[1:]
+    y_c = np.where(np.isfinite(y_lo) & np.isfinite(y_hi), 0.5 * (y_lo + y_hi),
+                   np.where(np.isfinite(y_lo), y_lo, y_hi))
+    work = metrics.assign(x_cell_mm=x_c[xi], y_cell_mm=y_c[yi])
+    out = aggregate(work, by=tuple(by) + ("x_cell_mm", "y_cell_mm"))
+    return out.rename(columns={"x_cell_mm": "x_mm", "y_cell_mm": "y_mm"})

@@ -1,0 +1,24 @@
+"""Fixtures shared across test folders: the demo, run once per session.
+
+The demo (sample recordings -> ident -> fit -> predict -> report) is the slowest thing the
+suite does, so it runs once and the report, browser, demo and notebook tests read its outputs.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def demo_run(tmp_path_factory):
+    """The result of ``wristshock.demo.run_demo`` into a temporary ``out`` directory."""
+    from wristshock import demo
+
+    out = tmp_path_factory.mktemp("demo") / "out"
+    return demo.run_demo(out, progress=False)
+
+
+@pytest.fixture(scope="session")
+def demo_outputs(demo_run):
+    """The demo's output directory (``report.html``, ``<racket>/model.json`` ...)."""
+    return demo_run.report.parent

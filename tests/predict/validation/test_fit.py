@@ -1,0 +1,143 @@
+"""The fit of the damping multipliers: known multipliers must come back, within the interval."""
+
+import json
+
+import numpy as np
+import pytest
+
+import recordings
+from predict.validation import FitError, extract_strokes, fit_multipliers, package_predictor
+
+
+@pytest.fixture(scope="module")
+def toy_fit(session, toy):
+    strokes = extract_strokes(recordings.read(session.path))
+    # the toy's wrist is the model's: the whole waveform must give the multipliers back
+    return fit_multipliers(strokes, toy, method="toy", fit_wrist_gain=True, n_boot=200,
+                           objective="waveform")
+
+
+def test_decay_objective_gets_them_too(session, toy):
+    strokes = extract_strokes(recordings.read(session.path))
+    fit = fit_multipliers(strokes, toy, n_boot=100)
+    np.testing.assert_allclose(fit.hand_held_multiplier, session.truth["hand_multiplier"],
+                               rtol=0.01)
+    # the wrist from 40 ms on only: the toy's wrist has decayed to a few per cent by then
+    np.testing.assert_allclose(fit.wrist_multiplier, session.truth["wrist_multiplier"],
+                               rtol=0.05)
+    lo, hi = fit.hand_held_multiplier_ci95
+    # nearly noise-free strokes give a very narrow interval: let it miss by 0.05 % at most
+    # (the sub-sample alignment of the toy's pulse)
+    truth = session.truth["hand_multiplier"]
+    assert lo - 5e-4 * truth <= truth <= hi + 5e-4 * truth, (lo, hi)
+    assert fit.settings["objective"] == "decay" and fit.settings["band_hz"] is not None
+
+
+def test_known_multipliers_come_back(toy_fit, session):
+    truth = session.truth
+    got = [toy_fit.hand_held_multiplier, toy_fit.wrist_multiplier, toy_fit.wrist_gain]
+    np.testing.assert_allclose(got, [truth["hand_multiplier"], truth["wrist_multiplier"],
+                                     truth["wrist_gain"]], rtol=3e-3)
+    for name in ("hand_held_multiplier", "wrist_multiplier", "wrist_gain"):
+        lo, hi = getattr(toy_fit, name + "_ci95")
+        value = getattr(toy_fit, name)
+        assert lo <= value <= hi and hi - lo < 0.02 * value, (name, lo, value, hi)
+    assert toy_fit.arm_mass_kg_ci95 is None and toy_fit.arm_mass_kg == 1.0
+
+
+def test_fitted_predictor_beats_the_default(toy_fit):
+    fitted, default = toy_fit.nrmse["fitted"], toy_fit.nrmse["default"]
+    assert fitted["grip"] < 0.05 and fitted["wrist"] < 0.05, fitted
+    assert fitted["grip"] < 0.5 * default["grip"], (fitted, default)
+    assert fitted["wrist"] < 0.5 * default["wrist"], (fitted, default)
+    np.testing.assert_array_less(toy_fit.strokes.loc[toy_fit.strokes["used"], "grip_nrmse"],
+                                 toy_fit.strokes.loc[toy_fit.strokes["used"], "grip_nrmse_default"])
+
+
+def test_fit_json_follows_the_contract(toy_fit, tmp_path):
+    path = tmp_path / "fit.json"
+    toy_fit.to_json(path)
+    data = json.loads(path.read_text())
+    assert data["format"] == "wristshock-fit/1"
+    for key in ("hand_held_multiplier", "wrist_multiplier"):
+        assert set(data[key]) >= {"value", "ci95"}
+        lo, hi = data[key]["ci95"]
+        assert lo <= data[key]["value"] <= hi
+    strokes = data["strokes"]
+    assert strokes["rejected_by_reason"] == {"clipped": 1, "double_impact": 1, "no_impact": 1,
+                                             "outside_recording": 1}
+    assert strokes["n_used"] + strokes["n_rejected"] == strokes["n_annotated"] == 30
+    assert {r["reason"] for r in strokes["rejected"]} == set(strokes["rejected_by_reason"])
+    assert len(data["per_stroke"]) == strokes["n_used"]
+    assert {"grip_nrmse", "wrist_corr", "grip_t_peak_error_s", "grip_nrmse_default",
+            "x_mm", "speed_m_s"} <= set(data["per_stroke"][0])
+    assert toy_fit.grip_residual_m_s2.shape == (strokes["n_used"], toy_fit.t_s.size)
+    assert not list(tmp_path.glob("*.partial"))
+
+
+def test_interval_covers_the_truth_in_noise(clean_session, toy):
+    strokes = extract_strokes(recordings.read(clean_session.path))
+    noisy = strokes.with_impact_times(strokes.table["t_impact_s"].to_numpy())
+    rng = np.random.default_rng(5)
+    scale = np.nanstd(noisy.grip_m_s2, axis=1, keepdims=True)
+    noisy = noisy.__class__(**{**noisy.__dict__,
+                               "raw_grip_m_s2": noisy.raw_grip_m_s2
+                               + 0.3 * scale * rng.standard_normal(noisy.raw_grip_m_s2.shape)})
+    noisy = noisy.with_impact_times(noisy.table["t_impact_s"].to_numpy())
+    fit = fit_multipliers(noisy, toy, n_boot=300, reject_outliers=False)
+    lo, hi = fit.hand_held_multiplier_ci95
+    assert lo < clean_session.truth["hand_multiplier"] < hi, (lo, fit.hand_held_multiplier, hi)
+    assert hi - lo > 1e-3
+
+
+def test_arm_mass_can_be_fitted(tmp_path, toy, make_session):
+    sess = make_session(tmp_path / "arm.mcap", toy, n_strokes=10, seed=4, arm_mass_kg=0.6,
+                        hand_multiplier=2.5, wrist_multiplier=3.0, wrist_gain=1.0)
+    strokes = extract_strokes(recordings.read(sess.path))
+    # the arm mass shows in the amplitudes, so the waveform objective (model amplitudes)
+    fit = fit_multipliers(strokes, toy, fit_arm_mass=True, n_boot=20, objective="waveform")
+    np.testing.assert_allclose([fit.arm_mass_kg, fit.hand_held_multiplier, fit.wrist_multiplier],
+                               [0.6, 2.5, 3.0], rtol=0.02)
+    lo, hi = fit.arm_mass_kg_ci95
+    assert lo <= fit.arm_mass_kg <= hi
+
+
+def test_predict_package_fit_recovers_its_own_multipliers(tsl_session, tsl_model):
+    import predict
+
+    strokes = extract_strokes(recordings.read(tsl_session.path))
+    lab = package_predictor(predict.Racket.from_catalog("TSL"), tsl_model, method="convolution")
+    fit = fit_multipliers(strokes, lab, method="convolution", fit_wrist_gain=True, n_boot=100)
+    np.testing.assert_allclose([fit.hand_held_multiplier, fit.wrist_multiplier, fit.wrist_gain],
+                               [2.8, 2.2, 0.7], rtol=0.01)
+
+
+def test_errors_name_the_problem(session, toy):
+    strokes = extract_strokes(recordings.read(session.path))
+    with pytest.raises(FitError, match="at least 3 are needed"):
+        fit_multipliers(strokes.select(np.arange(strokes.n_strokes) < 3), toy)
+    with pytest.raises(FitError, match="initial has unknown keys"):
+        fit_multipliers(strokes, toy, initial={"zeta": 0.1})
+    with pytest.raises(FitError, match=r"hand_held_multiplier must lie in \(0.05, 200.0\)"):
+        fit_multipliers(strokes, toy, initial={"hand_held_multiplier": -1.0})
+    with pytest.raises(FitError, match="n_boot must be >= 20"):
+        fit_multipliers(strokes, toy, n_boot=5)
+
+
+def test_frequency_scale_removes_the_bias_of_shifted_modes(tmp_path, toy, make_session):
+    """Held modes 2 % above the model's: a fixed-frequency waveform fit over-damps, a free
+    one not; the default (decay objective, frequency free) gets it right too."""
+    shifted = type(toy)(f_hz=toy.f_hz * 1.02, zeta=toy.zeta)
+    sess = make_session(tmp_path / "shifted.mcap", shifted, n_strokes=12, seed=9,
+                        hand_multiplier=2.5, wrist_multiplier=3.0, wrist_gain=1.0)
+    strokes = extract_strokes(recordings.read(sess.path), post_s=0.08)
+    fixed = fit_multipliers(strokes, toy, n_boot=50, objective="waveform", fit_frequency=False)
+    free = fit_multipliers(strokes, toy, n_boot=50, objective="waveform")
+    decay = fit_multipliers(strokes, toy, n_boot=50)  # the default: decay, frequency free
+    np.testing.assert_allclose(decay.hand_held_multiplier, 2.5, rtol=0.01)
+    assert fixed.hand_held_multiplier > 1.1 * 2.5, fixed.hand_held_multiplier
+    np.testing.assert_allclose(free.frequency_scale, 1.02, rtol=1e-3)
+    np.testing.assert_allclose([free.hand_held_multiplier, free.wrist_multiplier], [2.5, 3.0],
+                               rtol=0.01)
+    assert free.nrmse["fitted"]["grip"] < 0.5 * fixed.nrmse["fitted"]["grip"]
+    assert free.to_dict()["frequency_scale"]["fitted"] is True

@@ -1,0 +1,108 @@
+"""Cutting a strokes recording into windows: impact times, sign, quality checks."""
+
+import numpy as np
+import pytest
+
+import recordings
+from predict.validation import DROP_REASONS, StrokeError, aic_onset, extract_strokes, free_decay
+
+
+def _by_annotation(session, table):
+    """Indices of the written strokes in the reader's (log-time) order."""
+    return np.argsort(session.truth["annotated_s"])[table.index.to_numpy()]
+
+
+def test_faults_are_rejected_with_their_reasons(session):
+    strokes = extract_strokes(recordings.read(session.path))
+    table = strokes.table
+    truth = _by_annotation(session, table)
+    expected = {"clipped": "clipped", "double": "double_impact", "outside": "outside_recording",
+                "quiet": "no_impact"}
+    got = {session.truth["faults"][i]: r for i, r in zip(truth, table["drop_reason"])
+           if i in session.truth["faults"]}
+    assert got == expected, table.loc[~table["used"], ["drop_reason", "drop_detail"]]
+    clean = [i not in session.truth["faults"] for i in truth]
+    assert table.loc[clean, "used"].all(), table.loc[clean & ~table["used"], "drop_detail"]
+    assert set(table["drop_reason"]) <= set(DROP_REASONS) | {""}
+    assert strokes.rejected_by_reason() == {"clipped": 1, "double_impact": 1, "no_impact": 1,
+                                            "outside_recording": 1}
+
+
+def test_onset_refines_the_annotation_to_a_sample(session):
+    strokes = extract_strokes(recordings.read(session.path))
+    used = strokes.used
+    truth = session.truth["t_s"][_by_annotation(session, strokes.table)]
+    error_s = strokes.table["t_impact_s"].to_numpy() - truth
+    annotated_error_s = strokes.table["t_annotated_s"].to_numpy() - truth
+    assert np.max(np.abs(annotated_error_s[used])) > 5e-4   # the annotations were off
+    # the onset is noise-limited where the pulse starts with a small lobe (then 0.4 ms late
+    # at worst here); the alignment on the predicted pulse (compare) is the fine step
+    assert np.median(np.abs(error_s[used])) < 2.0 / strokes.fs_hz, np.abs(error_s[used])
+    np.testing.assert_array_less(np.abs(error_s[used]), 5e-4)
+
+
+def test_windows_are_in_the_direction_of_the_force(session, toy):
+    """The sensors are +z, the force on the racket -z: the windows must match the model."""
+    strokes = extract_strokes(recordings.read(session.path))
+    used = strokes.select(strokes.used)
+    t = used.table
+    grip, _ = toy(t["speed_m_s"].to_numpy(), t["x_mm"].to_numpy(), t["y_mm"].to_numpy(),
+                  used.t_s, hand_multiplier=3.2, wrist_multiplier=2.4, arm_mass_kg=1.0)
+    corr = np.sum(grip * used.grip_m_s2, axis=1) / np.sqrt(
+        np.sum(grip ** 2, axis=1) * np.sum(used.grip_m_s2 ** 2, axis=1))
+    np.testing.assert_array_less(0.8, corr)
+    assert np.median(corr) > 0.99, corr
+    np.testing.assert_allclose(used.t_s[[0, -1]], [-0.005, 0.100 - 1 / used.fs_hz], atol=1e-9)
+
+
+def test_recut_at_new_times_moves_the_window(session):
+    strokes = extract_strokes(recordings.read(session.path), refine="none")
+    used = strokes.select(strokes.used)
+    dt = 3.0 / used.fs_hz
+    later = used.with_impact_times(used.table["t_impact_s"].to_numpy() + dt)
+    np.testing.assert_allclose(later.grip_m_s2[:, :-3], used.grip_m_s2[:, 3:], atol=1e-3)
+    np.testing.assert_allclose(later.table["shift_s"], used.table["shift_s"] + dt)
+    assert strokes.table["shift_s"].abs().max() == 0.0
+
+
+def test_missing_wrist_channel_rejects_every_stroke(tmp_path, toy, make_session):
+    session = make_session(tmp_path / "no_wrist.mcap", toy, n_strokes=4, wrist_channel=False)
+    strokes = extract_strokes(recordings.read(session.path))
+    assert strokes.rejected_by_reason() == {"missing_channel": 4}
+    assert "/daq/wrist" in strokes.table["drop_detail"].iloc[0]
+    assert np.all(np.isnan(strokes.wrist_m_s2))
+
+
+def test_aic_picks_the_onset_of_a_ramp_in_noise():
+    rng = np.random.default_rng(3)
+    x = rng.normal(0.0, 1.0, 400)
+    x[250:] += 2.0 * np.arange(150)
+    assert abs(aic_onset(x) - 250) <= 2, aic_onset(x)
+
+
+def test_bad_arguments_are_named(session):
+    rec = recordings.read(session.path)
+    with pytest.raises(StrokeError, match="pre_s and post_s must be > 0"):
+        extract_strokes(rec, pre_s=0.0)
+    with pytest.raises(StrokeError, match="refine must be 'onset' or 'none', got 'xcorr'"):
+        extract_strokes(rec, refine="xcorr")
+    with pytest.raises(StrokeError, match="select mask must have shape"):
+        extract_strokes(rec).select([True])
+
+
+def test_free_decay_measures_the_first_mode(session, toy):
+    strokes = extract_strokes(recordings.read(session.path))
+    decay = free_decay(strokes, toy.f_hz[0])
+    assert len(decay) == strokes.n_used
+    zeta_true = session.truth["hand_multiplier"] * toy.zeta[0]
+    np.testing.assert_allclose(decay["f_hz"].median(), toy.f_hz[0], rtol=5e-3)
+    np.testing.assert_allclose(decay["zeta"].median(), zeta_true, rtol=0.03)
+
+
+def test_a_hammer_test_is_not_a_strokes_recording():
+    from pathlib import Path
+
+    hammer = Path(__file__).resolve().parents[3] / "recordings" / "samples" / "TSL_hammer.mcap"
+    with pytest.raises(StrokeError, match="a strokes recording is needed, this one is kind "
+                                          "'hammer_test'"):
+        extract_strokes(recordings.read(hammer))

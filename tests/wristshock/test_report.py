@@ -1,0 +1,471 @@
+"""The HTML report: blocks, renderer, sections, and the page in a real headless browser.
+
+The unit tests build the report from small stand-in results made here (a modal model from
+the paper's Tables 2 and 3 with beam-like shapes, invented hits, strokes and metrics), so they
+do not depend on the pipeline. The browser tests check the stand-in report and, when the demo
+fixture has run, the demo's ``out/report.html``.
+
+Browser: Chromium driven over the DevTools protocol on ``--remote-debugging-pipe`` (file
+descriptors 3 and 4, NUL-separated JSON). Chosen over a TCP port with websocket-client because
+it needs no free port, no extra dependency and no polling for the port to open, and the pipe
+closes when the browser dies, so a crash shows as EOF rather than a hang; chosen over
+``--dump-dom`` with console logging on stderr because that cannot say whether an image
+decoded (``naturalWidth``) and its log format is not a stable interface.
+"""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import json
+import os
+import re
+import select
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import predict
+from ident import ModalModel
+from wristshock import report as rp
+from wristshock import report_sections as rs
+
+CHROMIUM_CANDIDATES = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
+
+
+# ------------------------------------------------------------------------ stand-in results
+def _stand_in_model(racket: str) -> ModalModel:
+    """predict's uniform-beam stand-in with the paper's Tables 2 and 3, plus invented intervals."""
+    model = predict.beam_model(predict.Racket.from_catalog(racket))
+    modes = model.modes.assign(f_ci95_lo_hz=model.modes["f_hz"] - 1.0,
+                               f_ci95_hi_hz=model.modes["f_hz"] + 1.0,
+                               zeta_ci95_lo=model.modes["zeta"] * 0.9,
+                               zeta_ci95_hi=model.modes["zeta"] * 1.1)
+    return dataclasses.replace(model, modes=modes)
+
+
+def _stand_in_result(racket: str, seed: int = 0) -> rs.RacketResult:
+    rng = np.random.default_rng(seed)
+    model = _stand_in_model(racket)
+    centre = {"IS-10": 509.0, "TSL": 532.0, "EOS120A": 504.0}[racket]
+    hits = pd.DataFrame({
+        "hit": range(6), "point": ["G", "G", "P01", "P02", "P03", "P03"],
+        "t_s": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], "peak_force_n": [150, 160, 140, 900, 8, 150.0],
+        "drop_reason": ["", None, "", "overload", "low_force", "double_hit"],
+    })
+    n = 12
+    strokes = pd.DataFrame({
+        "stroke": range(n), "t_s": np.arange(n) * 2.0 + 1.0,
+        "x_mm": centre + rng.normal(0, 40, n), "y_mm": rng.normal(0, 20, n),
+        "speed_m_s": rng.uniform(20, 32, n), "drop_reason": [""] * (n - 1) + ["clipped"],
+    })
+    strokes["wrist_pp_m_s2"] = 20 * strokes["speed_m_s"] * (1 + np.abs(strokes["x_mm"] - centre) / 100)
+    strokes["grip_pp_m_s2"] = 8 * strokes["wrist_pp_m_s2"]
+    strokes["wrist_pp_pred_m_s2"] = strokes["wrist_pp_m_s2"] * 1.05
+    metrics = pd.concat([
+        pd.DataFrame({"stroke": range(n - 1), "method": "kawazoe", "multipliers": variant,
+                      "nrmse_wrist": rng.uniform(0.2, 0.6, n - 1) * scale,
+                      "corr_wrist": rng.uniform(0.6, 0.95, n - 1),
+                      "pp_err_wrist": rng.normal(0, 0.1, n - 1)})
+        for variant, scale in (("default", 1.0), ("fitted", 0.7))], ignore_index=True)
+    t_s = np.linspace(-0.002, 0.02, 400)
+    f1, z1 = model.f_hz[0], model.zeta[0]
+
+    def ringing(zeta: float, amp: float) -> np.ndarray:
+        return np.where(t_s > 0, amp * np.exp(-2 * np.pi * f1 * zeta * t_s) * np.sin(2 * np.pi * f1 * t_s), 0.0)
+
+    waves = rs.StrokeWaves(
+        label="stroke 3", t_s=t_s, grip_m_s2=ringing(2.5 * z1, 500) + rng.normal(0, 5, t_s.size),
+        wrist_m_s2=ringing(7.5 * z1, 60) + rng.normal(0, 1, t_s.size),
+        predicted={"kawazoe, fitted": (t_s, ringing(2.4 * z1, 480), ringing(7.0 * z1, 55)),
+                   "convolution, fitted": (t_s, ringing(2.6 * z1, 510), ringing(7.7 * z1, 62))},
+        speed_m_s=28.0, x_mm=centre + 10, y_mm=5.0)
+    x_line = np.linspace(centre - 120, centre + 120, 9)
+    profile = rs.Profile(
+        speed_m_s=30.0, x_mm=x_line,
+        pp={"kawazoe, fitted": 80 + 2 * np.abs(x_line - centre),
+            "convolution, fitted": 85 + 2 * np.abs(x_line - centre)})
+    racket_spec = predict.Racket.from_catalog(racket)
+    a_mm, b_mm = (v * 1e3 for v in racket_spec.face_semi_axes_m)
+    gx, gy = np.meshgrid(np.linspace(centre - a_mm, centre + a_mm, 13), np.linspace(-b_mm, b_mm, 9),
+                         indexing="ij")
+    inside = racket_spec.on_face(gx, gy)
+    gx, gy = gx[inside], gy[inside]
+    offset = {"IS-10": 0.02, "TSL": 0.0, "EOS120A": -0.01}[racket]
+    sweep = pd.DataFrame({
+        "x_mm": gx, "y_mm": gy, "speed_m_s": 30.0,
+        "cor": 0.45 + offset - 1e-5 * ((gx - centre) ** 2 + gy ** 2),
+        "rebound_power": 0.4 + offset - 1e-5 * (gx - centre) ** 2,
+        "wrist_pp_m_s2": 80 + 2 * np.abs(gx - centre) + {"IS-10": 40, "TSL": 0, "EOS120A": 15}[racket],
+    })
+    spots_obj = predict.SweetSpots(
+        speed_m_s=30.0, feel_x_mm=centre, feel_y_mm=0.0, feel_wrist_pp_m_s2=80.0,
+        feel_region_size=40.0, feel_region_unit="cm^2", node_x_mm=centre + 60, cop_x_mm=centre - 30,
+        max_cor_x_mm=centre - 20, max_cor_y_mm=0.0, max_cor=0.47)
+    spots = pd.DataFrame({"kind": ["min wrist pp", "node of mode 1", "centre of percussion", "max COR"],
+                          "x_mm": [centre, centre + 60, centre - 30, centre - 20], "y_mm": [0.0] * 4})
+    fit = {"hand_held_multiplier": {"value": 2.6, "ci95": [2.3, 2.9]},
+           "wrist_multiplier": {"value": 3.1, "ci95": [2.6, 3.7]}, "ci_method": "profile likelihood"}
+    return rs.RacketResult(racket=racket, model=model, hammer_path=Path(f"{racket}_hammer.mcap"),
+                           strokes_path=Path(f"{racket}_strokes.mcap"), hits=hits, strokes=strokes,
+                           fit=fit, metrics=metrics, waveforms=(waves,), profile=profile, sweep=sweep,
+                           sweet_spots=spots, face_centre_mm=centre, racket_spec=racket_spec,
+                           spots=spots_obj, knobs={"method": "kawazoe", "hand_multiplier": 2.6,
+                                                   "wrist_multiplier": 3.1})
+
+
+@pytest.fixture(scope="module")
+def stand_in_results() -> list[rs.RacketResult]:
+    return [_stand_in_result(r, seed) for seed, r in enumerate(("IS-10", "TSL", "EOS120A"))]
+
+
+@pytest.fixture(scope="module")
+def stand_in_report(stand_in_results) -> rp.Report:
+    return rs.build_report(stand_in_results, settings={"speed_m_s": 30.0, "arm": {"mass_kg": 1.0}},
+                           inputs={"IS-10_hammer.mcap": {"bytes": 10, "sha256": "ab" * 32}},
+                           command="wristshock report ...")
+
+
+# ------------------------------------------------------------------------------ blocks
+def test_blocks_validate_their_arguments():
+    with pytest.raises(rp.ReportError, match="Heading level must be an int 1..4, got 7"):
+        rp.Heading("x", level=7)
+    with pytest.raises(rp.ReportError, match="Paragraph kind must be one of"):
+        rp.Paragraph("x", kind="shout")
+    with pytest.raises(rp.ReportError, match="Table frame must be a pandas DataFrame, got dict"):
+        rp.Table({"a": [1]})
+    with pytest.raises(rp.ReportError, match="PNG bytes"):
+        rp.Figure(b"GIF89a", fmt="png")
+    with pytest.raises(rp.ReportError, match="block 0 must be one of"):
+        rp.Report("t", blocks=("text",))
+
+
+def test_render_escapes_text_and_formats_numbers():
+    frame = pd.DataFrame({"name": ["<b>x</b>"], "f_hz": [205.123456], "ci": [np.nan], "n": [3]})
+    html = rp.render_html(rp.Report("A & B").add(
+        rp.Heading("Modes <1>"), rp.Paragraph("a < b\n\nsecond", "verdict"),
+        rp.Table(frame, significant=4), rp.Code("sha256 = <abc>")), generated="2026-01-01T00:00:00")
+    assert "<title>A &amp; B</title>" in html
+    assert "&lt;b&gt;x&lt;/b&gt;" in html and "<b>x</b>" not in html
+    assert "Modes &lt;1&gt;" in html and 'href="#modes-1"' in html
+    assert html.count('<p class="verdict">') == 2, html
+    assert "<td class=num>205.1</td>" in html, re.findall(r"<td[^>]*>[^<]*</td>", html)
+    assert "<td class=num></td>" in html, "a NaN must render as an empty cell"
+    assert "sha256 = &lt;abc&gt;" in html
+    assert "2026-01-01T00:00:00" in html
+
+
+def test_figures_are_embedded_png_and_svg():
+    from matplotlib.figure import Figure as MplFigure
+
+    figs = []
+    for fmt in ("png", "svg"):
+        fig = MplFigure(figsize=(3, 2))
+        fig.subplots().plot([0, 1], [1, 0])
+        figs.append(rp.Figure.from_matplotlib(fig, f"a {fmt} figure", fmt=fmt))
+    html = rp.render_html(rp.Report("F").add(figs))
+    encoded = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
+    assert len(encoded) == 1, len(encoded)
+    assert base64.b64decode(encoded[0]) == figs[0].data
+    assert "<svg" in html and "<?xml" not in html and "<!DOCTYPE svg" not in html
+    assert "Figure 1. a png figure" in html and "Figure 2. a svg figure" in html
+
+
+def test_rendered_page_references_nothing_outside():
+    from matplotlib.figure import Figure as MplFigure
+
+    fig = MplFigure(figsize=(3, 2))
+    fig.subplots().plot([0, 1])
+    html = rp.render_html(rp.Report("F").add(rp.Figure.from_matplotlib(fig, "f")))
+    external = re.findall(r"""(?:src|href)\s*=\s*["'](?!data:|#)([^"']+)""", html)
+    assert external == [], external
+    assert "<script" not in html and "@import" not in html and "url(" not in html
+
+
+def test_write_html_is_atomic_and_refuses_a_directory(tmp_path):
+    path = rp.write_html(rp.Report("T").add(rp.Paragraph("x")), tmp_path / "sub" / "r.html")
+    assert path.read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
+    assert [p.name for p in path.parent.iterdir()] == ["r.html"], list(path.parent.iterdir())
+    with pytest.raises(rp.ReportError, match="is a directory"):
+        rp.write_html(rp.Report("T"), tmp_path)
+
+
+def test_report_is_immutable_add_returns_new():
+    base = rp.Report("T")
+    longer = base.add(rp.Paragraph("a"), [rp.Paragraph("b"), rp.Paragraph("c")])
+    assert len(base.blocks) == 0 and len(longer.blocks) == 3, (len(base.blocks), len(longer.blocks))
+
+
+# ------------------------------------------------------------------------------ sections
+def test_validation_report_has_every_section(stand_in_report):
+    html = rp.render_html(stand_in_report)
+    headings = [b.text for b in stand_in_report.blocks if isinstance(b, rp.Heading)]
+    for expected in ("Summary", "Recordings, hits and strokes", "Modal identification",
+                     "The damping-multiplier fit", "Measured against predicted strokes",
+                     "Prediction against measurement: metrics", "Wrist shock over the face",
+                     "The rackets compared", "Provenance"):
+        assert expected in headings, (expected, headings)
+    for racket in ("IS-10", "TSL", "EOS120A"):
+        for part in ("modal parameters", "damping multipliers", "measured and predicted strokes",
+                     "wrist shock along the face", "face map and sweet spots"):
+            assert f"{racket}: {part}" in headings, (racket, part)
+    # rejected hits and strokes with their reasons
+    for reason in ("overload", "low_force", "double_hit", "clipped"):
+        assert f"<td>{reason}</td>" in html, reason
+    assert "ab" * 32 in html  # checksum
+    n_figures = len(stand_in_report.figures)
+    # per racket: mode shapes, NRMSE, waveforms, Fig 4, Fig 5, two face maps; plus metrics over
+    # the face and the rackets along the axis
+    assert n_figures == 3 * 7 + 2, n_figures
+
+
+def test_modal_table_shows_intervals_and_paper_values(stand_in_results):
+    blocks = rs.modal_section(stand_in_results[0])
+    table = next(b for b in blocks if isinstance(b, rp.Table)).frame
+    for column in ("f_hz", "zeta", "f_ci95_lo_hz", "zeta_ci95_hi", "paper_f_hz", "paper_zeta"):
+        assert column in table.columns, list(table.columns)
+    np.testing.assert_allclose(table["paper_f_hz"], [205.0, 400.0, 493.0, 532.0])
+    np.testing.assert_allclose(table["paper_zeta"], [0.014, 0.012, 0.003, 0.013])
+
+
+def test_conclusion_is_drawn_from_the_numbers(stand_in_results):
+    # stand-ins: IS-10 has the highest COR and power everywhere and the most wrist shock
+    text = " ".join(rs.conclusion_statements(stand_in_results))
+    assert "coefficient of restitution over the face: supported" in text, text
+    assert "rebound power over the face: supported" in text, text
+    assert "IS-10 ranks 3 of 3 on predicted wrist peak-to-peak" in text, text
+    # make IS-10 the gentlest racket and the lowest COR: the verdict must turn
+    changed = []
+    for r in stand_in_results:
+        sweep = r.sweep.copy()
+        if r.racket == "IS-10":
+            sweep["cor"] -= 0.1
+            sweep["wrist_pp_m_s2"] -= 120
+        changed.append(rs.RacketResult(**{**r.__dict__, "sweep": sweep}))
+    text = " ".join(rs.conclusion_statements(changed))
+    assert "coefficient of restitution over the face: not supported" in text, text
+    assert "IS-10 has the least predicted wrist peak-to-peak" in text, text
+    # within 5 % of the best passive racket is a tie, not a win
+    table = rs.comparison_table(stand_in_results).set_index("racket")
+    tied = []
+    for r in stand_in_results:
+        sweep = r.sweep.copy()
+        if r.racket == "IS-10":
+            scale = 0.98 * table["wrist_pp_m_s2_face_mean"].drop("IS-10").min() / sweep["wrist_pp_m_s2"].mean()
+            sweep["wrist_pp_m_s2"] *= scale
+        tied.append(rs.RacketResult(**{**r.__dict__, "sweep": sweep}))
+    text = " ".join(rs.conclusion_statements(tied))
+    assert "IS-10 is on a par with the best passive racket on predicted wrist peak-to-peak" in text, text
+    assert "ratio 0.98" in text, text
+
+
+def test_comparison_table_numbers(stand_in_results):
+    table = rs.comparison_table(stand_in_results).set_index("racket")
+    np.testing.assert_allclose(table.loc["IS-10", "cor_centre"], 0.47, rtol=1e-9)
+    np.testing.assert_allclose(table.loc["TSL", "wrist_pp_m_s2_centre"], 80.0, rtol=1e-9)
+    s = stand_in_results[1].strokes.iloc[:-1]
+    np.testing.assert_allclose(table.loc["TSL", "measured_wrist_pp_per_speed"],
+                               np.median(s["wrist_pp_m_s2"] / s["speed_m_s"]), rtol=1e-12)
+
+
+# ------------------------------------------------------------------------------ browser
+def _chromium() -> str | None:
+    for candidate in CHROMIUM_CANDIDATES:
+        if os.access(candidate, os.X_OK):
+            return candidate
+    return shutil.which("chromium")
+
+
+class PipeBrowser:
+    """A minimal Chrome DevTools protocol client over --remote-debugging-pipe."""
+
+    FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             "--disable-extensions", "--remote-debugging-pipe")
+
+    def __init__(self, executable: str, user_data_dir: str):
+        to_browser_r, self._to_browser = os.pipe()
+        self._from_browser, from_browser_w = os.pipe()
+
+        def child_fds() -> None:  # the browser reads commands on fd 3 and answers on fd 4
+            a, b = os.dup(to_browser_r), os.dup(from_browser_w)
+            os.dup2(a, 3)
+            os.dup2(b, 4)
+
+        self.process = subprocess.Popen(
+            [executable, *self.FLAGS, f"--user-data-dir={user_data_dir}", "about:blank"],
+            # preexec_fn only makes two dup/dup2 system calls (no locks, no allocation that a
+            # thread could hold): the one way to put the pipe ends at fds 3 and 4.
+            preexec_fn=child_fds, close_fds=False, stdin=subprocess.DEVNULL,  # noqa: PLW1509
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        os.close(to_browser_r)
+        os.close(from_browser_w)
+        self._buffer = b""
+        self._next_id = 0
+        self.events: list[dict] = []
+
+    def _read(self, deadline: float) -> dict:
+        while b"\0" not in self._buffer:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError("no answer from the browser within the time limit")
+            ready, _, _ = select.select([self._from_browser], [], [], left)
+            if ready:
+                chunk = os.read(self._from_browser, 1 << 20)
+                if not chunk:
+                    raise EOFError("the browser closed the DevTools pipe")
+                self._buffer += chunk
+        message, self._buffer = self._buffer.split(b"\0", 1)
+        return json.loads(message)
+
+    def send(self, method: str, params: dict | None = None, session: str | None = None,
+             timeout_s: float = 30.0) -> dict:
+        self._next_id += 1
+        message = {"id": self._next_id, "method": method, "params": params or {}}
+        if session:
+            message["sessionId"] = session
+        os.write(self._to_browser, json.dumps(message).encode() + b"\0")
+        deadline = time.monotonic() + timeout_s
+        while True:
+            answer = self._read(deadline)
+            if answer.get("id") == self._next_id:
+                if "error" in answer:
+                    raise RuntimeError(f"{method}: {answer['error']}")
+                return answer.get("result", {})
+            self.events.append(answer)
+
+    def wait_for(self, method: str, timeout_s: float = 60.0) -> dict:
+        for event in self.events:
+            if event.get("method") == method:
+                return event
+        deadline = time.monotonic() + timeout_s
+        while True:
+            event = self._read(deadline)
+            self.events.append(event)
+            if event.get("method") == method:
+                return event
+
+    def close(self) -> None:
+        try:
+            self.send("Browser.close", timeout_s=5)
+        except (EOFError, TimeoutError, RuntimeError, BrokenPipeError):
+            pass
+        try:
+            self.process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait(timeout=10)
+        os.close(self._to_browser)
+        os.close(self._from_browser)
+
+
+def load_in_browser(executable: str, page: Path) -> dict:
+    """Open ``page`` in headless Chromium; return images, console errors and requests."""
+    with tempfile.TemporaryDirectory(prefix="wristshock-chromium-") as profile:
+        browser = PipeBrowser(executable, profile)
+        try:
+            target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]
+            session = browser.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
+            for domain in ("Page", "Runtime", "Log", "Network"):
+                browser.send(f"{domain}.enable", session=session)
+            browser.send("Page.navigate", {"url": page.resolve().as_uri()}, session=session)
+            browser.wait_for("Page.loadEventFired")
+            result = browser.send("Runtime.evaluate", {
+                "expression": ("JSON.stringify({images: Array.from(document.images).map(i => "
+                               "({src: i.src.slice(0, 40), complete: i.complete, naturalWidth: i.naturalWidth})),"
+                               " svgs: document.querySelectorAll('figure svg').length,"
+                               " figures: document.querySelectorAll('figure').length,"
+                               " title: document.title})"),
+                "returnByValue": True}, session=session)
+            # let late console messages (CSP reports, failed loads) arrive
+            time.sleep(0.5)
+            browser.send("Runtime.evaluate", {"expression": "1"}, session=session)
+        finally:
+            browser.close()
+    page_state = json.loads(result["result"]["value"])
+    errors = []
+    for event in browser.events:
+        method, params = event.get("method"), event.get("params", {})
+        if method == "Runtime.consoleAPICalled" and params.get("type") in ("error", "assert"):
+            errors.append(" ".join(str(a.get("value", a.get("description"))) for a in params.get("args", [])))
+        elif method == "Runtime.exceptionThrown":
+            errors.append(params.get("exceptionDetails", {}).get("text", "exception"))
+        elif method == "Log.entryAdded" and params.get("entry", {}).get("level") == "error":
+            errors.append(params["entry"].get("text", ""))
+        elif method == "Network.loadingFailed":
+            errors.append(f"loading failed: {params.get('errorText')}")
+    requests = [e["params"]["request"]["url"][:60] for e in browser.events
+                if e.get("method") == "Network.requestWillBeSent"]
+    return {**page_state, "errors": errors, "requests": requests}
+
+
+def _assert_page_is_clean(state: dict, page: Path) -> None:
+    assert state["errors"] == [], f"console errors in {page}: {state['errors']}"
+    broken = [i for i in state["images"] if not i["complete"] or i["naturalWidth"] <= 0]
+    assert broken == [], f"images that did not load in {page}: {broken}"
+    outside = [u for u in state["requests"] if not u.startswith(("file:", "data:"))]
+    assert outside == [], f"{page} fetched from elsewhere: {outside}"
+
+
+@pytest.fixture(scope="module")
+def chromium() -> str:
+    executable = _chromium()
+    if executable is None:
+        pytest.skip("no Chromium on this machine (looked for /usr/bin/chromium and 'chromium' on "
+                    "PATH); .ci/install-chromium installs Debian's package")
+    return executable
+
+
+@pytest.mark.browser
+def test_browser_renders_stand_in_report(chromium, stand_in_report, tmp_path):
+    page = rp.write_html(stand_in_report, tmp_path / "report.html")
+    state = load_in_browser(chromium, page)
+    _assert_page_is_clean(state, page)
+    assert len(state["images"]) == len(stand_in_report.figures), state["images"]
+    assert state["title"] == "wristshock validation report", state["title"]
+
+
+@pytest.mark.browser
+def test_browser_check_can_fail(chromium, tmp_path):
+    """The check sees a broken image, a console error and an outside request."""
+    page = tmp_path / "bad.html"
+    page.write_text('<!DOCTYPE html><html><body><img src="data:image/png;base64,AAAA">'
+                    '<img src="http://127.0.0.1:9/x.png"><script>console.error("boom")</script>'
+                    "</body></html>", encoding="utf-8")
+    state = load_in_browser(chromium, page)
+    assert [i["naturalWidth"] for i in state["images"]] == [0, 0], state["images"]
+    assert any("boom" in e for e in state["errors"]), state["errors"]
+    assert any(u.startswith("http://127.0.0.1:9") for u in state["requests"]), state["requests"]
+
+
+@pytest.mark.browser
+@pytest.mark.slow
+def test_browser_renders_demo_report(chromium, demo_outputs):
+    page = demo_outputs / "report.html"
+    state = load_in_browser(chromium, page)
+    _assert_page_is_clean(state, page)
+    assert len(state["images"]) + state["svgs"] >= 10, state
+    assert state["figures"] == len(state["images"]) + state["svgs"], state
+
+
+def test_no_stray_nan_text_in_report(stand_in_report):
+    html = rp.render_html(stand_in_report)
+    text = re.sub(r"<svg.*?</svg>|data:image/png;base64,[A-Za-z0-9+/=]+", "", html, flags=re.DOTALL)
+    assert ">nan<" not in text.lower(), "NaN shown as text"
+
+
+def test_metrics_statements_quote_the_medians(stand_in_results):
+    r = stand_in_results[0]
+    m = r.metrics[(r.metrics["method"] == "kawazoe") & (r.metrics["multipliers"] == "fitted")]
+    text = rs.metrics_statements([r])[0]
+    expected = f"wrist: median NRMSE {np.median(m['nrmse_wrist']):.3g}, correlation {np.median(m['corr_wrist']):.3g}"
+    assert expected in text, (expected, text)
+    # a prediction uncorrelated with the measurement is called so
+    flat = rs.RacketResult(**{**r.__dict__, "metrics": r.metrics.assign(corr_wrist=0.03)})
+    assert "the predicted waveform does not follow the measurement" in rs.metrics_statements([flat])[0]

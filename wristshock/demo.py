@@ -1,0 +1,59 @@
+"""The end-to-end demo: the sample recordings -> ident -> fit -> predict -> the report.
+
+``wristshock demo [-o out]`` (and ``make demo``) calls :func:`run_demo`, which writes::
+
+    out/report.html                 the validation report of the three sample rackets
+    out/<racket>/model.json         the modal model identified from the hammer test
+    out/<racket>/fit.json           the damping multipliers fitted to the strokes
+    out/<racket>/sweep.csv          the face swept at 30 m/s with the fitted multipliers
+
+Progress goes to stderr; the caller prints where the report is.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from wristshock import pipeline, report
+
+
+@dataclass(frozen=True)
+class DemoResult:
+    """Where the demo wrote its files, and how long each part took (seconds)."""
+
+    report: Path
+    outputs: dict            # racket -> {"model": Path, "fit": Path, "sweep": Path}
+    timings_s: dict = field(default_factory=dict)
+    analyses: tuple = ()     # the pipeline.Analysis of each racket, for scripts and notebooks
+
+
+def run_demo(out_dir: str | os.PathLike = "out", *, samples_dir: str | os.PathLike | None = None,
+             rackets: Sequence[str] = pipeline.RACKETS,
+             settings: pipeline.Settings | None = None, progress: bool = True,
+             command: str | None = "wristshock demo") -> DemoResult:
+    """Run the whole pipeline on the sample recordings and write the outputs under ``out_dir``."""
+    settings = settings or pipeline.Settings()
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise pipeline.PipelineError(f"demo output {out_dir} exists and is not a directory")
+    t_start = time.perf_counter()
+    jobs = pipeline.sample_recordings(samples_dir, rackets)
+    analyses = pipeline.analyse_many(jobs, settings, progress=progress)
+    t_analysed = time.perf_counter()
+    outputs = {a.racket: pipeline.write_outputs(a, out_dir / a.racket) for a in analyses}
+    if progress:
+        print("demo: writing the report", file=sys.stderr, flush=True)
+    timings = {"analysis (all rackets)": t_analysed - t_start}
+    doc = pipeline.build_report(analyses, settings, command=command, timings_s=timings)
+    path = report.write_html(doc, out_dir / "report.html")
+    timings["report"] = time.perf_counter() - t_analysed
+    timings["total"] = time.perf_counter() - t_start
+    return DemoResult(report=path, outputs=outputs, timings_s=timings, analyses=tuple(analyses))
+
+
+__all__ = ["DemoResult", "run_demo"]

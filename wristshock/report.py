@@ -1,0 +1,353 @@
+"""A self-contained HTML report: a list of typed blocks rendered by one renderer.
+
+The shape follows MNE-Python's ``mne.report``: a report is an ordered list of blocks
+(``Heading``, ``Paragraph``, ``Table``, ``Figure``, ``Code``); one function,
+:func:`render_html`, turns the list into one HTML page, and :func:`write_html` writes it
+atomically. The page needs nothing from elsewhere: the style sheet is inline, figures are
+embedded as base64 PNG (``data:`` URLs) or as inline SVG, there is no script and no web font,
+so a lab can publish the one file, mail it, or open it offline years later.
+
+Why by hand: the HTML renderers of the allowed libraries either fetch assets (MNE's report
+pulls Bootstrap from a CDN unless told otherwise, and MNE is not a dependency) or render only
+one kind of block (``DataFrame.to_html``); the renderer here is a few string templates around
+``html.escape`` and ``DataFrame.to_html``.
+
+Examples
+--------
+>>> import pandas as pd
+>>> from wristshock import report
+>>> r = report.Report("Validation").add(
+...     report.Heading("Modes"), report.Table(pd.DataFrame({"f_hz": [205.0]}), caption="modes"))
+>>> html = report.render_html(r)
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import html
+import io
+import math
+import os
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from wristshock import __version__
+
+
+class ReportError(ValueError):
+    """A block or a report that cannot be rendered (bad argument, empty figure, ...)."""
+
+
+def _slug(text: str) -> str:
+    slug = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
+    return slug or "section"
+
+
+# --------------------------------------------------------------------------------- blocks
+@dataclass(frozen=True)
+class Heading:
+    """A section heading; ``level`` 1 to 4 (``<h1>`` is the report's title, so 2 is usual).
+
+    Headings of level 2 and 3 make the table of contents.
+    """
+
+    text: str
+    level: int = 2
+    anchor: str | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.level, int) or not 1 <= self.level <= 4:
+            raise ReportError(f"Heading level must be an int 1..4, got {self.level!r}")
+        if not str(self.text).strip():
+            raise ReportError("Heading text must not be empty")
+
+
+@dataclass(frozen=True)
+class Paragraph:
+    """Plain text (escaped; blank lines start new paragraphs).
+
+    ``kind`` styles it: ``"text"``, ``"note"`` (a shaded box), ``"verdict"`` (a conclusion
+    drawn from the data, a highlighted box) or ``"warning"``.
+    """
+
+    text: str
+    kind: str = "text"
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("text", "note", "verdict", "warning"):
+            raise ReportError(
+                f"Paragraph kind must be one of text, note, verdict, warning; got {self.kind!r}"
+            )
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table from a DataFrame, rendered with ``DataFrame.to_html``.
+
+    Floats are shown with ``significant`` significant digits (NaN as an empty cell, so a
+    missing interval reads as missing, not as zero). ``index`` shows the DataFrame's index.
+    """
+
+    frame: pd.DataFrame
+    caption: str = ""
+    significant: int = 4
+    index: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.frame, pd.DataFrame):
+            raise ReportError(f"Table frame must be a pandas DataFrame, got {type(self.frame).__name__}")
+        if not isinstance(self.significant, int) or not 1 <= self.significant <= 15:
+            raise ReportError(f"Table significant must be an int 1..15, got {self.significant!r}")
+
+
+@dataclass(frozen=True)
+class Figure:
+    """An embedded image: PNG bytes (as a ``data:`` URL) or SVG text (inline).
+
+    Build it with :meth:`from_matplotlib`, which renders the figure at once, so the caller
+    may close the matplotlib figure afterwards.
+    """
+
+    data: bytes | str
+    fmt: str = "png"
+    caption: str = ""
+    alt: str = ""
+
+    def __post_init__(self) -> None:
+        if self.fmt not in ("png", "svg"):
+            raise ReportError(f"Figure fmt must be 'png' or 'svg', got {self.fmt!r}")
+        if self.fmt == "png":
+            if not isinstance(self.data, bytes) or not self.data.startswith(b"\x89PNG\r\n\x1a\n"):
+                raise ReportError("Figure data for fmt='png' must be PNG bytes (signature \\x89PNG)")
+        else:
+            if not isinstance(self.data, str) or "<svg" not in self.data:
+                raise ReportError("Figure data for fmt='svg' must be SVG text containing '<svg'")
+
+    @classmethod
+    def from_matplotlib(cls, fig: Any, caption: str = "", *, alt: str = "", fmt: str = "png",
+                        dpi: float = 96.0, close: bool = True) -> Figure:
+        """Render a matplotlib Figure now (PNG at ``dpi``, or SVG) and close it unless told not."""
+        if not hasattr(fig, "savefig"):
+            raise ReportError(f"from_matplotlib needs a matplotlib Figure, got {type(fig).__name__}")
+        if fmt not in ("png", "svg"):
+            raise ReportError(f"Figure fmt must be 'png' or 'svg', got {fmt!r}")
+        buffer = io.BytesIO()
+        # metadata None-values keep the files reproducible (no creation date, no software tag).
+        metadata = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None}
+        # A constrained layout already fits everything in; other figures (legends outside the
+        # axes) need the tight bounding box, which costs a second draw.
+        engine = fig.get_layout_engine() if hasattr(fig, "get_layout_engine") else None
+        tight = {} if type(engine).__name__ == "ConstrainedLayoutEngine" else {"bbox_inches": "tight"}
+        fig.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata, **tight)
+        if close and getattr(fig.canvas, "manager", None) is not None:
+            # Only pyplot-managed figures need closing; a bare matplotlib.figure.Figure is
+            # freed with its last reference.
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
+        data = buffer.getvalue()
+        if fmt == "svg":
+            text = data.decode("utf-8")
+            # An inline SVG must not carry the XML prolog or DOCTYPE.
+            text = text[text.index("<svg"):]
+            return cls(text, fmt="svg", caption=caption, alt=alt or caption)
+        return cls(data, fmt="png", caption=caption, alt=alt or caption)
+
+
+@dataclass(frozen=True)
+class Code:
+    """Preformatted text: a command line, parameters, checksums."""
+
+    text: str
+    caption: str = ""
+
+
+Block = Heading | Paragraph | Table | Figure | Code
+_BLOCK_TYPES = (Heading, Paragraph, Table, Figure, Code)
+
+
+@dataclass(frozen=True)
+class Report:
+    """An ordered, immutable list of blocks; :meth:`add` returns a new report."""
+
+    title: str
+    blocks: tuple = ()
+    subtitle: str = ""
+
+    def __post_init__(self) -> None:
+        for i, block in enumerate(self.blocks):
+            if not isinstance(block, _BLOCK_TYPES):
+                raise ReportError(
+                    f"report block {i} must be one of Heading, Paragraph, Table, Figure, Code; "
+                    f"got {type(block).__name__}"
+                )
+
+    def add(self, *blocks: Block | Iterable[Block]) -> Report:
+        """A new report with ``blocks`` (or lists of blocks) appended."""
+        flat: list = []
+        for block in blocks:
+            if isinstance(block, _BLOCK_TYPES):
+                flat.append(block)
+            else:
+                flat.extend(block)
+        return Report(self.title, self.blocks + tuple(flat), self.subtitle)
+
+    @property
+    def figures(self) -> list[Figure]:
+        return [b for b in self.blocks if isinstance(b, Figure)]
+
+
+# ------------------------------------------------------------------------------ rendering
+_CSS = """
+body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-serif;
+margin:0;color:#1d232a;background:#fff;line-height:1.45}
+main{max-width:1100px;margin:0 auto;padding:1.5rem 2rem 4rem}
+h1{font-size:1.9rem;margin:.2rem 0}h2{border-bottom:2px solid #d0d7de;padding-bottom:.2rem;
+margin-top:2.4rem}h3{margin-top:1.8rem}h4{margin-top:1.2rem}
+.subtitle{color:#57606a;margin:0 0 1rem}
+nav.toc{background:#f6f8fa;border:1px solid #d0d7de;border-radius:6px;padding:.6rem 1.2rem;
+margin:1rem 0}nav.toc ul{margin:.2rem 0;padding-left:1.2rem}nav.toc li.l3{margin-left:1.2rem;
+font-size:.92em}
+table{border-collapse:collapse;margin:.5rem 0 .2rem;font-size:.86rem;font-variant-numeric:
+tabular-nums}th,td{border:1px solid #d0d7de;padding:.2rem .5rem;text-align:left}
+th{background:#f6f8fa}.num{text-align:right}
+.tablewrap{overflow-x:auto;max-width:100%}td{max-width:30rem;min-width:2.5rem}
+figure{margin:1rem 0}figure img,figure svg{max-width:100%;height:auto}
+figcaption,.caption{color:#57606a;font-size:.88rem;margin-top:.2rem}
+pre{background:#f6f8fa;border:1px solid #d0d7de;border-radius:6px;padding:.6rem;
+overflow-x:auto;font-size:.82rem}
+.note{background:#f6f8fa;border-left:4px solid #8c959f;padding:.4rem .8rem}
+.verdict{background:#ddf4ff;border-left:4px solid #0969da;padding:.4rem .8rem;font-weight:500}
+.warning{background:#fff8c5;border-left:4px solid #bf8700;padding:.4rem .8rem}
+footer{color:#57606a;font-size:.8rem;margin-top:3rem;border-top:1px solid #d0d7de;
+padding-top:.5rem}
+"""
+
+
+def _format_cell(value: Any, significant: int) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(float(value)):
+            return "" if math.isnan(float(value)) else ("inf" if value > 0 else "-inf")
+        text = f"{float(value):.{significant}g}"
+        if "e+" in text and abs(float(value)) < 1e7:  # 1054 rather than 1.05e+03
+            text = f"{float(value):.0f}"
+        return text
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_format_cell(v, significant) for v in value)
+    return str(value)
+
+
+def _render_table(block: Table) -> str:
+    # By hand rather than DataFrame.to_html: numeric columns get class "num" (right-aligned,
+    # tabular figures) and text columns stay left-aligned, which to_html cannot express.
+    frame = block.frame.reset_index() if block.index else block.frame
+    numeric = [pd.api.types.is_numeric_dtype(frame[c]) and not pd.api.types.is_bool_dtype(frame[c])
+               for c in frame.columns]
+    head = "".join(f'<th{" class=num" if n else ""}>{html.escape(str(c))}</th>'
+                   for c, n in zip(frame.columns, numeric))
+    rows = []
+    for values in frame.itertuples(index=False, name=None):
+        cells = "".join(
+            f'<td{" class=num" if n else ""}>{html.escape(_format_cell(v, block.significant))}</td>'
+            for v, n in zip(values, numeric))
+        rows.append(f"<tr>{cells}</tr>")
+    caption = f'<div class="caption">{html.escape(block.caption)}</div>' if block.caption else ""
+    return (f'<div class="tablewrap"><table><thead><tr>{head}</tr></thead>'
+            f'<tbody>{"".join(rows)}</tbody></table></div>{caption}')
+
+
+def _render_paragraph(block: Paragraph) -> str:
+    parts = [p.strip() for p in re.split(r"\n\s*\n", block.text) if p.strip()]
+    css = "" if block.kind == "text" else f' class="{block.kind}"'
+    return "".join(f"<p{css}>{html.escape(p)}</p>" for p in parts)
+
+
+def _render_figure(block: Figure, number: int) -> str:
+    if block.fmt == "png":
+        encoded = base64.b64encode(block.data).decode("ascii")
+        image = (f'<img src="data:image/png;base64,{encoded}" '
+                 f'alt="{html.escape(block.alt or block.caption or f"figure {number}")}">')
+    else:
+        image = block.data
+    caption = html.escape(block.caption)
+    return (f'<figure id="figure-{number}">{image}'
+            f"<figcaption>Figure {number}. {caption}</figcaption></figure>")
+
+
+def render_html(report: Report, *, generated: str | None = None) -> str:
+    """The report as one self-contained HTML page (a string).
+
+    ``generated`` is the time stamp in the footer (ISO text; default now, UTC); pass a fixed
+    one for a reproducible file.
+    """
+    if not isinstance(report, Report):
+        raise ReportError(f"render_html needs a Report, got {type(report).__name__}")
+    generated = generated or _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
+    body: list[str] = []
+    toc: list[str] = []
+    used_anchors: set[str] = set()
+    figure_number = 0
+    for block in report.blocks:
+        if isinstance(block, Heading):
+            anchor = block.anchor or _slug(block.text)
+            base, n = anchor, 2
+            while anchor in used_anchors:
+                anchor, n = f"{base}-{n}", n + 1
+            used_anchors.add(anchor)
+            body.append(f'<h{block.level} id="{html.escape(anchor)}">{html.escape(block.text)}'
+                        f"</h{block.level}>")
+            if block.level in (2, 3):
+                toc.append(f'<li class="l{block.level}"><a href="#{html.escape(anchor)}">'
+                           f"{html.escape(block.text)}</a></li>")
+        elif isinstance(block, Paragraph):
+            body.append(_render_paragraph(block))
+        elif isinstance(block, Table):
+            body.append(_render_table(block))
+        elif isinstance(block, Figure):
+            figure_number += 1
+            body.append(_render_figure(block, figure_number))
+        elif isinstance(block, Code):
+            caption = f'<div class="caption">{html.escape(block.caption)}</div>' if block.caption else ""
+            body.append(f"<pre>{html.escape(block.text)}</pre>{caption}")
+    toc_html = f'<nav class="toc"><strong>Contents</strong><ul>{"".join(toc)}</ul></nav>' if toc else ""
+    subtitle = f'<p class="subtitle">{html.escape(report.subtitle)}</p>' if report.subtitle else ""
+    title = html.escape(report.title)
+    return (
+        "<!DOCTYPE html>\n"
+        '<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        # No request may leave the page: a strict CSP documents it and makes the browser enforce it.
+        "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
+        "img-src data:; style-src 'unsafe-inline'\">"
+        f'<meta name="generator" content="wristshock {html.escape(__version__)}">'
+        f"<title>{title}</title><style>{_CSS}</style></head>\n<body><main>"
+        f"<h1>{title}</h1>{subtitle}{toc_html}\n" + "\n".join(body) +
+        f"\n<footer>Written by wristshock {html.escape(__version__)} on {html.escape(generated)}. "
+        "Self-contained: every figure is embedded; the page fetches nothing.</footer>"
+        "</main></body></html>\n"
+    )
+
+
+def write_html(report: Report, path: str | os.PathLike, *, generated: str | None = None) -> Path:
+    """Render ``report`` and write it to ``path`` atomically (temporary file, then rename)."""
+    from recordings.files import write_text_atomic
+
+    path = Path(path)
+    if path.is_dir():
+        raise ReportError(f"report output {path} is a directory; give a file name such as report.html")
+    return write_text_atomic(path, render_html(report, generated=generated))
+
+
+__all__ = ["Block", "Code", "Figure", "Heading", "Paragraph", "Report", "ReportError", "Table",
+           "render_html", "write_html"]
