@@ -14,8 +14,12 @@ an order of magnitude below the impact forces, as in Kawazoe's analysis):
   forearm by the elbow's; the chain ends there (the shoulder is free on the impact's time
   scale), so that no external force acts and the linear momentum of ball + racket + arm is
   conserved;
-- the wrist accelerometer (``z_s``, sensor plus skin) sits on the forearm at the wrist through
-  a soft-tissue spring and damper;
+- the wrist accelerometer (``z_s``, sensor plus skin) is strapped over the wrist joint, on the
+  distal end of the forearm. At the joint the radius and ulna move with the hand's carpal
+  bones in translation (a joint transmits translation; the wrist spring above is the compliance
+  of the forearm's muscle mass behind it), and the forearm meets the handle at an angle, so the
+  joint lies beside the hand's centre along the racket axis: the sensor rides on the hand's
+  translation ``z_h`` through a soft-tissue spring and damper (skin and strap);
 - the ball: a point mass on the hysteretic contact of contact.py, acting on the frame at the
   impact point (the contact law lumps ball and string-bed deformation, as Kawazoe's K_GB; the
   string-bed mode is therefore not driven directly by the ball, only through the frame).
@@ -150,7 +154,7 @@ def coupled_system(basis: fm.ModalBasis, arm: ArmParameters) -> CoupledSystem:
         spring(r, arm.k_grip_n_m * r2 / N_GRIP, arm.c_grip_n_s_m * r2 / N_GRIP, "grip")
     for i, j, k, c, part in ((ih, if_, arm.k_wrist_n_m, arm.c_wrist_n_s_m, "arm"),
                              (if_, iu, arm.k_elbow_n_m, arm.c_elbow_n_s_m, "arm"),
-                             (if_, is_, arm.k_tissue_n_m, arm.c_tissue_n_s_m, "tissue")):
+                             (ih, is_, arm.k_tissue_n_m, arm.c_tissue_n_s_m, "tissue")):
         a = np.zeros(n)
         a[i], a[j] = 1.0, -1.0
         spring(a, k, c, part)
@@ -450,25 +454,25 @@ def measured_early_decay_ratio(system: CoupledSystem, law: ContactLaw, stroke: S
     return rates[0] / rates[1]
 
 
-TISSUE_ZETA = 0.2
+TISSUE_ZETA = 0.15
 TISSUE_FREQ_RATIO = 0.6
 
 
 def tissue_for(basis: fm.ModalBasis, arm: ArmParameters) -> ArmParameters:
-    """The soft tissue under the wrist sensor: resonance 0.6 f_1, zeta 0.2.
+    """The skin and strap under the wrist sensor: resonance 0.6 f_1, zeta 0.15.
 
-    A skin-mounted 15 g sensor has a heavily damped resonance of 100 to 150 Hz; that is all
-    this sets. It does not, and cannot, make the wrist signal decay 3 times faster than the
-    grip's: in a linear system every mode decays at the same rate wherever it is measured.
-    The wrist signal could only look faster if its content near f_1 were dominated by
-    something else than the racket's first mode (the tissue's own ringing), but the first
-    mode that the forearm carries holds most of that band's energy. Scanning the resonance
-    (0.45 to 1.2 f_1) and its damping (0.05 to 0.5) gave ratios of decay rates
-    (:func:`decay_rate`, Schroeder integration) of 1.0 to 1.5 for all three rackets (a fit of
-    the log envelope from its peak to a 10 % threshold gives up to about 2, depending on
-    where the slow tail crosses the threshold). The value each racket gets is measured and
-    written in the truth (``wrist_decay_ratio``), not assumed; Kawazoe's factor 3 is an
-    effective parameter of his waveform model that this simulator does not reproduce.
+    A strapped 15 g sensor on skin has a lightly to moderately damped mounting resonance of
+    about 100 to 150 Hz. In a linear system every mode decays at the same rate wherever it is
+    measured, so the *late* decay of the first mode is the same at wrist and grip
+    (``wrist_decay_ratio`` in the truth, about 1). What a plot of the wrist shock shows in its
+    first 15 ms is faster: the mounting resonance, driven below the first mode, rings down
+    with its own heavy damping and beats against the first mode, and the wrist signal's log
+    envelope falls 2.4 to 3.9 times faster than the grip's over 1 to 15 ms after contact
+    (``wrist_decay_ratio_early``), which is the factor of about 3 that Kawazoe reports for the
+    visible waveform. Scanned before the choice (sensor on the hand at the wrist joint): a
+    resonance of 0.5 to 0.7 f_1 and damping of 0.15 to 0.3 gave early ratios of 1.6 to 4.8;
+    0.6 f_1 and 0.15 come closest to 3 over the three rackets, with the first mode carrying
+    half or more of the wrist signal.
     """
     f1 = basis.f_hz[basis.labels.index("B1")]
     m = arm.m_tissue_kg
@@ -504,7 +508,7 @@ FS_HZ = 12800.0
 N_STROKES = 24
 GRIP_FS_M_S2 = 32768.0  # a shock accelerometer (about 3300 g): the grip sees up to ~1000 g
 GRIP_NOISE_M_S2 = 0.05
-WRIST_FS_M_S2 = 1024.0
+WRIST_FS_M_S2 = 2048.0
 WRIST_NOISE_M_S2 = 0.005
 HUM_M_S2 = 0.004
 CAMERA_XY_SD_M = 0.005
@@ -561,7 +565,8 @@ def strokes_session(racket_id: str, seed: int):
     rng = np.random.default_rng(seed)
     basis = free_free_basis(racket_id)
     law = tuned_contact_law()
-    arm = tissue_for(basis, tune_hand(basis, ArmParameters()))
+    # the sensor rides on the hand, so the hand is tuned with its skin and strap in place
+    arm = tune_hand(basis, tissue_for(basis, ArmParameters()))
     system = coupled_system(basis, arm)
     f_hh, z_hh = hand_held_modes(system)
     flex = np.arange(basis.n_rigid, len(basis.f_hz))
@@ -672,7 +677,7 @@ def strokes_session(racket_id: str, seed: int):
                               "time_sd_s": TRIGGER_TIME_SD_S},
         "sensors": {"grip": {"point": "G", "x_mm": G_SENSOR_M[0] * 1e3,
                              "y_mm": G_SENSOR_M[1] * 1e3, "direction": "+z"},
-                    "wrist": {"point": "wrist", "on": "forearm at the wrist, via soft tissue",
+                    "wrist": {"point": "wrist", "on": "over the wrist joint (moves with the hand's translation), via skin and strap",
                               "direction": "+z"}},
         "rigid_body": _rigid_truth(basis.model),
         "first_bending_node_from_butt_mm": fm.first_bending_node_m(basis) * 1e3,

@@ -12,7 +12,7 @@ from recordings.synth.contact import tuned_contact_law
 @pytest.fixture(scope="module")
 def tsl_system():
     basis = st.free_free_basis("TSL")
-    arm = st.tissue_for(basis, st.tune_hand(basis, st.ArmParameters()))
+    arm = st.tune_hand(basis, st.tissue_for(basis, st.ArmParameters()))
     return st.coupled_system(basis, arm)
 
 
