@@ -9,7 +9,6 @@ bootstrap intervals -> :class:`ident.ModalModel`.
 
 from __future__ import annotations
 
-import hashlib
 import os
 import warnings
 from dataclasses import dataclass
@@ -24,6 +23,7 @@ from ident.frf import FRFSet, frfs_from_hits
 from ident.model import ModalModel
 from ident.rfp import RFP, check_band
 from ident.uncertainty import bootstrap_intervals
+from recordings.files import sha256_file
 
 try:  # the tool version for the provenance
     from importlib.metadata import version as _pkg_version
@@ -53,13 +53,6 @@ class IdentResult:
     hits: pd.DataFrame | None
     source: str
 
-
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _auto_tau_s(resp: np.ndarray, fs_hz: float, target: float = 0.001) -> float | None:
@@ -173,7 +166,7 @@ def _identify(source, band_hz, max_order, bar, n_boot, hit_settings) -> IdentRes
         path = Path(source)
         if not path.exists():
             raise FileNotFoundError(f"{path}: no such file")
-        sha = _sha256(path)
+        sha = sha256_file(path)
         if path.suffix.lower() in UFF_SUFFIXES:
             from ident.uff import read_frfs
 
@@ -191,7 +184,7 @@ def _identify(source, band_hz, max_order, bar, n_boot, hit_settings) -> IdentRes
         rec_racket = source.racket_id
         where = str(getattr(source, "path", "<recording>"))
         path = getattr(source, "path", None)
-        sha = _sha256(Path(path)) if path is not None and Path(path).is_file() else None
+        sha = sha256_file(Path(path)) if path is not None and Path(path).is_file() else None
     else:
         raise IdentError(f"source must be a path (MCAP recording or UFF 58 file) or a "
                          f"recordings.Recording, got {type(source).__name__}")

@@ -13,9 +13,7 @@ read as accelerance with a warning.
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 import warnings
 from pathlib import Path
 
@@ -23,6 +21,7 @@ import numpy as np
 import pyuff
 
 from ident.frf import FRFSet
+from recordings.files import atomic_path
 
 _KIND_BY_ORDINATE = {12: "accelerance", 11: "mobility", 8: "receptance"}
 _ORDINATE_BY_KIND = {v: k for k, v in _KIND_BY_ORDINATE.items()}
@@ -35,17 +34,9 @@ class UFFError(ValueError):
 
 def _atomic_write(path: Path, datasets: list[dict]) -> Path:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=path.suffix or ".uff",
-                               dir=path.parent)
-    os.close(fd)
-    try:
-        os.unlink(tmp)  # pyuff refuses to 'overwrite' nothing; let it create the file
-        pyuff.UFF(tmp).write_sets(datasets, mode="add")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp:
+        tmp.unlink()  # pyuff refuses to 'overwrite' nothing; let it create the file
+        pyuff.UFF(str(tmp)).write_sets(datasets, mode="add")
     return path
 
 
