@@ -143,13 +143,18 @@ def summary(fit) -> str:
         f"({ci(fit.hand_held_multiplier_ci95)}), wrist multiplier {fit.wrist_multiplier:.3g} "
         f"({ci(fit.wrist_multiplier_ci95)})",
         f"  arm mass {fit.arm_mass_kg:.3g} kg ({ci(fit.arm_mass_kg_ci95)}), wrist gain "
-        f"{fit.wrist_gain:.3g} ({ci(fit.wrist_gain_ci95)}), frequency scale "
+        f"{fit.wrist_gain:.3g} ({ci(fit.wrist_gain_ci95)}), wrist phase "
+        f"{getattr(fit, 'wrist_phase_deg', 0.0):.1f} deg "
+        f"({ci(getattr(fit, 'wrist_phase_deg_ci95', None))}), frequency scale "
         f"{fit.frequency_scale:.4f}",
         f"  strokes: {fit.n_used} used, {fit.n_rejected} rejected ({rejected})",
         f"  95 % intervals: {fit.settings.get('ci_method', '')}",
         f"  mean NRMSE grip {fit.nrmse['fitted']['grip']:.3f} (default "
         f"{fit.nrmse['default']['grip']:.3f}), wrist {fit.nrmse['fitted']['wrist']:.3f} "
-        f"(default {fit.nrmse['default']['wrist']:.3f})",
+        f"(default {fit.nrmse['default']['wrist']:.3f})"
+        + (f"; wrist in the fit's band and window {fit.nrmse['fitted']['wrist_band']:.3f} "
+           f"(default {fit.nrmse['default']['wrist_band']:.3f})"
+           if "wrist_band" in fit.nrmse.get("fitted", {}) else ""),
     ]
     return "\n".join(lines)
 

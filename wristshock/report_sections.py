@@ -358,7 +358,7 @@ def fit_section(r: RacketResult) -> list:
     for method, fit in fits.items():
         defaults = fit.get("default", {})
         for key in ("hand_held_multiplier", "wrist_multiplier", "arm_mass_kg", "wrist_gain",
-                    "frequency_scale"):
+                    "wrist_phase_deg", "frequency_scale"):
             entry = fit.get(key)
             if entry is None:
                 continue
@@ -385,7 +385,9 @@ def fit_section(r: RacketResult) -> list:
         f"{r.racket}: fitted multipliers with 95 % intervals "
         f"({primary.get('ci95_method') or 'as reported by the fit'}); 'held' marks a knob kept "
         "at its value. zeta' = hand_held_multiplier x zeta at the grip, zeta'' = "
-        "wrist_multiplier x zeta' at the wrist."), significant=4))
+        "wrist_multiplier x zeta' at the wrist; the wrist prediction is wrist_gain x "
+        "(cos(phi) y + sin(phi) H[y]), phi = wrist_phase_deg, H[y] the quadrature of the "
+        "predicted wrist y in the fit's first-mode band."), significant=4))
     zeta_hh = _hand_held_zeta(r)
     if zeta_hh is not None:
         blocks.append(Table(zeta_hh, caption=(

@@ -137,14 +137,47 @@ def reject_uncovered(strokes: StrokeSet, predictor: Predictor) -> StrokeSet:
         "impact point off the face or outside the area the modal model measured")
 
 
+def quadrature(x: np.ndarray, fs_hz: float, band_hz=None) -> np.ndarray:
+    """The quadrature of each row of ``x``: the imaginary part of the analytic signal
+    (``scipy.signal.hilbert``) of ``x`` band-passed to ``band_hz`` (zero-phase 4th-order
+    Butterworth; None: of ``x`` itself). The rows are zero-padded to twice their length
+    first, so that the FFT's wrap-around does not fold the end of a window onto its start.
+
+    For a narrow-band signal cos(w t) this is sin(w t): ``cos(phi) x + sin(phi) H[x]`` is
+    ``x`` delayed in phase by ``phi`` at every frequency of the band."""
+    from scipy.signal import butter, hilbert, sosfiltfilt
+
+    x = np.asarray(x, float)
+    if band_hz is not None:
+        sos = butter(4, (float(band_hz[0]), float(band_hz[1])), btype="bandpass", fs=fs_hz,
+                     output="sos")
+        x = sosfiltfilt(sos, x, axis=-1)
+    n = x.shape[-1]
+    return np.imag(hilbert(x, N=2 * n, axis=-1))[..., :n]
+
+
+def phase_rotate(x: np.ndarray, phase_deg: float, fs_hz: float, band_hz=None) -> np.ndarray:
+    """``cos(phi) x + sin(phi) H[x]`` (``quadrature``): ``x`` with its content in ``band_hz``
+    delayed in phase by ``phi`` (what lies outside the band is scaled by cos(phi))."""
+    phi = np.deg2rad(float(phase_deg))
+    x = np.asarray(x, float)
+    if phi == 0.0:
+        return x
+    return np.cos(phi) * x + np.sin(phi) * quadrature(x, fs_hz, band_hz)
+
+
 def predict_for(strokes: StrokeSet, predictor: Predictor, *, hand_multiplier: float = 2.5,
                 wrist_multiplier: float = 3.0, arm_mass_kg: float = 1.0,
-                wrist_gain: float = 1.0,
-                frequency_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+                wrist_gain: float = 1.0, frequency_scale: float = 1.0,
+                wrist_phase_deg: float = 0.0,
+                wrist_phase_band_hz=None) -> tuple[np.ndarray, np.ndarray]:
     """Predicted grip and wrist windows for every stroke of ``strokes`` (its ``t_s`` axis).
 
-    ``wrist_gain`` scales the predicted wrist signal; ``frequency_scale`` (passed on only
-    when it is not 1) scales every modal frequency of predictors that take it.
+    ``wrist_gain`` and ``wrist_phase_deg`` make the wrist prediction
+    ``gain * (cos(phi) y + sin(phi) H[y])`` (``phase_rotate``: H the quadrature of y
+    band-passed to ``wrist_phase_band_hz``, the first-mode band of the fit; None: of the
+    whole signal); ``frequency_scale`` (passed on only when it is not 1) scales every modal
+    frequency of predictors that take it.
     """
     table = strokes.table
     extra = {} if frequency_scale == 1.0 else {"frequency_scale": frequency_scale}
@@ -153,12 +186,14 @@ def predict_for(strokes: StrokeSet, predictor: Predictor, *, hand_multiplier: fl
                             hand_multiplier=hand_multiplier, wrist_multiplier=wrist_multiplier,
                             arm_mass_kg=arm_mass_kg, **extra)
     grip = np.asarray(grip, float)
-    wrist = np.asarray(wrist, float) * wrist_gain
     expected = (strokes.n_strokes, strokes.t_s.size)
-    if grip.shape != expected or wrist.shape != expected:
+    if grip.shape != expected or np.shape(wrist) != expected:
         raise StrokeError(
-            f"the predictor returned shapes {grip.shape} and {wrist.shape}, expected {expected}"
+            f"the predictor returned shapes {grip.shape} and {np.shape(wrist)}, expected "
+            f"{expected}"
         )
+    wrist = phase_rotate(np.asarray(wrist, float), wrist_phase_deg, strokes.fs_hz,
+                         wrist_phase_band_hz) * wrist_gain
     return grip, wrist
 
 
@@ -273,7 +308,8 @@ def compare_strokes(strokes: StrokeSet, predictions: Mapping[str, tuple]) -> pd.
 
 def compare_methods(strokes: StrokeSet, racket, model, *, methods=METHODS,
                     hand_multiplier: float = 2.5, wrist_multiplier: float = 3.0,
-                    arm_mass_kg: float = 1.0, wrist_gain: float = 1.0, align: bool = True,
+                    arm_mass_kg: float = 1.0, wrist_gain: float = 1.0,
+                    wrist_phase_deg: float = 0.0, wrist_phase_band_hz=None, align: bool = True,
                     predictor_factory=package_predictor, **options) -> pd.DataFrame:
     """``compare_strokes`` for the predictor's methods (kawazoe and convolution) at given knobs.
 
@@ -295,7 +331,8 @@ def compare_methods(strokes: StrokeSet, racket, model, *, methods=METHODS,
     for method, predictor in predictors.items():
         predictions[method] = predict_for(
             strokes, predictor, hand_multiplier=hand_multiplier,
-            wrist_multiplier=wrist_multiplier, arm_mass_kg=arm_mass_kg, wrist_gain=wrist_gain)
+            wrist_multiplier=wrist_multiplier, arm_mass_kg=arm_mass_kg, wrist_gain=wrist_gain,
+            wrist_phase_deg=wrist_phase_deg, wrist_phase_band_hz=wrist_phase_band_hz)
     return compare_strokes(strokes, predictions)
 
 

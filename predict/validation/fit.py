@@ -3,8 +3,21 @@
 Model (PHYSICS.md section 2): the grip signal is the predictor's with every mode's damping
 ``zeta' = a zeta`` (``a`` the hand-held multiplier), the wrist signal the same model with
 ``zeta'' = b zeta'`` (``b`` the wrist multiplier), optionally scaled by a wrist gain ``g``
-(the virtual lab's wrist accelerometer sits on the forearm, behind soft tissue) and with the
-arm's equivalent mass ``M_H`` free.
+and turned by a transmission phase ``phi``: the wrist prediction is
+``g (cos(phi) y + sin(phi) H[y])``, y the paper's wrist waveform and H[y] its quadrature
+(``compare.quadrature``: the imaginary part of the analytic signal of y band-passed to the
+fit's band), and with the arm's equivalent mass ``M_H`` free.
+
+The phase is there because a wrist accelerometer does not sit on the handle: the virtual
+lab's rides over the wrist joint on the hand, through the grip's springs, the hand and the
+skin and strap (a mounting resonance at 0.6 f1), and in the first mode's band it carries
+that mode some 60 to 90 degrees out of phase with the grip. A signed gain alone cannot fit a
+signal in quadrature (it answers with a gain of about 0 and a meaningless multiplier).
+The quadrature is a Hilbert transform rather than a time delay (the same thing for one
+narrow band, a delay of phi / (2 pi f1)): it keeps the wrist prediction linear in
+``(g cos(phi), g sin(phi))``, so that both solve in closed form (per stroke, or per
+session) like the gain did, and a constant phase over the band is what a transmission
+through resonances well away from the mode looks like.
 
 Notes
 -----
@@ -34,9 +47,28 @@ band narrower or wider), so that the interval holds the estimate's dependence on
 besides the scatter of the strokes. With the arm mass free, each replicate is a
 warm-started least-squares refit.
 
-The wrist gain reported is the session's least-squares gain over the whole, unfiltered
-windows at the fitted multipliers (it may be negative: behind the wrist joint and the soft
-tissue, the sensor can move against the handle).
+With the phase (``fit_wrist_phase``, on with the wrist gain), the phase reported is the
+session's two-column least squares on the signals of the fit (in the band and the wrist
+window) at the fitted multipliers: the first mode's transmission, which the rest of the
+whole windows (the rigid-body pulse, the mounting resonance's own ringing, the other modes)
+would pull. The wrist gain reported is the session's least-squares gain over the whole,
+unfiltered windows at the fitted multipliers and phase (it may be negative without the
+phase: the sensor can move against the handle).
+
+Where the wrist window starts (``WRIST_START_S``, 40 ms): in a linear system a mode decays
+at the same rate wherever it is measured, so the wrist multiplier of the first mode's late
+decay is about 1 (the virtual lab's truth ``wrist_decay_ratio``: 1.05, 1.02, 1.04 for
+IS-10, TSL, EOS120A; fitted from 40 ms with the phase: 1.03, 1.01, 1.08, with intervals of
+about +-0.1). Kawazoe's factor of about 3 describes the visible waveform, 1 to 15 ms after
+contact (truth ``wrist_decay_ratio_early`` 2.4, 2.6, 3.9), where the mounting resonance's
+own heavily damped ringing (at the band's lower edge) beats against the first mode. A wrist
+window from 5 ms was tried: the first-mode model absorbs that ringing as damping, the
+estimate (2.1, 1.6, 1.4) depends on the window start (its interval over the bootstrap's
+start range runs from 1 to 27, the phase's is 55 to 110 degrees wide) and does not follow
+the early truth, and the whole-window wrist NRMSE is no better (0.962, 0.959, 0.934 against
+0.951, 0.956, 0.935 from 40 ms). So the default stays at
+40 ms, where the wrist multiplier is well defined; an early-window multiplier is a
+description of the visible envelope, not of the first mode's damping.
 
 With the waveform objective, strokes whose NRMSE at the first estimate is far out of line
 (robust z-score above ``outlier_z``, e.g. an unannotated second ball) are rejected with
@@ -62,16 +94,22 @@ from predict.validation.compare import (
     align_to_prediction,
     compare_strokes,
     predict_for,
+    quadrature,
     reject_uncovered,
 )
 from predict.validation.strokes import StrokeError, StrokeSet, free_decay
 
 FORMAT = "wristshock-fit/1"
+#: where the wrist's cost window starts by default (seconds after the impact): see
+#: ``fit_multipliers`` (``wrist_window_s``)
+WRIST_START_S = 0.040
 DEFAULTS = {"hand_held_multiplier": 2.5, "wrist_multiplier": 3.0, "arm_mass_kg": 1.0,
-            "wrist_gain": 1.0, "frequency_scale": 1.0}
+            "wrist_gain": 1.0, "frequency_scale": 1.0, "wrist_phase_deg": 0.0}
 _BOUNDS = {"hand_held_multiplier": (0.05, 200.0), "wrist_multiplier": (0.05, 200.0),
            "arm_mass_kg": (0.05, 10.0), "wrist_gain": (1e-3, 1e3),
-           "frequency_scale": (0.8, 1.25)}
+           "frequency_scale": (0.8, 1.25), "wrist_phase_deg": (-180.0, 180.0)}
+#: solved in closed form (variable projection), never searched by the least squares
+_LINEAR = ("wrist_gain", "wrist_phase_deg")
 _METRICS = ("nrmse", "corr", "pp_error_rel", "t_peak_error_s")
 
 
@@ -106,7 +144,10 @@ class FitResult:
     ``used`` and ``drop_reason``) with per-stroke metrics of the fitted predictor
     (``grip_nrmse``, ``wrist_corr``, ...) and of the default one (``..._default``);
     ``metrics`` the long table of ``compare.compare_strokes`` for both; ``nrmse`` the mean
-    per-stroke NRMSE of both (``{"fitted": {"grip", "wrist", "all"}, "default": {...}}``);
+    per-stroke NRMSE of both (``{"fitted": {"grip", "wrist", "all", "wrist_band"},
+    "default": {...}}``, ``wrist_band`` the wrist's as the fit sees it: in the fit's band and
+    wrist window); ``wrist_phase_deg`` the wrist's transmission phase (0 when not fitted;
+    the wrist prediction is ``wrist_gain (cos(phi) y + sin(phi) H[y])``, see the module notes);
     ``grip_residual_m_s2`` and ``wrist_residual_m_s2`` (predicted - measured, one row a used
     stroke, on ``t_s``); ``bootstrap`` the replicates; ``profile`` the cost against the total
     damping multiplier on the grid (for plots).
@@ -136,6 +177,8 @@ class FitResult:
     optimizer: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)
     provenance: dict = field(default_factory=dict)
+    wrist_phase_deg: float = 0.0
+    wrist_phase_deg_ci95: tuple | None = None
 
     def __post_init__(self) -> None:
         for name in ("hand_held_multiplier", "wrist_multiplier"):
@@ -176,9 +219,13 @@ class FitResult:
 
     def compare_knobs(self) -> dict:
         """Every fitted knob, as keyword arguments of ``compare.predict_for`` (the predictor
-        that was fitted: multipliers, arm mass, wrist gain and frequency scale)."""
+        that was fitted: multipliers, arm mass, wrist gain and phase (with the band the
+        phase applies to), frequency scale)."""
+        band = self.settings.get("band_hz")
         return {**self.predictor_knobs(), "wrist_gain": self.wrist_gain,
-                "frequency_scale": self.frequency_scale}
+                "frequency_scale": self.frequency_scale,
+                "wrist_phase_deg": self.wrist_phase_deg,
+                "wrist_phase_band_hz": None if band is None else tuple(band)}
 
     # --------------------------------------------------------------- file form
     def to_dict(self) -> dict:
@@ -210,6 +257,8 @@ class FitResult:
             "wrist_gain": estimate(self.wrist_gain, self.wrist_gain_ci95, "wrist_gain"),
             "frequency_scale": estimate(self.frequency_scale, self.frequency_scale_ci95,
                                         "frequency_scale"),
+            "wrist_phase_deg": estimate(self.wrist_phase_deg, self.wrist_phase_deg_ci95,
+                                        "wrist_phase_deg"),
             "ci95_method": self.settings.get("ci_method", ""),
             "default": dict(DEFAULTS),
             "nrmse": self.nrmse,
@@ -267,12 +316,14 @@ def _interp_rows(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
 
 
 # ------------------------------------------------------------------ the fit
-def _free_params(fit_arm_mass, fit_wrist_gain, fit_frequency) -> list:
+def _free_params(fit_arm_mass, fit_wrist_gain, fit_frequency, fit_wrist_phase=False) -> list:
     free = ["hand_held_multiplier", "wrist_multiplier"]
     if fit_arm_mass:
         free.append("arm_mass_kg")
     if fit_wrist_gain:
         free.append("wrist_gain")
+    if fit_wrist_phase:
+        free.append("wrist_phase_deg")
     if fit_frequency:
         free.append("frequency_scale")
     return free
@@ -293,6 +344,7 @@ def _frequency_start(strokes: StrokeSet, predictor) -> float:
 
 def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
                     fit_arm_mass: bool = False, fit_wrist_gain: bool = False,
+                    fit_wrist_phase: bool | None = None,
                     fit_frequency: bool = True, objective: str = "decay",
                     stroke_amplitude: bool | None = None, arm_mass_kg: float = 1.0,
                     initial: dict | None = None, align: bool = True,
@@ -316,19 +368,26 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
     fit_arm_mass, fit_wrist_gain : bool
         Free the arm's equivalent mass (kg, starting at ``arm_mass_kg``) and a gain on the
         wrist signal.
+    fit_wrist_phase : bool or None
+        Free a transmission phase on the wrist signal too (module notes; None: with
+        ``fit_wrist_gain``). Gain and phase are the two linear coefficients of the wrist
+        prediction, solved in closed form, per stroke with ``stroke_amplitude`` (the
+        per-stroke phases go to the stroke table's ``wrist_phase_deg``), else per session.
     objective : {"decay", "waveform"}
         ``decay`` (default): the multipliers are fitted to the decay of the first mode,
         the damping the paper's multiplier is about: grip and wrist band-passed around the
         first mode (0.6 to 1.5 times its frequency, unless ``band_hz``), only the samples
         from 10 ms after the impact on (after the contact; unless ``cost_window_s``) at the
-        grip and from 40 ms on at the wrist (unless ``wrist_window_s``: the wrist sensor's
-        own transient, the forearm and the soft tissue rung by the shock below the first
-        mode, lasts some 30 ms; after it the wrist signal in the band is the first mode
-        coming through), each stroke with its own amplitudes (unless ``stroke_amplitude``).
+        grip and from 40 ms on at the wrist (``WRIST_START_S``, unless ``wrist_window_s``:
+        the wrist sensor's own transient, its mounting resonance rung by the shock just
+        below the first mode, lasts some 30 ms; after it the wrist signal in the band is
+        the first mode coming through; see the module notes for a window from 5 ms), each
+        stroke with its own amplitudes (and wrist phase; unless ``stroke_amplitude``).
         The hand damps each mode by its own factor (the virtual lab's: 2.5 for the first,
         1.05 to 1.5 for the next ones) and the contact model's errors show during the
-        contact; both would bias one multiplier fitted to the whole waveform. ``waveform``: the whole windows with the model's amplitudes, i.e. the
-        multipliers that minimise the NRMSE of ``compare``.
+        contact; both would bias one multiplier fitted to the whole waveform. ``waveform``:
+        the whole windows with the model's amplitudes, i.e. the multipliers that minimise
+        the NRMSE of ``compare``.
     fit_frequency : bool
         Free one scale factor on every modal frequency (the predictor must take a
         ``frequency_scale`` keyword, as ``package_predictor``'s does). The hand shifts the
@@ -411,6 +470,12 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
                            f"room for multipliers above {g_lo}")
     if n_boot < 20:
         raise FitError(f"n_boot must be >= 20 for a 95 % interval, got {n_boot}")
+    if fit_wrist_phase is None:
+        fit_wrist_phase = bool(fit_wrist_gain)
+    fit_wrist_phase = bool(fit_wrist_phase)
+    if fit_wrist_phase and not fit_wrist_gain:
+        raise FitError("fit_wrist_phase needs fit_wrist_gain: the phase and the gain are the "
+                       "two linear coefficients of the wrist prediction, solved together")
 
     if strokes.n_used < 3:
         raise FitError(
@@ -440,7 +505,7 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
         if cost_window_s is None:
             cost_window_s = (0.010, np.inf)
         if wrist_window_s is None:
-            wrist_window_s = (0.040, np.inf)
+            wrist_window_s = (WRIST_START_S, np.inf)
         if stroke_amplitude is None:
             stroke_amplitude = True
     stroke_amplitude = bool(stroke_amplitude)
@@ -472,11 +537,14 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
     if fit_rate_hz is not None:
         step = max(1, int(work.fs_hz // float(fit_rate_hz)))
     ln_grid = np.linspace(np.log(g_lo), np.log(g_hi), int(g_n))
-    free = _free_params(fit_arm_mass, fit_wrist_gain, fit_frequency)
+    free = _free_params(fit_arm_mass, fit_wrist_gain, fit_frequency, fit_wrist_phase)
     settings = {
         "method": method, "objective": objective, "free": free,
         "energy_weights": bool(energy_weights),
         "stroke_amplitude": stroke_amplitude,
+        "wrist_phase": ("gain x (cos(phi) y + sin(phi) H[y]), H the quadrature of the "
+                        "predicted wrist y in band_hz (whole signal if none)"
+                        if fit_wrist_phase else None),
         "initial": start, "align": align,
         "reject_outliers": reject_outliers, "outlier_z": outlier_z, "n_boot": int(n_boot),
         "seed": int(seed), "grid": [float(g_lo), float(g_hi), int(g_n)],
@@ -499,22 +567,23 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
             raise FitError(f"{strokes.path}: fewer than 3 strokes left after rejections "
                            f"({work.rejected_by_reason()})")
         core = _Core(used_set, predictor, step, fit_wrist_gain, band_hz, fit_frequency, top,
-                     stroke_amplitude, cost_window_s, wrist_window_s, energy_weights)
+                     stroke_amplitude, cost_window_s, wrist_window_s, energy_weights,
+                     fit_wrist_phase)
         say(f"cost curves of {used_set.n_used} strokes on {ln_grid.size} damping multipliers")
         curves = core.curves(ln_grid, x_start["arm_mass_kg"], x_start["frequency_scale"])
         est = core.grid_estimates(ln_grid, curves, np.ones((1, used_set.n_used)))
         x0 = dict(x_start)
         x0.update(hand_held_multiplier=float(np.exp(est["ln_a"][0])),
                   wrist_multiplier=float(np.exp(est["ln_c"][0] - est["ln_a"][0])),
-                  wrist_gain=float(est["gain"][0]) if fit_wrist_gain else 1.0)
+                  wrist_gain=float(est["gain"][0]) if fit_wrist_gain else 1.0,
+                  wrist_phase_deg=float(est["phase"][0]) if fit_wrist_phase else 0.0)
         if fit_frequency:
             # a new frequency is a new modal model for the predictor, which is slow to set
             # up, so the scale gets its own bounded 1-D search (grip cost, the damping at
             # its current estimate), then stays fixed in the least squares
             x0["frequency_scale"] = core.frequency_search(x0)
             say(f"frequency scale {x0['frequency_scale']:.4f}")
-        free_ls = [k for k in free if k != "frequency_scale"
-                   and not (stroke_amplitude and k == "wrist_gain")]
+        free_ls = [k for k in free if k != "frequency_scale" and k not in _LINEAR]
         say(f"least squares over {', '.join(free_ls)}")
         solution = core.least_squares(free_ls, x0)
         theta = solution["params"]
@@ -550,17 +619,29 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
     theta["hand_held_multiplier"] = min(theta["hand_held_multiplier"], top)
     theta["wrist_multiplier"] = min(theta["wrist_multiplier"],
                                     top / theta["hand_held_multiplier"])
-    pg_fit, pw_fit = core.predict(theta["hand_held_multiplier"], theta["wrist_multiplier"],
-                                  theta["arm_mass_kg"], theta["frequency_scale"])
-    amp_grip, amp_wrist = core.amplitudes(pg_fit, pw_fit)
+    pg_fit, pw_fit, hw_fit = core.predict(theta["hand_held_multiplier"],
+                                          theta["wrist_multiplier"], theta["arm_mass_kg"],
+                                          theta["frequency_scale"])
+    amp_grip, amp_wrist, phase_wrist = core.amplitudes(pg_fit, pw_fit, hw_fit)
+    theta["wrist_phase_deg"] = 0.0
+    if fit_wrist_phase:
+        # the session's transmission phase: the two-column least squares on the signals of
+        # the fit (in the band, in the wrist window) at the fitted multipliers. It is the
+        # first mode's (the band's): over the whole windows the rigid-body pulse and the
+        # other modes, which the first-mode transmission does not describe, would pull it.
+        _, theta["wrist_phase_deg"] = core.session_wrist(pw_fit, hw_fit)
     if fit_wrist_gain:
         # the session's wrist gain for the predictor as it is used: least squares of the
         # normalised residuals over the whole, unfiltered windows at the fitted multipliers
+        # (and phase; the gain fitted on the late window alone would carry the multiplier's
+        # error, extrapolated over 40 ms of decay)
         _, pw_all = predict_for(used_set, predictor,
                                 hand_multiplier=theta["hand_held_multiplier"],
                                 wrist_multiplier=theta["wrist_multiplier"],
                                 arm_mass_kg=theta["arm_mass_kg"],
-                                frequency_scale=theta["frequency_scale"])
+                                frequency_scale=theta["frequency_scale"],
+                                wrist_phase_deg=theta["wrist_phase_deg"],
+                                wrist_phase_band_hz=band_hz)
         norm2 = np.sum(used_set.wrist_m_s2 ** 2, axis=1)
         theta["wrist_gain"] = float(np.sum(np.sum(pw_all * used_set.wrist_m_s2, axis=1) / norm2)
                                     / np.sum(np.sum(pw_all ** 2, axis=1) / norm2))
@@ -592,7 +673,7 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
         else:
             which = rng.integers(len(spec), size=int(n_boot))
             boot = {"ln_a": np.empty(n_boot), "ln_c": np.empty(n_boot),
-                    "gain": np.empty(n_boot)}
+                    "gain": np.empty(n_boot), "phase": np.empty(n_boot)}
             for k in range(len(spec)):
                 rows = which == k
                 if rows.any():
@@ -609,12 +690,20 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
         if fit_wrist_gain:
             # the replicates' gains on the fit's signals, rescaled to the whole-window gain
             boot_table["wrist_gain"] = boot["gain"] * (theta["wrist_gain"] / est["gain"][0])
+        if fit_wrist_phase:
+            # shifted like the multipliers, and unwrapped around the estimate
+            boot_table["wrist_phase_deg"] = theta["wrist_phase_deg"] + _wrap_deg(
+                boot["phase"] - est["phase"][0])
     else:
         say(f"bootstrap: {n_boot} warm-started refits")
         rows = []
         for w in weights:
             rows.append(core.least_squares(free_ls, theta, weights=w, max_nfev=30)["params"])
-        boot_table = pd.DataFrame(rows)[free_ls]
+        linear = [k for k in _LINEAR if k in free and not stroke_amplitude]
+        boot_table = pd.DataFrame(rows)[free_ls + linear]
+        if "wrist_phase_deg" in boot_table:
+            boot_table["wrist_phase_deg"] = theta["wrist_phase_deg"] + _wrap_deg(
+                boot_table["wrist_phase_deg"].to_numpy(float) - theta["wrist_phase_deg"])
     ci = {key: (float(np.percentile(boot_table[key], 2.5)),
                 float(np.percentile(boot_table[key], 97.5))) for key in boot_table.columns}
 
@@ -624,7 +713,9 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
                               hand_multiplier=theta["hand_held_multiplier"],
                               wrist_multiplier=theta["wrist_multiplier"],
                               arm_mass_kg=theta["arm_mass_kg"], wrist_gain=theta["wrist_gain"],
-                              frequency_scale=theta["frequency_scale"])
+                              frequency_scale=theta["frequency_scale"],
+                              wrist_phase_deg=theta["wrist_phase_deg"],
+                              wrist_phase_band_hz=band_hz)
     default_pred = predict_for(used_set, predictor,
                                hand_multiplier=start["hand_held_multiplier"],
                                wrist_multiplier=start["wrist_multiplier"],
@@ -636,6 +727,9 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
     table["wrist_amplitude"] = np.nan
     table.loc[used_set.table.index, "grip_amplitude"] = amp_grip
     table.loc[used_set.table.index, "wrist_amplitude"] = amp_wrist
+    if fit_wrist_phase:
+        table["wrist_phase_deg"] = np.nan
+        table.loc[used_set.table.index, "wrist_phase_deg"] = phase_wrist
     for label, suffix in (("fitted", ""), ("default", "_default")):
         for signal in ("grip", "wrist"):
             rows = metrics[(metrics["method"] == label) & (metrics["signal"] == signal)]
@@ -644,12 +738,24 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
                 table[column] = np.nan
                 table.loc[rows["stroke"].to_numpy(), column] = rows[metric].to_numpy(float)
     nrmse = {}
+    _, pw_default, hw_default = core.predict(start["hand_held_multiplier"],
+                                             start["wrist_multiplier"], start["arm_mass_kg"],
+                                             start["frequency_scale"])
+    band_wrist = {"fitted": (pw_fit, hw_fit, theta["wrist_gain"], theta["wrist_phase_deg"]),
+                  "default": (pw_default, hw_default, start["wrist_gain"], 0.0)}
     for label in ("fitted", "default"):
         rows = metrics[metrics["method"] == label]
         grip_n = float(rows.loc[rows["signal"] == "grip", "nrmse"].mean())
         wrist_n = float(rows.loc[rows["signal"] == "wrist", "nrmse"].mean())
-        nrmse[label] = {"grip": grip_n, "wrist": wrist_n, "all": 0.5 * (grip_n + wrist_n)}
+        pw_l, hw_l, gain_l, phase_l = band_wrist[label]
+        phi = np.deg2rad(phase_l)
+        p_l = gain_l * (np.cos(phi) * pw_l + (0.0 if hw_l is None else np.sin(phi) * hw_l))
+        band_n = float(np.mean(np.sqrt(np.sum((p_l - core.mw) ** 2, axis=1)) / core.nw))
+        nrmse[label] = {"grip": grip_n, "wrist": wrist_n, "all": 0.5 * (grip_n + wrist_n),
+                        "wrist_band": band_n}
     nrmse["statistic"] = "mean over used strokes of ||p - m|| / ||m||"
+    nrmse["wrist_band_statistic"] = ("the same for the wrist as the fit sees it: in band_hz "
+                                     "and wrist_window_s (the first mode's band)")
 
     profile = pd.DataFrame({
         "total_multiplier": np.exp(ln_grid),
@@ -674,19 +780,60 @@ def fit_multipliers(strokes: StrokeSet, predictor, *, method: str = "",
         wrist_residual_m_s2=fitted_pred[1] - used_set.wrist_m_s2,
         bootstrap=boot_table, profile=profile, optimizer=optimizer, settings=settings,
         provenance=dict(provenance or {}),
+        wrist_phase_deg=theta["wrist_phase_deg"], wrist_phase_deg_ci95=ci.get("wrist_phase_deg"),
     )
 
 
+def _wrap_deg(x):
+    """Angles in degrees wrapped to [-180, 180)."""
+    return (np.asarray(x, float) + 180.0) % 360.0 - 180.0
+
+
+def _solve2(pp, ph, hh, pm, hm):
+    """The two-column least squares ``m ~ a p + b h`` from the sums <p,p>, <p,h>, <h,h>,
+    <p,m>, <h,m> (arrays, elementwise): returns (a, b, explained), ``explained`` the part
+    of <m,m> the fit takes away (a <p,m> + b <h,m>). With h None (no phase), one column."""
+    pp = np.asarray(pp, float)
+    if ph is None:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            a = np.where(pp > 0, pm / np.where(pp > 0, pp, 1.0), 0.0)
+        return a, np.zeros_like(a), a * pm
+    det = pp * hh - ph * ph
+    ok = (pp > 0) & (det > 1e-9 * pp * hh)
+    safe = np.where(ok, det, 1.0)
+    a = np.where(ok, (hh * pm - ph * hm) / safe, np.where(pp > 0, pm / np.where(pp > 0, pp, 1.0),
+                                                           0.0))
+    b = np.where(ok, (pp * hm - ph * pm) / safe, 0.0)
+    return a, b, a * pm + b * hm
+
+
+def _gain_phase(a, b, phase: bool):
+    """(gain, phase_deg) from the linear coefficients a = g cos(phi), b = g sin(phi): the
+    gain >= 0 with the phase in [-180, 180), or without a phase the signed gain a."""
+    if not phase:
+        return np.asarray(a, float), np.zeros_like(np.asarray(a, float))
+    return np.hypot(a, b), np.degrees(np.arctan2(b, a))
+
+
 class _Core:
-    """The numerics shared by the grid, the least squares and the bootstrap (one session)."""
+    """The numerics shared by the grid, the least squares and the bootstrap (one session).
+
+    With ``fit_wrist_phase`` the wrist prediction is ``a y + b H[y]`` (y the predicted wrist
+    signal as filtered for the cost, H[y] its quadrature, ``compare.quadrature``), the
+    coefficients solved in closed form (per stroke with ``stroke_amplitude``, else per
+    session), so every sum over the wrist window comes in five: <y,y>, <y,m>, <H,H>, <y,H>,
+    <H,m> (and <m,m>)."""
+
+    _WRIST_KEYS = ("wrist_pp", "wrist_pm", "wrist_hh", "wrist_ph", "wrist_hm")
 
     def __init__(self, used: StrokeSet, predictor, step: int, fit_wrist_gain: bool,
                  band_hz=None, fit_frequency: bool = False, top: float = np.inf,
                  stroke_amplitude: bool = False, cost_window_s=None, wrist_window_s=None,
-                 energy_weights: bool = False):
+                 energy_weights: bool = False, fit_wrist_phase: bool = False):
         self.predictor = predictor
         self.top = top
         self.stroke_amplitude = stroke_amplitude
+        self.phase = bool(fit_wrist_phase)
         self.table = used.table
         self.t_s = used.t_s[::step]
         self.fs_fit = used.fs_hz / step
@@ -740,7 +887,13 @@ class _Core:
             return np.ones_like(energy)
         return energy / np.median(energy)
 
+    def _quadrature(self, x):
+        # x is already filtered as the cost wants it: the quadrature of x itself
+        return quadrature(x, self.fs_fit, None)
+
     def predict(self, hand, wrist, arm, fscale=1.0):
+        """Grip and wrist predictions as the cost sees them (filtered, in their windows),
+        and the wrist's quadrature (None without a wrist phase)."""
         self.calls += 1
         hand = min(hand, self.top)
         wrist = min(wrist, self.top / hand)  # keeps every damping ratio below 1
@@ -753,7 +906,8 @@ class _Core:
         if self.sos is not None:
             grip = sosfiltfilt(self.sos, grip, axis=1)
             wr = sosfiltfilt(self.sos, wr, axis=1)
-        return grip[:, self.keep], wr[:, self.keep_w]
+        hw = self._quadrature(wr)[:, self.keep_w] if self.phase else None
+        return grip[:, self.keep], wr[:, self.keep_w], hw
 
     @staticmethod
     def _free_amplitude_cost(p, m, norm2):
@@ -769,33 +923,68 @@ class _Core:
             explained = np.where(pp > 0, pm ** 2 / (pp * norm2), 0.0)
         return 1.0 - explained
 
+    def _wrist_sums(self, pw, hw) -> dict:
+        """Per stroke: the wrist sums of the module's class notes, over <m,m>."""
+        n2 = self.nw ** 2
+        out = {"wrist_pp": np.sum(pw * pw, axis=1) / n2,
+               "wrist_pm": np.sum(pw * self.mw, axis=1) / n2}
+        if hw is not None:
+            out.update(wrist_hh=np.sum(hw * hw, axis=1) / n2,
+                       wrist_ph=np.sum(pw * hw, axis=1) / n2,
+                       wrist_hm=np.sum(hw * self.mw, axis=1) / n2)
+        return out
+
+    @staticmethod
+    def _solve_sums(s: dict):
+        if "wrist_hh" in s:
+            return _solve2(s["wrist_pp"], s["wrist_ph"], s["wrist_hh"], s["wrist_pm"],
+                           s["wrist_hm"])
+        return _solve2(s["wrist_pp"], None, None, s["wrist_pm"], None)
+
+    def wrist_free_cost(self, pw, hw) -> np.ndarray:
+        """Per stroke: the normalised wrist cost with the stroke's own amplitude (and phase)."""
+        if hw is None:
+            return self.ww * self._free_amplitude_cost(pw, self.mw, self.nw ** 2)
+        _, _, explained = self._solve_sums(self._wrist_sums(pw, hw))
+        return self.ww * (1.0 - explained)
+
     def grip_cost(self, pg) -> np.ndarray:
         if self.stroke_amplitude:
             return self.wg * self._free_amplitude_cost(pg, self.mg, self.ng ** 2)
         return self.wg * np.sum((pg - self.mg) ** 2, axis=1) / self.ng ** 2
 
-    def amplitudes(self, pg, pw) -> tuple[np.ndarray, np.ndarray]:
-        """Each stroke's best amplitude factor on the prediction (grip, wrist), signed."""
-        out = []
-        for p, m in ((pg, self.mg), (pw, self.mw)):
-            pp = np.sum(p * p, axis=1)
-            out.append(np.sum(p * m, axis=1) / np.where(pp > 0, pp, 1.0))
-        return out[0], out[1]
+    def amplitudes(self, pg, pw, hw=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each stroke's best amplitude factor on the prediction (grip, wrist; signed without
+        a wrist phase, else the wrist's is >= 0) and its wrist phase (degrees; 0 without)."""
+        pp = np.sum(pg * pg, axis=1)
+        cg = np.sum(pg * self.mg, axis=1) / np.where(pp > 0, pp, 1.0)
+        a, b, _ = self._solve_sums(self._wrist_sums(pw, hw))
+        cw, phase = _gain_phase(a, b, hw is not None)
+        return cg, cw, phase
+
+    def session_wrist(self, pw, hw, weights=None) -> tuple[float, float]:
+        """The session's wrist gain and phase (degrees): least squares over every stroke's
+        wrist window, each stroke's residual normalised by its measured norm and weighted as
+        in the cost."""
+        s = self._wrist_sums(pw, hw)
+        w = self.ww if weights is None else self.ww * weights
+        total = {k: np.sum(w * v) for k, v in s.items()}
+        a, b, _ = self._solve_sums(total)
+        gain, phase = _gain_phase(a, b, hw is not None)
+        return float(gain), float(phase)
 
     def curves(self, ln_grid, arm, fscale) -> dict:
         n = self.mg.shape[0]
-        grip = np.empty((n, ln_grid.size))
-        a_w = np.empty((n, ln_grid.size))
-        b_w = np.empty((n, ln_grid.size))
-        w_free = np.empty((n, ln_grid.size))
+        keys = self._WRIST_KEYS if self.phase else self._WRIST_KEYS[:2]
+        out = {k: np.empty((n, ln_grid.size)) for k in ("grip", "wrist_free") + keys}
         for j, ln_g in enumerate(ln_grid):
             # wrist multiplier 1: the wrist is then damped by the same total multiplier
-            pg, pw = self.predict(float(np.exp(ln_g)), 1.0, arm, fscale)
-            grip[:, j] = self.grip_cost(pg)
-            a_w[:, j] = self.ww * np.sum(pw * pw, axis=1) / self.nw ** 2
-            b_w[:, j] = self.ww * np.sum(pw * self.mw, axis=1) / self.nw ** 2
-            w_free[:, j] = self.ww * self._free_amplitude_cost(pw, self.mw, self.nw ** 2)
-        return {"grip": grip, "wrist_pp": a_w, "wrist_pm": b_w, "wrist_free": w_free}
+            pg, pw, hw = self.predict(float(np.exp(ln_g)), 1.0, arm, fscale)
+            out["grip"][:, j] = self.grip_cost(pg)
+            for k, v in self._wrist_sums(pw, hw).items():
+                out[k][:, j] = self.ww * v
+            out["wrist_free"][:, j] = self.wrist_free_cost(pw, hw)
+        return out
 
     def frequency_search(self, params, *, span: float = 0.015, xatol: float = 2e-4) -> float:
         """The frequency scale that minimises the grip cost within ``span`` of the start."""
@@ -806,8 +995,8 @@ class _Core:
         hi = min(_BOUNDS["frequency_scale"][1], s0 * (1 + span))
 
         def cost(scale):
-            pg, _ = self.predict(params["hand_held_multiplier"], params["wrist_multiplier"],
-                                 params["arm_mass_kg"], float(scale))
+            pg, _, _ = self.predict(params["hand_held_multiplier"], params["wrist_multiplier"],
+                                    params["arm_mass_kg"], float(scale))
             return float(np.sum(self.grip_cost(pg)))
 
         result = minimize_scalar(cost, bounds=(lo, hi), method="bounded",
@@ -817,8 +1006,8 @@ class _Core:
     def settings_curves(self, ln_grid, arm, fscale, settings) -> list:
         """Cost curves (as ``curves``) for several analysis settings at once: ``settings`` is
         a list of (band_hz, start_s, wrist_start_s); the predictor runs once per grid point,
-        the filtering
-        and the window are applied afterwards for every setting."""
+        the filtering (and the wrist's quadrature) and the window are applied afterwards for
+        every setting."""
         raw_g, raw_w = [], []
         extra = {"frequency_scale": fscale} if (self.fit_frequency or fscale != 1.0) else {}
         table = self.table
@@ -843,9 +1032,12 @@ class _Core:
             for name in ("grip", "wrist"):
                 p = sosfiltfilt(sos, raw[name], axis=-1)
                 m = sosfiltfilt(sos, measured[name], axis=-1)[:, None, :]
+                products = [p * p, p * m, np.broadcast_to(m * m, p.shape)]
+                if name == "wrist" and self.phase:
+                    h = self._quadrature(p)
+                    products += [h * h, p * h, h * m]
                 # sums over t >= start, for every start at once: reversed cumulative sums
-                sums[name] = [np.cumsum(x[..., ::-1], axis=-1)[..., ::-1]
-                              for x in (p * p, p * m, np.broadcast_to(m * m, p.shape))]
+                sums[name] = [np.cumsum(x[..., ::-1], axis=-1)[..., ::-1] for x in products]
             for i, start, start_w in items:
                 k = int(np.searchsorted(self.t_s, start))
                 kw = int(np.searchsorted(self.t_s, start_w))
@@ -857,60 +1049,87 @@ class _Core:
                     grip = 1.0 - np.where(pp > 0, pm ** 2 / (pp * mm), 0.0)
                 else:
                     grip = (pp - 2 * pm + mm) / mm
-                wpp, wpm, wmm = (x[..., kw] for x in sums["wrist"])
+                wsum = [x[..., kw] for x in sums["wrist"]]
+                wmm = wsum[2]
+                s = {"wrist_pp": wsum[0] / wmm, "wrist_pm": wsum[1] / wmm}
+                if self.phase:
+                    s.update(wrist_hh=wsum[3] / wmm, wrist_ph=wsum[4] / wmm,
+                             wrist_hm=wsum[5] / wmm)
+                _, _, explained = self._solve_sums(s)
                 wg = self._weights(mm[:, 0])[:, None]
                 ww = self._weights(wmm[:, 0])[:, None]
-                out[i] = {"grip": wg * grip, "wrist_pp": ww * wpp / wmm,
-                          "wrist_pm": ww * wpm / wmm,
-                          "wrist_free": ww * (1.0 - np.where(wpp > 0, wpm ** 2 / (wpp * wmm),
-                                                             0.0))}
+                out[i] = {"grip": wg * grip, "wrist_free": ww * (1.0 - explained),
+                          **{key: ww * v for key, v in s.items()}}
         return out
 
     def stroke_nrmse(self, params) -> np.ndarray:
-        pg, _ = self.predict(params["hand_held_multiplier"], params["wrist_multiplier"],
-                             params["arm_mass_kg"], params["frequency_scale"])
+        pg, _, _ = self.predict(params["hand_held_multiplier"], params["wrist_multiplier"],
+                                params["arm_mass_kg"], params["frequency_scale"])
         return np.sqrt(np.maximum(self.grip_cost(pg) / self.wg, 0.0))
+
+    def _summed(self, curves, weights) -> dict:
+        return {k: weights @ curves[k] for k in self._WRIST_KEYS if k in curves}
 
     def wrist_cost(self, curves, weights) -> np.ndarray:
         if self.stroke_amplitude:
             return weights @ curves["wrist_free"]
-        a_w = weights @ curves["wrist_pp"]
-        b_w = weights @ curves["wrist_pm"]
+        s = self._summed(curves, weights)
         total = weights.sum(axis=1, keepdims=True)
         if self.fit_wrist_gain:
+            if self.phase:
+                # the best (a, b) of the session; the cost at it is total - explained
+                _, _, explained = self._solve_sums(s)
+                return total - explained
             # the best gain is b/a; the cost at it is total - b^2/a (only for b > 0)
+            a_w, b_w = s["wrist_pp"], s["wrist_pm"]
             return total - np.where(b_w > 0, b_w ** 2 / a_w, 0.0)
-        return a_w - 2 * b_w + total
+        return s["wrist_pp"] - 2 * s["wrist_pm"] + total
 
     def grid_estimates(self, ln_grid, curves, weights) -> dict:
         ln_a, edge_a = _parabolic_min(ln_grid, weights @ curves["grip"])
         ln_c, edge_c = _parabolic_min(ln_grid, self.wrist_cost(curves, weights))
-        a_w = weights @ curves["wrist_pp"]
-        b_w = weights @ curves["wrist_pm"]
-        gain = _interp_rows(ln_c, ln_grid, b_w) / _interp_rows(ln_c, ln_grid, a_w)
-        return {"ln_a": ln_a, "ln_c": ln_c, "edge_a": edge_a, "edge_c": edge_c, "gain": gain}
+        s = {k: _interp_rows(ln_c, ln_grid, v) for k, v in self._summed(curves, weights).items()}
+        a, b, _ = self._solve_sums(s)
+        gain, phase = _gain_phase(a, b, self.phase)
+        return {"ln_a": ln_a, "ln_c": ln_c, "edge_a": edge_a, "edge_c": edge_c, "gain": gain,
+                "phase": phase}
 
     def least_squares(self, free, x0: dict, *, weights=None, max_nfev=None) -> dict:
+        """Least squares over the nonlinear parameters ``free`` (log space); the wrist's
+        linear coefficients (per stroke with ``stroke_amplitude``, else the session's gain
+        and phase when they are fitted) are solved for at every evaluation (variable
+        projection) and returned in ``params`` (``wrist_gain``, ``wrist_phase_deg``)."""
         fixed = dict(x0)
         sw = None if weights is None else np.sqrt(np.asarray(weights, float))[:, None]
+        bw = None if weights is None else np.asarray(weights, float)
 
         def unpack(z):
             params = dict(fixed)
             params.update({k: float(np.exp(v)) for k, v in zip(free, z)})
             return params
 
+        def wrist_prediction(p, pw, hw):
+            if self.stroke_amplitude:
+                a, b, _ = self._solve_sums(self._wrist_sums(pw, hw))
+                return a[:, None] * pw + (0.0 if hw is None else b[:, None] * hw), None
+            if self.fit_wrist_gain:
+                s = self._wrist_sums(pw, hw)
+                w = self.ww if bw is None else self.ww * bw
+                a, b, _ = self._solve_sums({k: np.sum(w * v) for k, v in s.items()})
+                return a * pw + (0.0 if hw is None else b * hw), (a, b)
+            return p["wrist_gain"] * pw, None
+
         def residuals(z):
             p = unpack(z)
-            pg, pw = self.predict(p["hand_held_multiplier"], p["wrist_multiplier"],
-                                  p["arm_mass_kg"], p["frequency_scale"])
+            pg, pw, hw = self.predict(p["hand_held_multiplier"], p["wrist_multiplier"],
+                                      p["arm_mass_kg"], p["frequency_scale"])
             if self.stroke_amplitude:
                 # variable projection: each stroke's amplitudes are solved for, not searched
-                cg, cw = self.amplitudes(pg, pw)
+                cg, _, _ = self.amplitudes(pg, pw, None)
                 rg = (cg[:, None] * pg - self.mg) / self.ng[:, None]
-                rw = (cw[:, None] * pw - self.mw) / self.nw[:, None]
             else:
                 rg = (pg - self.mg) / self.ng[:, None]
-                rw = (p["wrist_gain"] * pw - self.mw) / self.nw[:, None]
+            rw = (wrist_prediction(p, pw, hw)[0] - self.mw) / self.nw[:, None]
             rg = rg * np.sqrt(self.wg)[:, None]
             rw = rw * np.sqrt(self.ww)[:, None]
             if sw is not None:
@@ -923,5 +1142,13 @@ class _Core:
         z0 = np.clip(z0, lo + 1e-9, hi - 1e-9)
         sol = least_squares(residuals, z0, bounds=(lo, hi), method="trf", x_scale=1.0,
                             diff_step=1e-4, xtol=1e-8, ftol=1e-10, max_nfev=max_nfev)
-        return {"params": unpack(sol.x), "success": sol.success, "message": str(sol.message),
+        params = unpack(sol.x)
+        if self.fit_wrist_gain and not self.stroke_amplitude:
+            _, pw, hw = self.predict(params["hand_held_multiplier"], params["wrist_multiplier"],
+                                     params["arm_mass_kg"], params["frequency_scale"])
+            a, b = wrist_prediction(params, pw, hw)[1]
+            gain, phase = _gain_phase(a, b, self.phase)
+            params["wrist_gain"] = float(gain)
+            params["wrist_phase_deg"] = float(phase)
+        return {"params": params, "success": sol.success, "message": str(sol.message),
                 "nfev": sol.nfev, "cost": sol.cost}

@@ -73,8 +73,20 @@ class Session:
 def write_session(path, predictor, *, n_strokes=30, fs_hz=20000.0, spacing_s=0.25,
                   hand_multiplier=3.2, wrist_multiplier=2.4, wrist_gain=0.6, arm_mass_kg=1.0,
                   noise_m_s2=2.0, annotation_error_s=0.0015, faults=(), seed=1,
-                  wrist_channel=True, full_scale=20000.0, racket="TOY"):
-    """A strokes recording of the toy lab; faults: "clipped", "double", "outside", "quiet"."""
+                  wrist_channel=True, full_scale=20000.0, racket="TOY", wrist_phase_deg=0.0):
+    """A strokes recording of the toy lab; faults: "clipped", "double", "outside", "quiet".
+
+    ``wrist_phase_deg`` turns the wrist: ``gain (cos(phi) y + sin(phi) H[y])``, H[y] the
+    Hilbert transform of the model's whole wrist signal y (``scipy.signal.hilbert``; the fit
+    takes the quadrature in its band only)."""
+    from scipy.signal import hilbert
+
+    phi = np.deg2rad(wrist_phase_deg)
+
+    def turned(w):
+        if phi == 0.0:
+            return w
+        return np.cos(phi) * w + np.sin(phi) * np.imag(hilbert(w, N=2 * w.size))[:w.size]
     rng = np.random.default_rng(seed)
     duration_s = spacing_s * (n_strokes + 1)
     n = int(round(duration_s * fs_hz))
@@ -93,7 +105,7 @@ def write_session(path, predictor, *, n_strokes=30, fs_hz=20000.0, spacing_s=0.2
                          t_axis[sl] - t_true[i], hand_multiplier=hand_multiplier,
                          wrist_multiplier=wrist_multiplier, arm_mass_kg=arm_mass_kg)
         grip[sl] += g[0]
-        wrist[sl] += wrist_gain * w[0]
+        wrist[sl] += wrist_gain * turned(w[0])
     annotated = t_true + rng.uniform(-annotation_error_s, annotation_error_s, n_strokes)
     fault_of = {}
     for j, fault in enumerate(faults):
@@ -110,7 +122,7 @@ def write_session(path, predictor, *, n_strokes=30, fs_hz=20000.0, spacing_s=0.2
                              t_axis[k2:k2 + span] - t2, hand_multiplier=hand_multiplier,
                              wrist_multiplier=wrist_multiplier, arm_mass_kg=arm_mass_kg)
             grip[k2:k2 + span] += g[0]
-            wrist[k2:k2 + span] += wrist_gain * w[0]
+            wrist[k2:k2 + span] += wrist_gain * turned(w[0])
         elif fault == "outside":
             annotated[i] = duration_s + 1.0
         elif fault == "quiet":
@@ -134,7 +146,7 @@ def write_session(path, predictor, *, n_strokes=30, fs_hz=20000.0, spacing_s=0.2
     truth = {"t_s": t_true, "annotated_s": annotated, "speed_m_s": speed, "x_mm": x_mm,
              "y_mm": y_mm, "hand_multiplier": hand_multiplier,
              "wrist_multiplier": wrist_multiplier, "wrist_gain": wrist_gain,
-             "arm_mass_kg": arm_mass_kg, "faults": fault_of}
+             "arm_mass_kg": arm_mass_kg, "wrist_phase_deg": wrist_phase_deg, "faults": fault_of}
     return Session(path, truth)
 
 

@@ -105,3 +105,21 @@ def test_strokes_the_predictor_cannot_answer_are_rejected(session, toy):
     assert far.any()
     assert (out.table.loc[far, "drop_reason"] == "outside_model").all()
     assert out.n_used == strokes.n_used - far.sum()
+
+
+def test_phase_rotate_delays_the_band_by_the_phase():
+    from predict.validation.compare import phase_rotate, quadrature
+
+    fs = 10000.0
+    t = np.arange(2000) / fs
+    envelope = np.exp(-20.0 * t) * np.sin(np.pi * t / t[-1]) ** 2   # smooth start and end
+    x = envelope * np.cos(2 * np.pi * 200.0 * t)
+    expected = envelope * np.sin(2 * np.pi * 200.0 * t)
+    inner = slice(100, 1900)
+    np.testing.assert_allclose(quadrature(x, fs)[inner], expected[inner], atol=2e-3)
+    np.testing.assert_allclose(quadrature(x, fs, (120.0, 300.0))[inner], expected[inner],
+                               atol=2e-2)
+    phi = np.deg2rad(70.0)
+    turned = envelope * np.cos(2 * np.pi * 200.0 * t - phi)
+    np.testing.assert_allclose(phase_rotate(x, 70.0, fs)[inner], turned[inner], atol=2e-3)
+    np.testing.assert_array_equal(phase_rotate(x, 0.0, fs), x)

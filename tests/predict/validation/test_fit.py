@@ -141,3 +141,52 @@ def test_frequency_scale_removes_the_bias_of_shifted_modes(tmp_path, toy, make_s
                                rtol=0.01)
     assert free.nrmse["fitted"]["grip"] < 0.5 * fixed.nrmse["fitted"]["grip"]
     assert free.to_dict()["frequency_scale"]["fitted"] is True
+
+
+@pytest.fixture(scope="module")
+def turned_session(tmp_path_factory, toy, make_session):
+    """The toy's wrist turned by a known transmission phase (70 degrees) and gain (0.6)."""
+    path = tmp_path_factory.mktemp("turned") / "turned.mcap"
+    return make_session(path, toy, n_strokes=20, seed=21, hand_multiplier=2.8,
+                        wrist_multiplier=2.0, wrist_gain=0.6, wrist_phase_deg=70.0)
+
+
+def test_wrist_phase_and_gain_come_back(turned_session, toy, tmp_path):
+    strokes = extract_strokes(recordings.read(turned_session.path))
+    fit = fit_multipliers(strokes, toy, fit_wrist_gain=True, n_boot=100)
+    np.testing.assert_allclose(fit.wrist_phase_deg, 70.0, atol=2.0)
+    np.testing.assert_allclose(fit.wrist_gain, 0.6, rtol=0.03)
+    np.testing.assert_allclose(fit.hand_held_multiplier, 2.8, rtol=0.01)
+    np.testing.assert_allclose(fit.wrist_multiplier, 2.0, rtol=0.05)
+    lo, hi = fit.wrist_phase_deg_ci95
+    assert lo - 1.0 <= 70.0 <= hi + 1.0 and hi - lo < 10.0, (lo, fit.wrist_phase_deg, hi)
+    lo, hi = fit.wrist_gain_ci95
+    assert 0 < lo <= fit.wrist_gain <= hi, (lo, fit.wrist_gain, hi)
+    # every stroke's own phase (the stroke table) sees the same transmission
+    per_stroke = fit.strokes.loc[fit.strokes["used"], "wrist_phase_deg"].to_numpy(float)
+    np.testing.assert_allclose(np.median(per_stroke), 70.0, atol=1.0)
+    np.testing.assert_allclose(per_stroke, 70.0, atol=6.0)  # the noise, in the late window
+    # in the band the turned predictor matches; over the whole window the second mode (out
+    # of the band, where the prediction is only scaled by cos(phi)) is left
+    # (0.06: the noise, in the late window where the wrist has decayed)
+    assert fit.nrmse["fitted"]["wrist_band"] < 0.1, fit.nrmse
+    assert fit.nrmse["fitted"]["wrist"] < 0.5 * fit.nrmse["default"]["wrist"], fit.nrmse
+    data = json.loads(fit.to_json(tmp_path / "fit.json"))
+    assert data["wrist_phase_deg"]["fitted"] is True
+    np.testing.assert_allclose(data["wrist_phase_deg"]["value"], fit.wrist_phase_deg)
+    assert data["wrist_phase_deg"]["ci95"] == list(fit.wrist_phase_deg_ci95)
+    assert set(data) >= {"hand_held_multiplier", "wrist_multiplier", "arm_mass_kg",
+                         "wrist_gain", "frequency_scale", "nrmse", "strokes", "per_stroke"}
+
+
+def test_without_the_phase_a_quadrature_wrist_does_not_fit(turned_session, toy):
+    """The paper's wrist model (a signed gain only) on the turned wrist: the band's residual
+    stays large; the same session with the phase fits (the test above)."""
+    strokes = extract_strokes(recordings.read(turned_session.path))
+    fit = fit_multipliers(strokes, toy, fit_wrist_gain=True, fit_wrist_phase=False, n_boot=20,
+                          vary_settings=False)
+    assert fit.wrist_phase_deg == 0.0 and fit.wrist_phase_deg_ci95 is None
+    # (about 0.99: a signed gain cannot follow a signal 70 degrees off)
+    assert fit.nrmse["fitted"]["wrist_band"] > 0.8, fit.nrmse
+    with pytest.raises(FitError, match="fit_wrist_phase needs fit_wrist_gain"):
+        fit_multipliers(strokes, toy, fit_wrist_gain=False, fit_wrist_phase=True)

@@ -55,3 +55,34 @@ def test_fitted_predictor_beats_the_default_on_nrmse(sample_fit):
     assert fitted["grip"] < default["grip"], (racket, fitted, default)
     assert fitted["wrist"] < default["wrist"], (racket, fitted, default)
     assert fit.n_used >= 20, (racket, fit.rejected_by_reason)
+
+
+@pytest.mark.slow
+def test_wrist_transmission_phase_fits_the_quadrature_wrist(sample_fit):
+    """The lab's wrist sensor rides on the hand through skin and strap: in the first mode's
+    band it carries the mode some 60 to 90 degrees off the grip. With the phase fitted the
+    wrist gain is clearly not 0, the band's residual is small, and the late wrist multiplier
+    meets the truth's (about 1: a mode decays at one rate wherever it is measured)."""
+    racket, fit, truth = sample_fit
+    lo, hi = fit.wrist_gain_ci95
+    assert 0.5 * fit.wrist_gain < lo <= fit.wrist_gain <= hi, (racket, lo, fit.wrist_gain, hi)
+    lo, hi = fit.wrist_phase_deg_ci95
+    # measured: IS-10 -89, TSL -72, EOS120A -62 degrees, intervals a few degrees wide. The
+    # interval holds the analysis settings too, and the default settings may give the
+    # extreme phase (IS-10: -88.65 against -88.65 to -84.8): a degree of slack
+    assert -100.0 < lo and hi < -50.0, (racket, lo, fit.wrist_phase_deg, hi)
+    assert lo - 1.0 <= fit.wrist_phase_deg <= hi + 1.0, (racket, lo, fit.wrist_phase_deg, hi)
+    assert hi - lo < 15.0, (racket, lo, hi)
+    fitted, default = fit.nrmse["fitted"], fit.nrmse["default"]
+    # in the fit's band and window (measured 0.24, 0.22, 0.35); default 2 to 8
+    assert fitted["wrist_band"] < 0.4, (racket, fitted)
+    assert fitted["wrist_band"] < 0.2 * default["wrist_band"], (racket, fitted, default)
+    # over the whole, unfiltered window the first mode's band holds only about a tenth of the
+    # wrist signal's energy (the rest: the hand's motion and the mounting resonance below the
+    # band), so a first-mode wrist model leaves most of it: measured 0.951, 0.956, 0.935
+    assert fitted["wrist"] < 0.97, (racket, fitted)
+    lo, hi = fit.wrist_multiplier_ci95
+    late = truth["wrist_decay_ratio"]
+    assert lo <= late <= hi and hi - lo < 0.6, (racket, lo, fit.wrist_multiplier, hi, late)
+    corr = fit.strokes.loc[fit.strokes["used"], "wrist_corr"].median()
+    assert corr > 0.2, (racket, corr)
