@@ -23,6 +23,9 @@ DEFAULT_N_SAMPLES = 2048
 DEFAULT_HAND_MULTIPLIER = 2.5
 DEFAULT_WRIST_MULTIPLIER = 3.0
 DEFAULT_ARM_MASS_KG = 1.0
+# a predicted shock lasts tens of milliseconds; 2^20 samples is 20 s at 51.2 kHz, and keeps
+# a batch's waveforms (several arrays of n_strokes x n_samples) within memory
+MAX_N_SAMPLES = 1 << 20
 
 
 class ImpactPointError(ValueError):
@@ -33,8 +36,9 @@ def time_axis(fs_hz: float = DEFAULT_FS_HZ, n_samples: int = DEFAULT_N_SAMPLES) 
     """t_s = n / fs_hz for n = 0 ... n_samples - 1 (t = 0 at contact start)."""
     if not (np.isfinite(fs_hz) and fs_hz > 0):
         raise ValueError(f"fs_hz must be > 0, got {fs_hz!r}")
-    if int(n_samples) != n_samples or n_samples < 2:
-        raise ValueError(f"n_samples must be an integer >= 2, got {n_samples!r}")
+    if int(n_samples) != n_samples or not 2 <= n_samples <= MAX_N_SAMPLES:
+        raise ValueError(f"n_samples must be an integer from 2 to {MAX_N_SAMPLES}, "
+                         f"got {n_samples!r}")
     return np.arange(int(n_samples)) / float(fs_hz)
 
 

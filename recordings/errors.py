@@ -39,6 +39,10 @@ class RecordingError(ValueError):
         self.hint = hint
         super().__init__(self._message())
 
+    def __reduce__(self):
+        # pickled errors (from a worker process) are rebuilt from their fields
+        return (type(self), (self.path, self.record, self.rule, self.value, self.hint))
+
     def _message(self) -> str:
         text = f"{self.path}: {self.record}: {self.rule}"
         if self.value is not None:

@@ -26,6 +26,12 @@ def sha256_file(path: str | os.PathLike) -> str:
     return digest.hexdigest()
 
 
+def refuse_directory(path: str | os.PathLike) -> None:
+    """An output file name that is an existing directory is an error (before any work)."""
+    if Path(path).is_dir():
+        raise IsADirectoryError(f"{path} is a directory; give the name of the file to write")
+
+
 @contextmanager
 def atomic_path(path: str | os.PathLike, *, mode: int = 0o644) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it onto ``path`` if the block succeeds.
@@ -35,6 +41,7 @@ def atomic_path(path: str | os.PathLike, *, mode: int = 0o644) -> Iterator[Path]
     is removed and ``path`` is left as it was.
     """
     path = Path(path)
+    refuse_directory(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".partial{path.suffix}",
                                     dir=path.parent)

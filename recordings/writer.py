@@ -13,6 +13,7 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
 from recordings import rules
+from recordings.files import refuse_directory
 from recordings.errors import RecordingError, Violation
 from recordings.schema import (
     EVENT_SCHEMAS,
@@ -101,6 +102,7 @@ class Writer:
                  generator=None, extra_session=None, points=None, racket_properties=None,
                  compression="zstd", chunk_seconds=1.0):
         self.path = Path(path)
+        refuse_directory(self.path)
         self.partial_path = _partial_path(self.path)
         if compression not in _COMPRESSIONS:
             raise ValueError(f"compression must be 'zstd', 'lz4' or 'none', got {compression!r}")

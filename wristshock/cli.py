@@ -5,14 +5,18 @@ Each group of subcommands lives in its own module (``commands_*.py``) with a
 takes the parsed arguments and returns the exit status.
 
 Errors reach the user as one line on stderr: bad input (any ``ValueError``, which every
-project error subclasses, or a missing file) exits 2; a check that failed returns 1 from its
-command. A traceback is a bug.
+project error subclasses, or an ``OSError`` such as a missing file or a read-only folder)
+exits 2; a check that failed returns 1 from its command. Warnings are one line each,
+``wristshock <command>: warning: ...``. A traceback is a bug.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import warnings
+from pathlib import Path
 
 from wristshock import __version__, commands_ident, commands_predict, commands_recordings
 from wristshock import commands_validate
@@ -20,6 +24,10 @@ from wristshock import commands_validate
 EXIT_OK = 0
 EXIT_CHECK_FAILED = 1
 EXIT_BAD_INPUT = 2
+
+# argument names that hold files a command reads; an output must never be one of them
+_INPUT_ARGS = ("file", "recording", "source", "model", "strokes", "hammer", "racket_file",
+               "points")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -38,17 +46,62 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _command_name(args: argparse.Namespace) -> str:
+    sub = getattr(args, "recordings_command", None)
+    return f"{args.command} {sub}" if sub else str(args.command)
+
+
+def _input_paths(args: argparse.Namespace) -> list[Path]:
+    paths = []
+    for name in _INPUT_ARGS:
+        value = getattr(args, name, None)
+        for item in value if isinstance(value, (list, tuple)) else [value]:
+            if isinstance(item, (str, os.PathLike)):
+                paths.append(Path(item))
+    return paths
+
+
+def refuse_output_over_input(args: argparse.Namespace) -> None:
+    """``-o`` naming one of the command's own input files would destroy it: refuse."""
+    output = getattr(args, "output", None)
+    if not isinstance(output, (str, os.PathLike)) or not Path(output).exists():
+        return
+    for path in _input_paths(args):
+        if path.exists() and os.path.samefile(path, output):
+            raise ValueError(f"-o {output} is the input file {path}; give the output another name")
+
+
+def _describe_os_error(exc: OSError) -> str:
+    if exc.filename is None:
+        return str(exc)
+    where = f"{exc.filename}" + (f" -> {exc.filename2}" if exc.filename2 else "")
+    return f"{where}: {exc.strerror or exc}"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    name = _command_name(args)
+
+    def show_warning(message, category, filename, lineno, file=None, line=None):
+        print(f"wristshock {name}: warning: {message}", file=sys.stderr)
+
+    previous = warnings.showwarning
+    warnings.showwarning = show_warning
     try:
+        refuse_output_over_input(args)
         status = args.func(args)
-    except (ValueError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
-        print(f"wristshock {args.command}: error: {exc}", file=sys.stderr)
+    except ValueError as exc:
+        print(f"wristshock {name}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"wristshock {name}: error: {_describe_os_error(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print(f"wristshock {args.command}: interrupted", file=sys.stderr)
+        print(f"wristshock {name}: interrupted", file=sys.stderr)
         return 130
+    finally:
+        warnings.showwarning = previous
     return EXIT_OK if status is None else int(status)
 
 

@@ -67,6 +67,11 @@ def run_ident(args: argparse.Namespace) -> int:
 
     result = identify_detailed(args.recording, band_hz=args.band, max_order=args.max_order,
                                progress=not args.no_progress)
+    if result.model.n_modes == 0:
+        band = result.model.provenance.get("band_hz")
+        raise ValueError(f"{args.recording}: no stable mode found in the band {band} Hz at "
+                         f"orders up to {result.model.provenance.get('max_order')}; nothing "
+                         "written (try a wider --band or a higher --max-order)")
     out = result.model.save(args.output)
     print(_summary(result.model))
     print(f"wrote {out}")

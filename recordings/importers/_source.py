@@ -39,6 +39,15 @@ class ImportFileError(ValueError):
             text += f". {hint[:1].upper()}{hint[1:]}"
         super().__init__(text)
 
+    def __reduce__(self):
+        # pickled errors (from a worker process) are rebuilt from their fields
+        return (_rebuild_import_error, (type(self), self.path, self.message, self.column,
+                                        self.found, self.hint))
+
+
+def _rebuild_import_error(cls, path, message, column, found, hint):
+    return cls(path, message, column=column, found=found, hint=hint)
+
 
 class ImportNoteWarning(UserWarning):
     """Something the importer decided that the user did not state (a rounded sample rate, a

@@ -86,7 +86,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     missing = tmp_path / "missing.mcap"
     assert main(["recordings", "info", str(missing)]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("wristshock recordings: error:") and err.count("\n") == 1
+    assert err.startswith("wristshock recordings info: error:") and err.count("\n") == 1
     cut = tmp_path / "c.mcap"
     cut.write_bytes(b"\x89MCAP0\r\n" + b"\0" * 50)
     assert main(["recordings", "info", str(cut)]) == 2
@@ -109,3 +109,30 @@ def test_salvage_requires_an_output(hammer, capsys):
         main(["recordings", "salvage", str(hammer)])
     assert info.value.code == 2
     assert "-o/--output" in capsys.readouterr().err
+
+
+def test_output_over_the_input_is_refused_and_the_input_kept(tmp_path, capsys):
+    source = tmp_path / "in.mcap"
+    write_example(source)
+    before = source.read_bytes()
+    assert main(["recordings", "salvage", str(source), "-o", str(source)]) == 2
+    assert source.read_bytes() == before
+    assert "error:" in capsys.readouterr().err
+
+
+def test_an_output_that_is_a_directory_leaves_nothing_behind(tmp_path, capsys):
+    source = tmp_path / "in.mcap"
+    write_example(source)
+    (tmp_path / "outdir").mkdir()
+    assert main(["recordings", "salvage", str(source), "-o", str(tmp_path / "outdir")]) == 2
+    err = capsys.readouterr().err
+    assert "outdir is a directory; give the name of the file to write" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.mcap", "outdir"]
+
+
+def test_recording_errors_survive_a_worker_process():
+    import pickle
+
+    error = recordings.RecordingError("f.mcap", "chunk at byte 10", "CRC mismatch", 3, "salvage")
+    back = pickle.loads(pickle.dumps(error))
+    assert str(back) == str(error) == "f.mcap: chunk at byte 10: CRC mismatch (got 3); salvage"
