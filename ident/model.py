@@ -195,7 +195,10 @@ class ModalModel:
         modes = pd.DataFrame(data["modes"])
         if modes.empty:
             modes = pd.DataFrame({"f_hz": pd.Series(dtype=float), "zeta": pd.Series(dtype=float)})
-        modes = modes.astype({"f_hz": float, "zeta": float})
+        try:
+            modes = modes.astype({"f_hz": float, "zeta": float})
+        except (KeyError, ValueError, TypeError) as exc:
+            raise ModelError(f"{source}: modes need numbers in f_hz and zeta ({exc})") from None
         rows = []
         for response, per_point in data["modal_constants"].items():
             for point, values in per_point.items():
@@ -236,8 +239,8 @@ class ModalModel:
         try:
             with open(path, encoding="utf-8") as handle:
                 data = json.load(handle)
-        except json.JSONDecodeError as exc:
-            raise ModelError(f"{path}: not a JSON file ({exc})") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise ModelError(f"{path}: not a MODEL.json file, it is not JSON text ({exc})") from None
         if not isinstance(data, dict):
             raise ModelError(f"{path}: a modal model is a JSON object, got {type(data).__name__}")
         return cls.from_dict(data, source=str(path))

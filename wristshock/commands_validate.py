@@ -7,10 +7,10 @@ that the pieces can be written (and tested) apart.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import sys
 from pathlib import Path
 
+from recordings.files import sha256_file
 from wristshock import __version__
 
 
@@ -69,13 +69,6 @@ def register_fit_damping(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
 
 def _racket(args, rec):
     import predict
@@ -107,14 +100,20 @@ def run_fit_damping(args) -> int:
         rec = recordings.read(strokes_path)
         model = ModalModel.load(model_path)
         racket = _racket(args, rec)
+        if model.racket and model.racket.upper() != racket.racket_id.upper():
+            # multipliers fitted through another racket's modes would mean nothing
+            raise ValueError(f"{model_path}: the modal model is of racket {model.racket!r}, "
+                             f"the strokes are fitted for racket {racket.racket_id!r} "
+                             f"(of {strokes_path.name}: {rec.racket_id!r}); give the model of "
+                             "that racket, or --racket / --racket-file for another")
         strokes = extract_strokes(rec)
         progress(f"{strokes.n_strokes} strokes, {strokes.n_used} usable")
         predictor = package_predictor(racket, model, method=args.method)
         provenance = {
             "tool": f"wristshock {__version__}",
             "command": "fit-damping",
-            "strokes": {"path": str(strokes_path), "sha256": _sha256(strokes_path)},
-            "model": {"path": str(model_path), "sha256": _sha256(model_path)},
+            "strokes": {"path": str(strokes_path), "sha256": sha256_file(strokes_path)},
+            "model": {"path": str(model_path), "sha256": sha256_file(model_path)},
             "racket": racket.racket_id,
             "racket_file": args.racket_file,
         }

@@ -58,3 +58,19 @@ def test_wrong_format_names_the_file(tmp_path):
     path.write_text(json.dumps({"format": "other/2"}))
     with pytest.raises(ModelError, match=r"m.json: format must be 'wristshock-modal/1', got 'other/2'"):
         ModalModel.load(path)
+
+
+def test_a_file_that_is_not_json_names_the_file(tmp_path):
+    path = tmp_path / "model.json"
+    path.write_bytes(b"\x89MCAP0\r\n\x00\xff")
+    with pytest.raises(ModelError, match=r"model.json: not a MODEL.json file, it is not JSON"):
+        ModalModel.load(path)
+
+
+def test_a_mode_without_numbers_names_the_file(tmp_path):
+    data = _model().to_dict()
+    data["modes"][1]["zeta"] = "abc"
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(ModelError, match=r"m.json: modes need numbers in f_hz and zeta"):
+        ModalModel.load(path)

@@ -1,6 +1,7 @@
 """``wristshock fit-damping``: the command line of the fit (FIT.json, summary, errors)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -38,3 +39,23 @@ def test_fit_damping_help(capsys):
         cli.main(["fit-damping", "--help"])
     assert exc.value.code == 0
     assert "--arm-mass-kg" in capsys.readouterr().out
+
+
+def test_a_model_of_another_racket_is_refused(tmp_path, capsys):
+    """Multipliers fitted through another racket's modes would mean nothing."""
+
+    from wristshock.cli import main
+
+    root = Path(__file__).resolve().parents[3] / "recordings" / "samples"
+    model = tmp_path / "model.json"
+    # the smallest valid model of racket IS-10: one mode, the driving point only
+    model.write_text(json.dumps({
+        "format": "wristshock-modal/1", "racket": "IS-10",
+        "points": {"G": {"x_mm": 70.0, "y_mm": 0.0}}, "responses": ["G"],
+        "modes": [{"f_hz": 205.0, "zeta": 0.014}], "modal_constants": {"G": {"G": [1.0]}}}))
+    out = tmp_path / "fit.json"
+    assert main(["fit-damping", str(root / "TSL_strokes.mcap"), "--model", str(model),
+                 "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "the modal model is of racket 'IS-10', the strokes are fitted for racket 'TSL'" in err
+    assert not out.exists()
