@@ -36,6 +36,13 @@ that keep all but 1e-7 of the energy; a real combination of FRFs has the same de
 the common-denominator problem is invariant under such a mixing), so the cost grows with the
 number of modes rather than the number of FRFs; the bases keep only the non-zero half of their
 values (a real-coefficient orthogonal polynomial on the imaginary axis is even or odd).
+Per diagram the time goes to (i) the eigenvalues of the ~30 colleague matrices
+(``np.linalg.eigvals``; they are Hessenberg already, but neither numpy nor scipy offers
+LAPACK's ``hseqr`` on its own, and the roughly 10 % it would save is not worth a hand-made
+binding); (ii) the two real BLAS products
+that form all blocks ``X_r`` (even and odd numerator rows); (iii) the recurrences of the
+numerator and denominator bases, run in one loop (:func:`orthonormal_bases`). The roots of
+all orders are filtered in one pass and the diagram is built in numpy arrays.
 
 This module is plain numerics (no matplotlib); the estimator :class:`RFP` follows the
 scikit-learn shape (``__init__`` stores, ``fit`` validates and returns ``self``, results end in
@@ -49,6 +56,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
+from scipy.linalg.lapack import dgesv as _dgesv
 
 from ident.frf import FRFSet, correct_poles, poles_to_f_zeta
 
@@ -84,9 +92,22 @@ def orthonormal_basis(z: np.ndarray, start: np.ndarray, rho: np.ndarray, degree:
     same parity). Returns ``a``, ``hess`` (degree+1, degree) with ``z q_k = sum_j hess[j, k]
     q_j`` and the constant ``q0 = q_0``.
     """
+    a, hess, q0 = orthonormal_bases(z, start, np.asarray(rho, float)[None, :], degree)
+    return a[0], hess[0], float(q0[0])
+
+
+def orthonormal_bases(z: np.ndarray, start: np.ndarray, rhos: np.ndarray, degree: int):
+    """:func:`orthonormal_basis` for several weights ``rhos`` (n_bases, n_points) at once.
+
+    One pass over the degrees for all of them (the cost of the recurrence is mostly numpy's
+    per-call overhead, so two bases cost little more than one); returns ``a`` (n_bases,
+    degree+1, n_points), ``hess`` (n_bases, degree+1, degree) and ``q0`` (n_bases,).
+    A basis whose Gram-Schmidt step lost much gets a second pass; the others then get it too
+    (a second pass only makes a vector more orthogonal).
+    """
     z = np.asarray(z, complex)
     start = np.asarray(start, float)
-    rho = np.asarray(rho, float)
+    rho = np.atleast_2d(np.asarray(rhos, float))
     n = z.size
     if 2 * n <= degree:
         raise RFPError(
@@ -96,30 +117,49 @@ def orthonormal_basis(z: np.ndarray, start: np.ndarray, rho: np.ndarray, degree:
     if np.any(z.real != 0):
         raise RFPError("orthonormal_basis expects points on the imaginary axis (s = i w)")
     y = z.imag
-    a = np.zeros((degree + 1, n))
-    hess = np.zeros((degree + 1, max(degree, 1)))
-    q0 = 1.0 / np.sqrt(np.sum(rho * start**2))
-    a[0] = q0 * start
-    for k in range(degree):
-        u = y * a[k]
-        same = np.arange((k + 1) % 2, k + 1, 2)  # lower degrees of the parity of k+1
-        basis = a[same]
-        norm0 = np.sqrt(np.dot(rho * u, u))
-        coef_sum = np.zeros(same.size)
-        for _ in range(2):  # classical Gram-Schmidt, a second time when the first lost much
-            coef = basis @ (rho * u)
-            u -= coef @ basis
-            coef_sum += coef
-            norm = np.sqrt(np.dot(rho * u, u))
-            if norm > 0.5 * norm0:  # Kahan-Parlett: no cancellation, orthogonal enough
-                break
-            norm0 = norm
-        if not np.isfinite(norm) or norm <= 1e-300:
+    nb = rho.shape[0]
+    a = np.zeros((nb, degree + 1, n))
+    coefs = np.zeros((nb, degree + 1, max(degree, 1)))  # Gram-Schmidt coefficients c_jk
+    norms = np.zeros((nb, max(degree, 1)))
+    q0 = 1.0 / np.sqrt(np.sum(rho * start**2, axis=1))
+    a[:, 0] = q0[:, None] * start
+    ru = np.empty((nb, n))
+    with np.errstate(all="ignore"):  # a breakdown is reported below, after the loop
+        for k in range(degree):
+            lo = (k + 1) % 2
+            u = a[:, k + 1]  # built in place; the rows lo, lo+2, ..., k+1 share its parity
+            np.multiply(y, a[:, k], out=u)
+            rows = a[:, lo:k + 2:2]
+            basis = rows[:, :-1]
+            np.multiply(rho, u, out=ru)
+            # classical Gram-Schmidt; the product with the rows including u itself gives
+            # the coefficients and <u, u> in one call
+            c = np.matmul(rows, ru[:, :, None])[:, :, 0]
+            norm0_sq = c[:, -1]
+            coef = c[:, :-1]
+            u -= np.matmul(coef[:, None, :], basis)[:, 0]
+            np.multiply(rho, u, out=ru)
+            c2 = np.matmul(rows, ru[:, :, None])[:, :, 0]
+            norm_sq = c2[:, -1]
+            if (norm_sq <= 0.25 * norm0_sq).any():  # Kahan-Parlett: cancellation, once more
+                u -= np.matmul(c2[:, None, :-1], basis)[:, 0]
+                coef = coef + c2[:, :-1]
+                np.multiply(rho, u, out=ru)
+                norm_sq = np.vecdot(ru, u)
+            norm = np.sqrt(norm_sq)
+            coefs[:, lo:k + 1:2, k] = coef
+            norms[:, k] = norm
+            u /= norm[:, None]
+    if degree:
+        bad = ~(np.isfinite(norms) & (norms > 1e-300))
+        if bad.any():
+            k = int(np.flatnonzero(bad.any(axis=0))[0])
             raise RFPError(f"the polynomial basis broke down at degree {k + 1} (too few lines)")
-        # z q_k = i^(k+1) (y a_k) = sum_j c_j i^(k+1) a_j + ...: h_jk = i^(k+1-j) c_j, real
-        hess[same, k] = np.where(((k + 1 - same) // 2) % 2 == 0, 1.0, -1.0) * coef_sum
-        hess[k + 1, k] = norm
-        a[k + 1] = u / norm
+    # z q_k = i^(k+1) (y a_k) = sum_j c_jk i^(k+1) a_j + ...: h_jk = i^(k+1-j) c_jk, real
+    j, k = np.indices((degree + 1, max(degree, 1)))
+    hess = coefs * np.where(((k + 1 - j) // 2) % 2 == 0, 1.0, -1.0)
+    if degree:
+        hess[:, np.arange(1, degree + 1), np.arange(degree)] = norms
     return a, hess, q0
 
 
@@ -163,21 +203,34 @@ class RFPSystem:
         m = int(order)
         if not 1 <= m <= self.max_order:
             raise RFPError(f"order must be in 1..{self.max_order}, got {m}")
-        mat = -self.gram_cum[m, : m + 1, : m + 1]
-        if self.t_matrix is None:
-            mat[np.diag_indices(m + 1)] += 1.0
-        else:
-            mat += self.t_matrix[: m + 1, : m + 1]
-        try:
-            a_low = np.linalg.solve(mat[:m, :m], -mat[:m, m])
-        except np.linalg.LinAlgError:
-            a_low = np.linalg.lstsq(mat[:m, :m], -mat[:m, m], rcond=None)[0]
-        a = np.append(a_low, 1.0)
-        colleague = self.q_hess[:m, :m].copy()
-        colleague[:, m - 1] -= self.q_hess[m, m - 1] * a_low
-        poles = np.linalg.eigvals(colleague) * self.omega_scale
+        a = self._denominator(m)
+        poles = np.linalg.eigvals(self._colleague(m, a)) * self.omega_scale
         b = self.x_blocks[:, : m + 1, : m + 1] @ a
         return poles, a, b
+
+    def _denominator(self, m: int) -> np.ndarray:
+        """The denominator coefficients a (m+1,) with a_m = 1 at order m."""
+        mat = -self.gram_cum[m, : m + 1, : m + 1]
+        if self.t_matrix is None:
+            mat.flat[:: m + 2] += 1.0
+        else:
+            mat += self.t_matrix[: m + 1, : m + 1]
+        # LAPACK gesv directly (np.linalg.solve's checks cost more than the solve at these
+        # sizes); a singular matrix: least squares
+        _, _, a_low, info = _dgesv(mat[:m, :m], -mat[:m, m])
+        if info != 0 or not np.all(np.isfinite(a_low)):
+            a_low = np.linalg.lstsq(mat[:m, :m], -mat[:m, m], rcond=None)[0]
+        a = np.empty(m + 1)
+        a[:m] = a_low
+        a[m] = 1.0
+        return a
+
+    def _colleague(self, m: int, a: np.ndarray) -> np.ndarray:
+        """The confederate (upper Hessenberg) matrix of D = sum a_k q_k, scaled roots as
+        eigenvalues (Fortran order, for LAPACK)."""
+        colleague = np.array(self.q_hess[:m, :m], order="F")
+        colleague[:, m - 1] -= self.q_hess[m, m - 1] * a[:m]
+        return colleague
 
     def numerators_at(self, b: np.ndarray, poles: np.ndarray) -> np.ndarray:
         """N_r(poles) (n_frf, n_poles): proportional to the residues, so the modal vector."""
@@ -219,32 +272,34 @@ def build_system(frfs: FRFSet, max_order: int, *, line_weights: np.ndarray | Non
         omega_scale = 2 * np.pi * freq[-1]
         z = 1j * freq / freq[-1]
         sqrt_w = np.sqrt(w)
-        vp, p_hess, p_q0 = orthonormal_basis(z, sqrt_w, np.ones(freq.size), max_order)
         power = np.sum(np.abs(h) ** 2, axis=0)
-        vq, q_hess, q_q0 = orthonormal_basis(z, sqrt_w, power, max_order)
+        (vp, vq), (p_hess, q_hess), (p_q0, q_q0) = orthonormal_bases(
+            z, sqrt_w, np.stack([np.ones(freq.size), power]), max_order)
+        p_q0, q_q0 = float(p_q0), float(q_q0)
     # X_r[i, j] = Re sum_f conj(p_i) H_r q_j with p_i = i^i a_i, q_j = i^j b_j: with the
     # signs s_k of parity_signs, s_i s_j times sum a_i b_j of hr (i, j of equal parity),
-    # -hi (i even, j odd) or hi (i odd, j even); four real BLAS products, stacked over r
+    # -hi (i even, j odd) or hi (i odd, j even): for the even rows i one real BLAS product
+    # with the q rows weighted by hr (j even) or -hi (j odd), for the odd rows one with hi
+    # (j even) or hr (j odd), stacked over r; the result is laid out (i, r, j) at once
     n_frf, m1 = h.shape[0], max_order + 1
+    n = freq.size
     sign = parity_signs(m1)[:, None]
     ps, qs = sign * vp, sign * vq
-    ev, od = np.arange(0, m1, 2), np.arange(1, m1, 2)
     hr = np.ascontiguousarray(h.real)[:, None, :]
     hi = np.ascontiguousarray(h.imag)[:, None, :]
-    x = np.empty((n_frf, m1, m1))
-
-    def block(weight, rows_p, rows_q):
-        g = (weight * qs[rows_q][None]).reshape(n_frf * rows_q.size, -1)
-        return (g @ ps[rows_p].T).reshape(n_frf, rows_q.size, rows_p.size).transpose(0, 2, 1)
-
-    x[:, ev[:, None], ev[None, :]] = block(hr, ev, ev)
-    x[:, od[:, None], od[None, :]] = block(hr, od, od)
-    x[:, ev[:, None], od[None, :]] = -block(hi, ev, od)
-    x[:, od[:, None], ev[None, :]] = block(hi, od, ev)
+    rows = np.empty((m1, n_frf, m1))  # rows[i, r, j] = X_r[i, j]
+    weighted = np.empty((n_frf, m1, n))
+    for parity, (w_even, w_odd, s_odd) in enumerate(((hr, hi, -1.0), (hi, hr, 1.0))):
+        np.multiply(w_even, qs[None, 0::2], out=weighted[:, 0::2])
+        np.multiply(w_odd, (s_odd * qs[1::2])[None], out=weighted[:, 1::2])
+        rows[parity::2] = (ps[parity::2] @ weighted.reshape(n_frf * m1, n).T).reshape(
+            -1, n_frf, m1)
+    x = rows.transpose(1, 0, 2)  # (R, m+1, m+1) view
     # sum_r X_r[:n+1, :]^T X_r[:n+1, :] for every numerator degree n: cumulative sums over the
     # numerator index of the per-row products, so that each order's reduced matrix is a slice
-    rows = np.ascontiguousarray(x.transpose(1, 0, 2))  # (m+1, R, m+1)
-    gram_cum = np.cumsum(rows.transpose(0, 2, 1) @ rows, axis=0)
+    gram_cum = np.matmul(np.ascontiguousarray(rows.transpose(0, 2, 1)), rows)
+    for i in range(1, m1):  # np.cumsum along the first axis is several times slower
+        np.add(gram_cum[i], gram_cum[i - 1], out=gram_cum[i])
     t_matrix = None
     if reuse is not None:
         power = np.sum(np.abs(h) ** 2, axis=0)
@@ -315,7 +370,8 @@ def compress(frfs: FRFSet, tol: float) -> tuple[FRFSet, np.ndarray]:
     grow with the number of modes instead of the number of FRFs.
     """
     h = frfs.frf
-    gram = h.real @ h.real.T + h.imag @ h.imag.T
+    h_ri = np.ascontiguousarray(h).view(float)  # (n_frf, 2 n_freq): real and imaginary parts
+    gram = h_ri @ h_ri.T
     vals, vecs = np.linalg.eigh(gram)
     vals, vecs = vals[::-1], vecs[:, ::-1]
     total = max(float(np.sum(vals)), 1e-300)
@@ -323,7 +379,8 @@ def compress(frfs: FRFSet, tol: float) -> tuple[FRFSet, np.ndarray]:
     k = int(np.argmax(tail[1:] <= tol)) + 1 if tol > 0 else h.shape[0]
     k = min(max(k, 1), h.shape[0])
     u = vecs[:, :k]
-    principal = replace(frfs, frf=u.T @ h, responses=("principal",) * k,
+    mixed = np.ascontiguousarray(u.T) @ h_ri  # real mixing of real and imaginary parts
+    principal = replace(frfs, frf=mixed.view(complex), responses=("principal",) * k,
                         points=tuple(f"PC{i + 1}" for i in range(k)), coherence=None, h2=None,
                         n_averages=(), hit_spectra=None)
     return principal, u
@@ -366,14 +423,31 @@ def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float 
     the (windowed) data and ``shapes`` (n_poles, n_frf), the numerators at the poles.
     """
     lo, hi = band_hz
-    picked = []
+    w_lo, w_hi = 2 * np.pi * lo, 2 * np.pi * hi
+    orders = [int(m) for m in orders]
+    denominators, roots = [], []
     for m in orders:
-        poles, a, b = system.solve(int(m))
-        f_hz = np.abs(poles) / (2 * np.pi)
-        keep = (poles.imag > 0) & (f_hz >= lo) & (f_hz <= hi)
-        keep &= correct_poles(poles, decay_rate_1_s).real < 0
-        sel = poles[keep]
-        picked.append((int(m), sel[np.argsort(sel.imag)], b))
+        if not 1 <= m <= system.max_order:
+            raise RFPError(f"order must be in 1..{system.max_order}, got {m}")
+        a = system._denominator(m)
+        denominators.append(a)
+        roots.append(np.linalg.eigvals(system._colleague(m, a)))
+    # the filter for all orders at once: upper half plane, in the band, decaying after the
+    # window correction; sorted by order, then frequency
+    counts = np.array([r.size for r in roots], dtype=int)
+    poles = np.concatenate(roots) * system.omega_scale if roots else np.zeros(0, complex)
+    which = np.repeat(np.arange(len(orders)), counts)
+    w_abs = np.abs(poles)
+    keep = (poles.imag > 0) & (w_abs >= w_lo) & (w_abs <= w_hi)
+    keep &= poles.real + float(decay_rate_1_s) < 0
+    idx = np.flatnonzero(keep)
+    idx = idx[np.lexsort((poles.imag[idx], which[idx]))]
+    kept = poles[idx]
+    bounds = np.searchsorted(which[idx], np.arange(len(orders) + 1))
+    # the numerators b = X a of every order
+    picked = [(m, kept[bounds[i]:bounds[i + 1]],
+               system.x_blocks[:, : m + 1, : m + 1] @ denominators[i])
+              for i, m in enumerate(orders)]
     # the numerator basis at every selected pole of every order, in one pass
     every = np.concatenate([sel for _, sel, _ in picked]) if picked else np.zeros(0, complex)
     degree = max((b.shape[1] - 1 for _, _, b in picked), default=0)
@@ -434,7 +508,9 @@ class RFP:
         if not isinstance(frfs, FRFSet):
             raise RFPError(f"fit expects an ident.frf.FRFSet, got {type(frfs).__name__}")
         band = check_band(frfs, self.band_hz)
-        data = frfs.band(band)
+        # the fit needs the FRFs only: cut the band without copying coherence, H2 and the
+        # hits' spectra (which cost more to slice than the fit's bases)
+        data = replace(frfs, coherence=None, h2=None, hit_spectra=None).band(band)
         if data.freq_hz.size < 4:
             raise RFPError(f"band_hz {band} holds {data.freq_hz.size} lines; at least 4 are needed")
         max_order = int(self.max_order)

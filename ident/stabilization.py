@@ -62,41 +62,45 @@ def stabilization_diagram(per_order, *, decay_rate_1_s: float = 0.0, tol_f: floa
         ``stable_vector``, ``status`` (new, f, fd, fv, s).
     shapes : (n_rows, n_frf) complex, row i the modal vector of diagram row i.
     """
-    cols = {k: [] for k in ("order", "f_hz", "zeta", "pole_re", "pole_im", "stable_f",
-                            "stable_zeta", "stable_vector")}
-    shape_rows = []
-    prev_f = prev_z = prev_shapes = None
-    for order, poles, shapes in per_order:
-        f_hz, zeta = poles_to_f_zeta(correct_poles(poles, decay_rate_1_s))
-        n = poles.size
-        st_f = np.zeros(n, bool)
-        st_z = np.zeros(n, bool)
-        st_v = np.zeros(n, bool)
-        if prev_f is not None and prev_f.size and n:
-            rel = np.abs(f_hz[:, None] - prev_f[None, :]) / f_hz[:, None]
-            nearest = np.argmin(rel, axis=1)
-            st_f = rel[np.arange(n), nearest] <= tol_f
-            st_z = st_f & (np.abs(zeta - prev_z[nearest]) <= tol_zeta * np.abs(zeta))
-            st_v = st_f & (_row_mac(shapes, prev_shapes[nearest]) >= tol_mac)
-        cols["order"].append(np.full(n, int(order)))
-        cols["f_hz"].append(f_hz)
-        cols["zeta"].append(zeta)
-        cols["pole_re"].append(poles.real)
-        cols["pole_im"].append(poles.imag)
-        cols["stable_f"].append(st_f)
-        cols["stable_zeta"].append(st_z)
-        cols["stable_vector"].append(st_v)
-        shape_rows.append(shapes)
-        prev_f, prev_z, prev_shapes = f_hz, zeta, shapes
-    data = {k: (np.concatenate(v) if v else np.zeros(0)) for k, v in cols.items()}
-    st_f, st_z, st_v = (data[k].astype(bool) for k in ("stable_f", "stable_zeta", "stable_vector"))
+    # plain numpy over the orders, one DataFrame at the end (pandas per order costs more than
+    # the comparisons themselves)
+    per_order = list(per_order)
+    n_frf = per_order[0][2].shape[1] if per_order else 0
+    counts = np.array([len(p) for _, p, _ in per_order], int)
+    total = int(counts.sum())
+    poles_all = (np.concatenate([np.asarray(p, complex) for _, p, _ in per_order]) if per_order
+                 else np.zeros(0, complex))
+    shapes_all = (np.concatenate([s for _, _, s in per_order]) if per_order
+                  else np.zeros((0, n_frf), complex))
+    f_all, z_all = poles_to_f_zeta(correct_poles(poles_all, decay_rate_1_s))
+    st_f = np.zeros(total, bool)
+    st_z = np.zeros(total, bool)
+    st_v = np.zeros(total, bool)
+    ends = np.cumsum(counts)
+    starts = ends - counts
+    # for every pole of order i (i >= 1) the nearest pole (in relative frequency) of order i-1
+    near = np.zeros(total, int)
+    has_prev = np.zeros(total, bool)
+    for i in range(1, len(per_order)):
+        a0, a1, b0, b1 = starts[i], ends[i], starts[i - 1], ends[i - 1]
+        if a1 == a0 or b1 == b0:
+            continue
+        f_hz = f_all[a0:a1]
+        rel = np.abs(f_hz[:, None] - f_all[None, b0:b1]) / f_hz[:, None]
+        j = np.argmin(rel, axis=1)
+        near[a0:a1] = b0 + j
+        has_prev[a0:a1] = rel[np.arange(a1 - a0), j] <= tol_f
+    if total:
+        st_f = has_prev
+        st_z = st_f & (np.abs(z_all - z_all[near]) <= tol_zeta * np.abs(z_all))
+        st_v = st_f & (_row_mac(shapes_all, shapes_all[near]) >= tol_mac)
     status = np.where(st_f & st_z & st_v, "s", np.where(st_f & st_z, "fd", np.where(
         st_f & st_v, "fv", np.where(st_f, "f", "new"))))
-    diagram = pd.DataFrame({**data, "stable_f": st_f, "stable_zeta": st_z,
-                            "stable_vector": st_v, "status": status})
-    diagram["order"] = diagram["order"].astype(int)
-    n_frf = per_order[0][2].shape[1] if per_order else 0
-    shapes_all = np.concatenate(shape_rows) if shape_rows else np.zeros((0, n_frf), complex)
+    order_col = np.repeat(np.array([int(m) for m, _, _ in per_order], int), counts)
+    diagram = pd.DataFrame({"order": order_col.astype(int), "f_hz": f_all, "zeta": z_all,
+                            "pole_re": poles_all.real, "pole_im": poles_all.imag,
+                            "stable_f": st_f, "stable_zeta": st_z, "stable_vector": st_v,
+                            "status": status})
     return diagram, shapes_all
 
 
@@ -134,25 +138,31 @@ def select_modes(diagram: pd.DataFrame, shapes: np.ndarray, *, min_fraction: flo
     """
     columns = ["f_hz", "zeta", "f_spread_hz", "zeta_spread", "n_stable", "first_order",
                "pole_re", "pole_im", "row"]
-    n_orders = int(diagram["order"].nunique()) if len(diagram) else 0
-    mask = diagram["status"].isin(statuses).to_numpy()
+    order_all = diagram["order"].to_numpy()
+    n_orders = int(np.unique(order_all).size) if order_all.size else 0
+    mask = np.isin(diagram["status"].to_numpy(), np.asarray(statuses, object))
     if not mask.any():
         return pd.DataFrame(columns=columns)
     need = max(int(min_count), int(np.ceil(min_fraction * n_orders)))
     rows = np.flatnonzero(mask)
     f = diagram["f_hz"].to_numpy()[rows]
     z = diagram["zeta"].to_numpy()[rows]
-    order = diagram["order"].to_numpy()[rows]
+    order = order_all[rows]
     labels = _cluster_1d(np.log(f), cluster_tol)
-    modes = []
-    for label in np.unique(labels):
-        idx = np.flatnonzero(labels == label)
-        if np.unique(order[idx]).size < need:
+    found = []  # (f_hz, zeta, f_spread, zeta_spread, n_stable, first_order, row)
+    # the clusters in one sort: by label, then order, then distance to the cluster median
+    by_label = np.argsort(labels, kind="stable")
+    bounds = np.flatnonzero(np.diff(labels[by_label])) + 1
+    for idx in np.split(by_label, bounds):
+        o = order[idx]
+        if np.unique(o).size < need:
             continue
-        med = np.median(f[idx])
+        fi = f[idx]
+        med = np.median(fi)
         # one pole an order: the nearest to the median
-        idx = idx[np.lexsort((np.abs(f[idx] - med), order[idx]))]
-        idx = idx[np.concatenate([[True], order[idx][1:] != order[idx][:-1]])]
+        idx = idx[np.lexsort((np.abs(fi - med), o))]
+        o = order[idx]
+        idx = idx[np.concatenate([[True], o[1:] != o[:-1]])]
         top = idx[np.argmax(order[idx])]
         if estimate == "median":
             f_hz, zeta = float(np.median(f[idx])), float(np.median(z[idx]))
@@ -160,14 +170,18 @@ def select_modes(diagram: pd.DataFrame, shapes: np.ndarray, *, min_fraction: flo
             f_hz, zeta = float(f[top]), float(z[top])
         if not (0 < zeta < 1):
             continue
-        modes.append({"f_hz": f_hz, "zeta": zeta, "f_spread_hz": float(np.std(f[idx])),
-                      "zeta_spread": float(np.std(z[idx])), "n_stable": int(idx.size),
-                      "first_order": int(order[idx].min()),
-                      "row": int(rows[top])})
-    if not modes:
+        found.append((f_hz, zeta, float(np.std(f[idx])), float(np.std(z[idx])), int(idx.size),
+                      int(order[idx].min()), int(rows[top])))
+    if not found:
         return pd.DataFrame(columns=columns)
-    table = pd.DataFrame(modes).sort_values("f_hz").reset_index(drop=True)
-    return attach_measured_poles(table, decay_rate_1_s)[columns]
+    found.sort(key=lambda t: t[0])
+    f_hz, zeta, f_sp, z_sp, n_st, first, row = (np.array(v) for v in zip(*found))
+    omega = 2 * np.pi * f_hz
+    pole = -zeta * omega + 1j * omega * np.sqrt(1 - zeta**2) - decay_rate_1_s
+    return pd.DataFrame({"f_hz": f_hz, "zeta": zeta, "f_spread_hz": f_sp, "zeta_spread": z_sp,
+                         "n_stable": n_st.astype(np.int64), "first_order": first.astype(np.int64),
+                         "pole_re": pole.real, "pole_im": pole.imag,
+                         "row": row.astype(np.int64)})
 
 
 def attach_measured_poles(modes: pd.DataFrame, decay_rate_1_s: float) -> pd.DataFrame:

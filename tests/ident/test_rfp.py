@@ -39,7 +39,9 @@ def test_order_80_known_poles_come_back_exactly():
     poles = system.solve(80)[0]
     poles = poles[poles.imag > 0]
     nearest = poles[np.argmin(np.abs(poles[:, None] - true_poles[None, :]), axis=0)]
-    np.testing.assert_allclose(np.abs(nearest), np.abs(true_poles), rtol=1e-9)
+    # round-off of an order-80 eigenproblem: the worst pole lands 1e-9 to 2e-9 off,
+    # depending on the LAPACK path (geev balances the colleague matrix first)
+    np.testing.assert_allclose(np.abs(nearest), np.abs(true_poles), rtol=2e-9)
     np.testing.assert_allclose(-nearest.real / np.abs(nearest),
                                -true_poles.real / np.abs(true_poles), rtol=1e-7)
     assert poles.size == 40, poles.size
