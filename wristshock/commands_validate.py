@@ -248,6 +248,16 @@ def run_report(args) -> int:
     output = Path(args.output)
     if output.is_dir():
         raise ValueError(f"-o {output} is a directory; give a file name such as report.html")
+    if args.n_boot is not None and args.n_boot < 1:
+        raise ValueError(f"--n-boot must be >= 1, got {args.n_boot}")
+    if args.racket:
+        import predict
+
+        for racket_id in args.racket:  # an unknown id fails now, not after the identification
+            if racket_id.upper() not in {key.upper() for key in predict.CATALOG}:
+                raise ValueError(f"--racket {racket_id!r} is not in the catalogue "
+                                 f"{sorted(predict.CATALOG)}; the report compares catalogue "
+                                 "rackets")
     settings = _settings(args)
     racket_ids = args.racket or [None] * len(hammers)
     jobs = [(r, h, strokes[i] if strokes else None) for i, (r, h) in enumerate(zip(racket_ids, hammers))]

@@ -469,3 +469,15 @@ def test_metrics_statements_quote_the_medians(stand_in_results):
     # a prediction uncorrelated with the measurement is called so
     flat = rs.RacketResult(**{**r.__dict__, "metrics": r.metrics.assign(corr_wrist=0.03)})
     assert "the predicted waveform does not follow the measurement" in rs.metrics_statements([flat])[0]
+
+
+def test_report_refuses_an_unknown_racket_before_any_work(tmp_path, capsys):
+    from wristshock.cli import main
+
+    samples = Path(__file__).resolve().parents[2] / "recordings" / "samples"
+    code = main(["report", "--hammer", str(samples / "IS-10_hammer.mcap"), "--strokes",
+                 str(samples / "IS-10_strokes.mcap"), "--racket", "NOPE",
+                 "-o", str(tmp_path / "r.html")])
+    assert code == 2
+    assert "--racket 'NOPE' is not in the catalogue" in capsys.readouterr().err
+    assert not (tmp_path / "r.html").exists()
