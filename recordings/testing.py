@@ -121,3 +121,23 @@ def write_example(path, *, kind="hammer_test", duration_s=2.0, fs_hz=1024.0,
                     events["/events/stroke"].append((next_event_s, payload))
                 next_event_s += 0.37
     return ExampleTruth(blocks, events, kwargs, sensors)
+
+
+def start_foreign_grip_session(mcap_writer, *, racket="R", start_time_ns=0,
+                               created="2026-01-01", full_scale="10") -> int:
+    """On a bare ``mcap.writer.Writer`` (already started): the ``session`` metadata of a
+    strokes recording and one ``/daq/grip`` channel at 1000 Hz, as another program that
+    follows the format would write them. Returns the channel id for ``add_message``.
+
+    For tests of what the reader makes of files this package did not write.
+    """
+    from recordings.schema import SCHEMA_NAME, sample_block_descriptor_set
+
+    mcap_writer.add_metadata("session", {
+        "profile": "wristshock-daq/1", "kind": "strokes", "racket": racket,
+        "start_time_ns": str(start_time_ns), "created": created, "synthetic": "false"})
+    schema_id = mcap_writer.register_schema(SCHEMA_NAME, "protobuf",
+                                            sample_block_descriptor_set())
+    return mcap_writer.register_channel("/daq/grip", "protobuf", schema_id, {
+        "quantity": "acceleration", "unit": "m/s^2", "sample_rate_hz": "1000",
+        "full_scale": full_scale, "point": "G"})

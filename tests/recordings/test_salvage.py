@@ -11,7 +11,7 @@ from mcap.reader import make_reader
 
 import recordings
 from recordings.salvage import SalvageReport, write_recording
-from recordings.testing import write_example
+from recordings.testing import start_foreign_grip_session, write_example
 
 
 def chunk_layout(path):
@@ -207,19 +207,13 @@ def test_chunk_crc_is_checked_without_a_data_crc(tmp_path):
     from mcap.writer import CompressionType
     from mcap.writer import Writer as McapWriter
 
-    from recordings.schema import SCHEMA_NAME, encode_block, sample_block_descriptor_set
+    from recordings.schema import encode_block
 
     path = tmp_path / "nodatacrc.mcap"
     with open(path, "wb") as f:
         w = McapWriter(f, enable_data_crcs=False, compression=CompressionType.NONE)
         w.start()
-        w.add_metadata("session", {"profile": "wristshock-daq/1", "kind": "strokes",
-                                   "racket": "R", "start_time_ns": "0",
-                                   "created": "2026-01-01", "synthetic": "false"})
-        sid = w.register_schema(SCHEMA_NAME, "protobuf", sample_block_descriptor_set())
-        cid = w.register_channel("/daq/grip", "protobuf", sid, {
-            "quantity": "acceleration", "unit": "m/s^2", "sample_rate_hz": "1000",
-            "full_scale": "10", "point": "G"})
+        cid = start_foreign_grip_session(w)
         w.add_message(cid, log_time=0, data=encode_block(0, np.arange(3000, dtype=np.float32)),
                       publish_time=0)
         w.finish()

@@ -21,7 +21,8 @@ from recordings.schema import (
     sample_block_class,
     sample_block_descriptor_set,
 )
-from recordings.testing import EXAMPLE_POINTS, EXAMPLE_RACKET, write_example
+from recordings.testing import (EXAMPLE_POINTS, EXAMPLE_RACKET, start_foreign_grip_session,
+                                write_example)
 
 
 @pytest.mark.parametrize("compression", ["zstd", "lz4", "none"])
@@ -275,13 +276,8 @@ def test_reader_reads_blocks_the_protobuf_library_serialized(tmp_path):
     with open(path, "wb") as f:
         w = McapWriter(f, enable_data_crcs=True)
         w.start(profile="", library="someone else")
-        w.add_metadata("session", {"profile": "wristshock-daq/1", "kind": "strokes",
-                                   "racket": "mine", "start_time_ns": str(start),
-                                   "created": "2026-01-02T03:04:05", "synthetic": "false"})
-        sid = w.register_schema(SCHEMA_NAME, "protobuf", sample_block_descriptor_set())
-        cid = w.register_channel("/daq/grip", "protobuf", sid, {
-            "quantity": "acceleration", "unit": "m/s^2", "sample_rate_hz": "1000",
-            "full_scale": "500", "point": "G"})
+        cid = start_foreign_grip_session(w, racket="mine", start_time_ns=start,
+                                         created="2026-01-02T03:04:05", full_scale="500")
         first = 0
         for i, n in enumerate([10, 333, 1, 2048, 7]):
             x = rng.standard_normal(n).astype(np.float32)
@@ -321,13 +317,7 @@ def test_files_without_indexes(tmp_path, index):
         w = McapWriter(f, index_types=IndexType.CHUNK if index == "CHUNK" else IndexType.NONE,
                        use_chunking=index != "no chunking", chunk_size=4000)
         w.start()
-        w.add_metadata("session", {"profile": "wristshock-daq/1", "kind": "strokes",
-                                   "racket": "R", "start_time_ns": "0",
-                                   "created": "2026-01-01", "synthetic": "false"})
-        sid = w.register_schema(SCHEMA_NAME, "protobuf", sample_block_descriptor_set())
-        cid = w.register_channel("/daq/grip", "protobuf", sid, {
-            "quantity": "acceleration", "unit": "m/s^2", "sample_rate_hz": "1000",
-            "full_scale": "10", "point": "G"})
+        cid = start_foreign_grip_session(w)
         for first in range(0, 3000, 500):
             t = first * 1_000_000
             w.add_message(cid, log_time=t, data=encode_block(first, x[first:first + 500]),
