@@ -36,13 +36,16 @@ that keep all but 1e-7 of the energy; a real combination of FRFs has the same de
 the common-denominator problem is invariant under such a mixing), so the cost grows with the
 number of modes rather than the number of FRFs; the bases keep only the non-zero half of their
 values (a real-coefficient orthogonal polynomial on the imaginary axis is even or odd).
-Per diagram the time goes to (i) the eigenvalues of the ~30 colleague matrices
-(``np.linalg.eigvals``; they are Hessenberg already, but neither numpy nor scipy offers
-LAPACK's ``hseqr`` on its own, and the roughly 10 % it would save is not worth a hand-made
-binding); (ii) the two real BLAS products
-that form all blocks ``X_r`` (even and odd numerator rows); (iii) the recurrences of the
-numerator and denominator bases, run in one loop (:func:`orthonormal_bases`). The roots of
-all orders are filtered in one pass and the diagram is built in numpy arrays.
+Per diagram (orders 2 to 60 of a sample hammer test, about 13 ms on one core) the time goes to
+(i) the eigenvalues of the 30 colleague matrices, about 5.3 ms: LAPACK ``geev`` (called
+directly, :func:`hessenberg_eigvals`); on a matrix that is Hessenberg already its reduction
+step does nothing and balancing takes 9 %, so LAPACK's QR iterations are the floor unless a
+structured O(m^2) root solver is written (none is in numpy or scipy); (ii) the two real BLAS
+products that form all blocks ``X_r`` and the weighting before them, about 2 ms; (iii) the
+recurrences of the numerator and denominator bases, run in one loop
+(:func:`orthonormal_bases`), about 1.3 ms. The roots of all orders are filtered in one pass,
+their numerators come from one product, and the diagram and the mode selection are array
+operations over all orders and clusters at once (:mod:`ident.stabilization`).
 
 This module is plain numerics (no matplotlib); the estimator :class:`RFP` follows the
 scikit-learn shape (``__init__`` stores, ``fit`` validates and returns ``self``, results end in
@@ -56,6 +59,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
+from scipy.linalg.lapack import dgeev as _dgeev
 from scipy.linalg.lapack import dgesv as _dgesv
 
 from ident.frf import FRFSet, correct_poles, poles_to_f_zeta
@@ -138,12 +142,14 @@ def orthonormal_bases(z: np.ndarray, start: np.ndarray, rhos: np.ndarray, degree
             norm0_sq = c[:, -1]
             coef = c[:, :-1]
             u -= np.matmul(coef[:, None, :], basis)[:, 0]
+            # the norm of what is left, computed (not by Pythagoras, whose rounding costs the
+            # order-80 test a factor of ten)
             np.multiply(rho, u, out=ru)
-            c2 = np.matmul(rows, ru[:, :, None])[:, :, 0]
-            norm_sq = c2[:, -1]
+            norm_sq = np.vecdot(ru, u)
             if (norm_sq <= 0.25 * norm0_sq).any():  # Kahan-Parlett: cancellation, once more
-                u -= np.matmul(c2[:, None, :-1], basis)[:, 0]
-                coef = coef + c2[:, :-1]
+                c2 = np.matmul(basis, ru[:, :, None])[:, :, 0]
+                u -= np.matmul(c2[:, None, :], basis)[:, 0]
+                coef = coef + c2
                 np.multiply(rho, u, out=ru)
                 norm_sq = np.vecdot(ru, u)
             norm = np.sqrt(norm_sq)
@@ -171,12 +177,29 @@ def basis_values(a: np.ndarray) -> np.ndarray:
 def evaluate_basis(hess: np.ndarray, q0: float, z: np.ndarray, degree: int) -> np.ndarray:
     """The orthonormal basis of :func:`orthonormal_basis` at new points ``z`` (n, degree+1)."""
     z = np.asarray(z, complex).ravel()
-    out = np.empty((z.size, degree + 1), complex)
-    out[:, 0] = q0
+    out = np.empty((degree + 1, z.size), complex)  # by degree: each step reads whole rows
+    out[0] = q0
+    h = np.asarray(hess, float)
     for k in range(degree):
-        v = z * out[:, k] - out[:, : k + 1] @ hess[: k + 1, k]
-        out[:, k + 1] = v / hess[k + 1, k]
-    return out
+        v = out[k + 1]
+        np.multiply(z, out[k], out=v)
+        v -= h[: k + 1, k] @ out[: k + 1]
+        v /= h[k + 1, k]
+    return out.T
+
+
+def hessenberg_eigvals(matrix: np.ndarray) -> np.ndarray:
+    """Eigenvalues of a real square matrix.
+
+    LAPACK ``geev`` without eigenvectors, as ``np.linalg.eigvals`` does, called directly: at
+    the diagram's 30 small matrices numpy's checks cost a tenth of the time. (On an upper
+    Hessenberg matrix geev's reduction step has nothing to do; the QR iterations are the
+    cost.) Falls back to numpy when LAPACK reports no convergence.
+    """
+    wr, wi, _, _, info = _dgeev(matrix, compute_vl=0, compute_vr=0)
+    if info != 0:
+        return np.linalg.eigvals(matrix)
+    return wr + 1j * wi
 
 
 # ---------------------------------------------------------------------------- the system
@@ -204,7 +227,7 @@ class RFPSystem:
         if not 1 <= m <= self.max_order:
             raise RFPError(f"order must be in 1..{self.max_order}, got {m}")
         a = self._denominator(m)
-        poles = np.linalg.eigvals(self._colleague(m, a)) * self.omega_scale
+        poles = hessenberg_eigvals(self._colleague(m, a)) * self.omega_scale
         b = self.x_blocks[:, : m + 1, : m + 1] @ a
         return poles, a, b
 
@@ -329,7 +352,7 @@ def build_system_sk(frfs: FRFSet, max_order: int, *, iterations: int = 1, rtol: 
     lines by 1/|D_prev|^2 (D of the previous iteration) makes the error that of the FRF itself.
     The first D comes from an unweighted fit at ``first_order`` (default a third of
     ``max_order``: its poles only have to put the weights' peaks at the resonances; on every
-    other line when the band has lines to spare), the
+    second or fourth line when the band has lines to spare), the
     following ones from ``max_order``. The weights of the last iteration are kept for every
     order of the diagram.
     """
@@ -337,11 +360,14 @@ def build_system_sk(frfs: FRFSet, max_order: int, *, iterations: int = 1, rtol: 
         return build_system(frfs, max_order, frf_weights=frf_weights)
     order0 = max(2, max_order // 3) if first_order is None else int(first_order)
     order0 = min(order0, max_order)
-    # the first, rough D from every other line when there are plenty (half the cost)
+    # the first, rough D from every second or fourth line when there are plenty (its poles
+    # only place the weights' peaks; on the sample hammer tests every fourth line gives the
+    # same modes as every line, to 1e-6 in frequency and 2e-6 in damping)
     coarse = frfs
-    if frfs.freq_hz.size >= 4 * (order0 + 1):
-        coarse = replace(frfs, freq_hz=frfs.freq_hz[::2], frf=frfs.frf[:, ::2], coherence=None,
-                         h2=None, hit_spectra=None)
+    step = next((k for k in (4, 2) if frfs.freq_hz.size >= 2 * k * (order0 + 1)), 1)
+    if step > 1:
+        coarse = replace(frfs, freq_hz=frfs.freq_hz[::step], frf=frfs.frf[:, ::step],
+                         coherence=None, h2=None, hit_spectra=None)
     system = build_system(coarse, order0, frf_weights=frf_weights)
     poles = system.solve(order0)[0]
     prev = None
@@ -425,13 +451,15 @@ def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float 
     lo, hi = band_hz
     w_lo, w_hi = 2 * np.pi * lo, 2 * np.pi * hi
     orders = [int(m) for m in orders]
-    denominators, roots = [], []
-    for m in orders:
+    top = max(orders, default=0)
+    denominators = np.zeros((top + 1, len(orders)))  # a of order m in column i, zero-padded
+    roots = []
+    for i, m in enumerate(orders):
         if not 1 <= m <= system.max_order:
             raise RFPError(f"order must be in 1..{system.max_order}, got {m}")
         a = system._denominator(m)
-        denominators.append(a)
-        roots.append(np.linalg.eigvals(system._colleague(m, a)))
+        denominators[: m + 1, i] = a
+        roots.append(hessenberg_eigvals(system._colleague(m, a)))
     # the filter for all orders at once: upper half plane, in the band, decaying after the
     # window correction; sorted by order, then frequency
     counts = np.array([r.size for r in roots], dtype=int)
@@ -442,22 +470,17 @@ def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float 
     keep &= poles.real + float(decay_rate_1_s) < 0
     idx = np.flatnonzero(keep)
     idx = idx[np.lexsort((poles.imag[idx], which[idx]))]
-    kept = poles[idx]
-    bounds = np.searchsorted(which[idx], np.arange(len(orders) + 1))
-    # the numerators b = X a of every order
-    picked = [(m, kept[bounds[i]:bounds[i + 1]],
-               system.x_blocks[:, : m + 1, : m + 1] @ denominators[i])
-              for i, m in enumerate(orders)]
-    # the numerator basis at every selected pole of every order, in one pass
-    every = np.concatenate([sel for _, sel, _ in picked]) if picked else np.zeros(0, complex)
-    degree = max((b.shape[1] - 1 for _, _, b in picked), default=0)
-    basis = evaluate_basis(system.p_hess, system.p_q0, every / system.omega_scale, degree)
-    out, start = [], 0
-    for m, sel, b in picked:
-        vals = basis[start:start + sel.size, : b.shape[1]]
-        start += sel.size
-        out.append((m, sel, vals @ b.T))
-    return out
+    kept, kept_order = poles[idx], which[idx]
+    bounds = np.searchsorted(kept_order, np.arange(len(orders) + 1))
+    # the numerators b = X a of every order in one product (the zero padding of a keeps each
+    # order's columns; the rows above its degree are cut by the mask), and N(pole) of every
+    # kept pole with its own order's b
+    deg = np.array(orders)
+    b_all = system.x_blocks[:, : top + 1, : top + 1] @ denominators  # (n_frf, top+1, n_orders)
+    b_all *= (np.arange(top + 1)[:, None] <= deg[None, :])[None]
+    basis = evaluate_basis(system.p_hess, system.p_q0, kept / system.omega_scale, top)
+    return [(m, kept[bounds[i]:bounds[i + 1]], basis[bounds[i]:bounds[i + 1]] @ b_all[:, :, i].T)
+            for i, m in enumerate(orders)]
 
 
 # ---------------------------------------------------------------------------- estimator
@@ -481,7 +504,9 @@ class RFP:
     modes_ : DataFrame ``f_hz``, ``zeta`` (window-corrected), ``f_spread_hz``, ``zeta_spread``,
         ``n_stable``, ``pole_re``, ``pole_im`` (measured, windowed-data pole in rad/s).
     poles_ : complex poles of the structure (rad/s, window-corrected), one per mode.
-    diagram_ : the stabilization diagram (DataFrame, see :mod:`ident.stabilization`).
+    diagram_ : the stabilization diagram (DataFrame, see :mod:`ident.stabilization`);
+        ``diagram_arrays_`` the same as a :class:`ident.stabilization.Diagram`.
+    shapes_ : (n_poles, k) the modal vectors of the diagram's poles.
     components_ : (n_frf, k) the principal-FRF basis fitted (identity without compression).
     system_ : the reduced normal equations (for reuse at other orders).
     band_hz_, orders_ : what was fitted.
@@ -533,25 +558,47 @@ class RFP:
             fitted, basis = data, np.eye(data.n_frf)
         system = build_system_sk(fitted, max_order, iterations=self.sk_iterations)
         per_order = poles_over_orders(system, orders, band, data.decay_rate_1_s)
-        diagram, shapes = stabilization.stabilization_diagram(
+        diagram = stabilization.classify_poles(
             per_order, decay_rate_1_s=data.decay_rate_1_s, tol_f=self.tol_f,
             tol_zeta=self.tol_zeta, tol_mac=self.tol_mac)
-        modes = stabilization.select_modes(diagram, shapes, min_fraction=self.min_fraction,
-                                           decay_rate_1_s=data.decay_rate_1_s)
+        modes = stabilization.select_mode_arrays(diagram, min_fraction=self.min_fraction,
+                                                 decay_rate_1_s=data.decay_rate_1_s)
         self.system_ = system
         self.components_ = basis
         self.orders_ = orders
         self.band_hz_ = band
-        self.diagram_ = diagram
-        self.shapes_ = shapes
-        self.modes_ = modes
-        self.poles_ = correct_poles(modes["pole_re"].to_numpy() + 1j * modes["pole_im"].to_numpy(),
+        self.diagram_arrays_ = diagram
+        self._modes = modes
+        self._tables = {}
+        self.poles_ = correct_poles(modes["pole_re"] + 1j * modes["pole_im"],
                                     data.decay_rate_1_s)
         self.decay_rate_1_s_ = data.decay_rate_1_s
         return self
 
+    # the tables are built on first use: pandas costs more than the selection itself
+    @property
+    def modes_(self) -> pd.DataFrame:
+        self._check_fitted()
+        if "modes" not in self._tables:
+            from ident import stabilization
+
+            self._tables["modes"] = stabilization.modes_frame(self._modes)
+        return self._tables["modes"]
+
+    @property
+    def diagram_(self) -> pd.DataFrame:
+        self._check_fitted()
+        if "diagram" not in self._tables:
+            self._tables["diagram"] = self.diagram_arrays_.frame()
+        return self._tables["diagram"]
+
+    @property
+    def shapes_(self) -> np.ndarray:
+        self._check_fitted()
+        return self.diagram_arrays_.shapes
+
     def _check_fitted(self) -> None:
-        if not hasattr(self, "modes_"):
+        if "_modes" not in self.__dict__:
             raise NotFittedError("this RFP estimator is not fitted yet; call fit(frfs) first")
 
     def poles_at(self, order: int) -> np.ndarray:

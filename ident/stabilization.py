@@ -12,6 +12,8 @@ damping ratios here are the structure's (the exponential window's ``1/tau`` remo
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
@@ -47,9 +49,81 @@ def _row_mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.where(den > 0, num / den, 0.0)
 
 
+@dataclass(frozen=True)
+class Diagram:
+    """The stabilization diagram in arrays, one entry a pole, sorted by order then frequency.
+
+    ``order``; ``f_hz``, ``zeta`` (the structure's, window removed); ``pole_re``, ``pole_im``
+    (the windowed data's pole, rad/s); ``stable_f``, ``stable_zeta``, ``stable_vector``
+    (against the previous order); ``shapes`` (n_poles, n_frf) the modal vectors.
+    :meth:`frame` gives the table (pandas costs more than the classification itself, so it is
+    built only when asked for).
+    """
+
+    order: np.ndarray
+    f_hz: np.ndarray
+    zeta: np.ndarray
+    pole_re: np.ndarray
+    pole_im: np.ndarray
+    stable_f: np.ndarray
+    stable_zeta: np.ndarray
+    stable_vector: np.ndarray
+    shapes: np.ndarray
+
+    @property
+    def status(self) -> np.ndarray:
+        """``new``, ``f``, ``fd``, ``fv`` or ``s`` per pole (see STATUS_LABELS)."""
+        f, z, v = self.stable_f, self.stable_zeta, self.stable_vector
+        return np.where(f & z & v, "s", np.where(f & z, "fd", np.where(
+            f & v, "fv", np.where(f, "f", "new"))))
+
+    def frame(self) -> pd.DataFrame:
+        return pd.DataFrame({"order": self.order.astype(int), "f_hz": self.f_hz,
+                             "zeta": self.zeta, "pole_re": self.pole_re,
+                             "pole_im": self.pole_im, "stable_f": self.stable_f,
+                             "stable_zeta": self.stable_zeta,
+                             "stable_vector": self.stable_vector, "status": self.status})
+
+
+def classify_poles(per_order, *, decay_rate_1_s: float = 0.0, tol_f: float = 0.01,
+                   tol_zeta: float = 0.05, tol_mac: float = 0.98) -> Diagram:
+    """Classify the poles of each order against the previous one (see the module notes).
+
+    ``per_order``: list of ``(order, poles_measured (rad/s), shapes (n_poles, n_frf))``, each
+    order's poles sorted by frequency. All orders are compared in one pass: every pole
+    against a table of the previous order's frequencies, padded with infinity.
+    """
+    per_order = list(per_order)
+    n_frf = per_order[0][2].shape[1] if per_order else 0
+    counts = np.array([len(p) for _, p, _ in per_order], int)
+    total = int(counts.sum())
+    poles_all = (np.concatenate([np.asarray(p, complex) for _, p, _ in per_order]) if total
+                 else np.zeros(0, complex))
+    shapes_all = (np.concatenate([s for _, _, s in per_order]) if total
+                  else np.zeros((0, n_frf), complex))
+    f_all, z_all = poles_to_f_zeta(correct_poles(poles_all, decay_rate_1_s))
+    orders = np.array([int(m) for m, _, _ in per_order], int)
+    which = np.repeat(np.arange(len(per_order)), counts)
+    starts = np.cumsum(counts) - counts
+    width = int(counts.max()) if total else 0
+    table = np.full((len(per_order) + 1, max(width, 1)), np.inf)  # row 0: no previous order
+    slot = np.arange(total) - starts[which]
+    table[which + 1, slot] = f_all
+    prev = table[which]  # the previous order's frequencies for every pole (its own row - 1)
+    with np.errstate(invalid="ignore"):
+        rel = np.abs(f_all[:, None] - prev) / f_all[:, None]
+    j = np.argmin(rel, axis=1) if total else np.zeros(0, int)
+    st_f = rel[np.arange(total), j] <= tol_f if total else np.zeros(0, bool)
+    near = np.where(st_f, starts[np.maximum(which - 1, 0)] + j, 0)
+    st_z = st_f & (np.abs(z_all - z_all[near]) <= tol_zeta * np.abs(z_all))
+    st_v = st_f & (_row_mac(shapes_all, shapes_all[near]) >= tol_mac)
+    return Diagram(np.repeat(orders, counts), f_all, z_all, poles_all.real, poles_all.imag,
+                   st_f, st_z, st_v, shapes_all)
+
+
 def stabilization_diagram(per_order, *, decay_rate_1_s: float = 0.0, tol_f: float = 0.01,
                           tol_zeta: float = 0.05, tol_mac: float = 0.98):
-    """Classify the poles of each order against the previous one.
+    """Classify the poles of each order against the previous one, as a table.
 
     Parameters
     ----------
@@ -62,46 +136,9 @@ def stabilization_diagram(per_order, *, decay_rate_1_s: float = 0.0, tol_f: floa
         ``stable_vector``, ``status`` (new, f, fd, fv, s).
     shapes : (n_rows, n_frf) complex, row i the modal vector of diagram row i.
     """
-    # plain numpy over the orders, one DataFrame at the end (pandas per order costs more than
-    # the comparisons themselves)
-    per_order = list(per_order)
-    n_frf = per_order[0][2].shape[1] if per_order else 0
-    counts = np.array([len(p) for _, p, _ in per_order], int)
-    total = int(counts.sum())
-    poles_all = (np.concatenate([np.asarray(p, complex) for _, p, _ in per_order]) if per_order
-                 else np.zeros(0, complex))
-    shapes_all = (np.concatenate([s for _, _, s in per_order]) if per_order
-                  else np.zeros((0, n_frf), complex))
-    f_all, z_all = poles_to_f_zeta(correct_poles(poles_all, decay_rate_1_s))
-    st_f = np.zeros(total, bool)
-    st_z = np.zeros(total, bool)
-    st_v = np.zeros(total, bool)
-    ends = np.cumsum(counts)
-    starts = ends - counts
-    # for every pole of order i (i >= 1) the nearest pole (in relative frequency) of order i-1
-    near = np.zeros(total, int)
-    has_prev = np.zeros(total, bool)
-    for i in range(1, len(per_order)):
-        a0, a1, b0, b1 = starts[i], ends[i], starts[i - 1], ends[i - 1]
-        if a1 == a0 or b1 == b0:
-            continue
-        f_hz = f_all[a0:a1]
-        rel = np.abs(f_hz[:, None] - f_all[None, b0:b1]) / f_hz[:, None]
-        j = np.argmin(rel, axis=1)
-        near[a0:a1] = b0 + j
-        has_prev[a0:a1] = rel[np.arange(a1 - a0), j] <= tol_f
-    if total:
-        st_f = has_prev
-        st_z = st_f & (np.abs(z_all - z_all[near]) <= tol_zeta * np.abs(z_all))
-        st_v = st_f & (_row_mac(shapes_all, shapes_all[near]) >= tol_mac)
-    status = np.where(st_f & st_z & st_v, "s", np.where(st_f & st_z, "fd", np.where(
-        st_f & st_v, "fv", np.where(st_f, "f", "new"))))
-    order_col = np.repeat(np.array([int(m) for m, _, _ in per_order], int), counts)
-    diagram = pd.DataFrame({"order": order_col.astype(int), "f_hz": f_all, "zeta": z_all,
-                            "pole_re": poles_all.real, "pole_im": poles_all.imag,
-                            "stable_f": st_f, "stable_zeta": st_z, "stable_vector": st_v,
-                            "status": status})
-    return diagram, shapes_all
+    d = classify_poles(per_order, decay_rate_1_s=decay_rate_1_s, tol_f=tol_f,
+                       tol_zeta=tol_zeta, tol_mac=tol_mac)
+    return d.frame(), d.shapes
 
 
 def _cluster_1d(x: np.ndarray, tol: float) -> np.ndarray:
@@ -118,7 +155,89 @@ def _cluster_1d(x: np.ndarray, tol: float) -> np.ndarray:
     return labels
 
 
-def select_modes(diagram: pd.DataFrame, shapes: np.ndarray, *, min_fraction: float = 0.4,
+MODE_COLUMNS = ("f_hz", "zeta", "f_spread_hz", "zeta_spread", "n_stable", "first_order",
+                "pole_re", "pole_im", "row")
+_INT_COLUMNS = ("n_stable", "first_order", "row")
+
+
+def _group_starts(keys: np.ndarray) -> np.ndarray:
+    """Indices where a sorted key array changes (the first element of every run)."""
+    return np.flatnonzero(np.concatenate([[True], keys[1:] != keys[:-1]])) if keys.size else \
+        np.zeros(0, int)
+
+
+def select_mode_arrays(diagram, shapes=None, *, min_fraction: float = 0.4,
+                       cluster_tol: float = 0.003, min_count: int = 3,
+                       decay_rate_1_s: float = 0.0, statuses=("s", "fv"),
+                       estimate: str = "highest") -> dict:
+    """:func:`select_modes` as a dict of arrays, one entry a mode (the columns of
+    ``MODE_COLUMNS``). ``diagram`` is a :class:`Diagram` or its table.
+
+    Every step is a sort or a grouped reduction over all clusters at once (a loop over the
+    clusters spends more in numpy's per-call cost than in the work).
+    """
+    if isinstance(diagram, Diagram):
+        order_all, f_all, z_all = diagram.order, diagram.f_hz, diagram.zeta
+        mask = np.isin(diagram.status, np.asarray(statuses))
+    else:
+        order_all = diagram["order"].to_numpy()
+        f_all = diagram["f_hz"].to_numpy()
+        z_all = diagram["zeta"].to_numpy()
+        mask = np.isin(diagram["status"].to_numpy(), np.asarray(statuses, object))
+    empty = {c: np.zeros(0, np.int64 if c in _INT_COLUMNS else float) for c in MODE_COLUMNS}
+    if not mask.any():
+        return empty
+    n_orders = int(np.unique(order_all).size)
+    need = max(int(min_count), int(np.ceil(min_fraction * n_orders)))
+    rows = np.flatnonzero(mask)
+    f, z, order = f_all[rows], z_all[rows], order_all[rows]
+    labels = _cluster_1d(np.log(f), cluster_tol)
+    n_lab = int(labels.max()) + 1
+    # the median frequency of every cluster: sort by (label, f), take the middle element(s)
+    by_f = np.lexsort((f, labels))
+    size = np.bincount(labels, minlength=n_lab)
+    first = np.concatenate([[0], np.cumsum(size)[:-1]])
+    fs = f[by_f]
+    med = 0.5 * (fs[first + (size - 1) // 2] + fs[first + size // 2])
+    # one pole an order and cluster: the nearest to the cluster's median
+    pick = np.lexsort((np.abs(f - med[labels]), order, labels))
+    pick = pick[_group_starts(labels[pick] * (int(order.max()) + 1) + order[pick])]
+    lab = labels[pick]  # sorted by label, then order
+    n_st = np.bincount(lab, minlength=n_lab)
+    good = n_st >= need
+    bounds = np.concatenate([[0], np.cumsum(n_st)])
+    top = pick[bounds[1:] - 1]  # the cluster's highest order (order ascending within a label)
+    low = pick[bounds[:-1].clip(max=max(pick.size - 1, 0))]
+    # spreads: standard deviations of the kept poles about their cluster's mean
+    def spread(x):
+        mean = np.bincount(lab, x[pick], n_lab) / np.maximum(n_st, 1)
+        return np.sqrt(np.bincount(lab, (x[pick] - mean[lab]) ** 2, n_lab) / np.maximum(n_st, 1))
+
+    if estimate == "median":
+        f_hz = np.array([np.median(f[pick[lab == k]]) if good[k] else np.nan
+                         for k in range(n_lab)])
+        zeta = np.array([np.median(z[pick[lab == k]]) if good[k] else np.nan
+                         for k in range(n_lab)])
+    else:  # the highest order of the cluster: the fit with the most freedom
+        f_hz, zeta = f[top], z[top]
+    good &= (zeta > 0) & (zeta < 1)
+    keep = np.flatnonzero(good)
+    keep = keep[np.argsort(f_hz[keep], kind="stable")]
+    omega = 2 * np.pi * f_hz[keep]
+    pole = -zeta[keep] * omega + 1j * omega * np.sqrt(1 - zeta[keep] ** 2) - decay_rate_1_s
+    out = {"f_hz": f_hz[keep], "zeta": zeta[keep], "f_spread_hz": spread(f)[keep],
+           "zeta_spread": spread(z)[keep], "n_stable": n_st[keep].astype(np.int64),
+           "first_order": order[low][keep].astype(np.int64), "pole_re": pole.real,
+           "pole_im": pole.imag, "row": rows[top][keep].astype(np.int64)}
+    return out if keep.size else empty
+
+
+def modes_frame(arrays: dict) -> pd.DataFrame:
+    """The table of :func:`select_mode_arrays`."""
+    return pd.DataFrame({c: arrays[c] for c in MODE_COLUMNS})
+
+
+def select_modes(diagram, shapes=None, *, min_fraction: float = 0.4,
                  cluster_tol: float = 0.003, min_count: int = 3,
                  decay_rate_1_s: float = 0.0, statuses=("s", "fv"),
                  estimate: str = "highest") -> pd.DataFrame:
@@ -135,53 +254,12 @@ def select_modes(diagram: pd.DataFrame, shapes: np.ndarray, *, min_fraction: flo
     (standard deviations across orders), ``n_stable``, ``first_order``, ``pole_re``,
     ``pole_im`` (the windowed data's pole at the medians) and ``row`` (the diagram row, at
     the cluster's highest order, that represents the mode, for its modal vector).
+    ``diagram`` is the table of :func:`stabilization_diagram` or a :class:`Diagram`;
+    ``shapes`` is not needed (kept for callers that pass it).
     """
-    columns = ["f_hz", "zeta", "f_spread_hz", "zeta_spread", "n_stable", "first_order",
-               "pole_re", "pole_im", "row"]
-    order_all = diagram["order"].to_numpy()
-    n_orders = int(np.unique(order_all).size) if order_all.size else 0
-    mask = np.isin(diagram["status"].to_numpy(), np.asarray(statuses, object))
-    if not mask.any():
-        return pd.DataFrame(columns=columns)
-    need = max(int(min_count), int(np.ceil(min_fraction * n_orders)))
-    rows = np.flatnonzero(mask)
-    f = diagram["f_hz"].to_numpy()[rows]
-    z = diagram["zeta"].to_numpy()[rows]
-    order = order_all[rows]
-    labels = _cluster_1d(np.log(f), cluster_tol)
-    found = []  # (f_hz, zeta, f_spread, zeta_spread, n_stable, first_order, row)
-    # the clusters in one sort: by label, then order, then distance to the cluster median
-    by_label = np.argsort(labels, kind="stable")
-    bounds = np.flatnonzero(np.diff(labels[by_label])) + 1
-    for idx in np.split(by_label, bounds):
-        o = order[idx]
-        if np.unique(o).size < need:
-            continue
-        fi = f[idx]
-        med = np.median(fi)
-        # one pole an order: the nearest to the median
-        idx = idx[np.lexsort((np.abs(fi - med), o))]
-        o = order[idx]
-        idx = idx[np.concatenate([[True], o[1:] != o[:-1]])]
-        top = idx[np.argmax(order[idx])]
-        if estimate == "median":
-            f_hz, zeta = float(np.median(f[idx])), float(np.median(z[idx]))
-        else:  # the highest order of the cluster: the fit with the most freedom
-            f_hz, zeta = float(f[top]), float(z[top])
-        if not (0 < zeta < 1):
-            continue
-        found.append((f_hz, zeta, float(np.std(f[idx])), float(np.std(z[idx])), int(idx.size),
-                      int(order[idx].min()), int(rows[top])))
-    if not found:
-        return pd.DataFrame(columns=columns)
-    found.sort(key=lambda t: t[0])
-    f_hz, zeta, f_sp, z_sp, n_st, first, row = (np.array(v) for v in zip(*found))
-    omega = 2 * np.pi * f_hz
-    pole = -zeta * omega + 1j * omega * np.sqrt(1 - zeta**2) - decay_rate_1_s
-    return pd.DataFrame({"f_hz": f_hz, "zeta": zeta, "f_spread_hz": f_sp, "zeta_spread": z_sp,
-                         "n_stable": n_st.astype(np.int64), "first_order": first.astype(np.int64),
-                         "pole_re": pole.real, "pole_im": pole.imag,
-                         "row": row.astype(np.int64)})
+    return modes_frame(select_mode_arrays(
+        diagram, min_fraction=min_fraction, cluster_tol=cluster_tol, min_count=min_count,
+        decay_rate_1_s=decay_rate_1_s, statuses=statuses, estimate=estimate))
 
 
 def attach_measured_poles(modes: pd.DataFrame, decay_rate_1_s: float) -> pd.DataFrame:
