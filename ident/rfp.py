@@ -342,6 +342,38 @@ def sk_weights(freq_hz: np.ndarray, poles: np.ndarray) -> np.ndarray:
     return np.exp(-2.0 * (log_d - log_d.min()))
 
 
+def sk_line_weights(frfs: FRFSet, max_order: int, *, iterations: int = 1,
+                    rtol: float = 1e-7, frf_weights: np.ndarray | None = None,
+                    first_order: int | None = None) -> np.ndarray | None:
+    """The Sanathanan-Koerner line weights of ``iterations`` re-weightings at ``max_order``
+    (None for none), for :func:`build_system`; see :func:`build_system_sk`."""
+    if iterations <= 0:
+        return None
+    order0 = max(2, max_order // 3) if first_order is None else int(first_order)
+    order0 = min(order0, max_order)
+    # the first, rough D from every second or fourth line when there are plenty (its poles
+    # only place the weights' peaks; on the sample hammer tests every fourth line gives the
+    # same modes as every line, to 1e-6 in frequency and 2e-6 in damping)
+    coarse = frfs
+    step = next((k for k in (4, 2) if frfs.freq_hz.size >= 2 * k * (order0 + 1)), 1)
+    if step > 1:
+        coarse = replace(frfs, freq_hz=frfs.freq_hz[::step], frf=frfs.frf[:, ::step],
+                         coherence=None, h2=None, hit_spectra=None)
+    poles = build_system(coarse, order0, frf_weights=frf_weights).solve(order0)[0]
+    weights = sk_weights(frfs.freq_hz, poles)
+    prev = None
+    for _ in range(int(iterations) - 1):
+        system = build_system(frfs, max_order, line_weights=weights, frf_weights=frf_weights)
+        poles = system.solve(max_order)[0]
+        weights = sk_weights(frfs.freq_hz, poles)
+        upper = np.sort_complex(poles[poles.imag > 0])
+        if prev is not None and prev.size == upper.size and upper.size and np.all(
+                np.abs(upper - prev) <= rtol * np.abs(upper)):
+            break
+        prev = upper
+    return weights
+
+
 def build_system_sk(frfs: FRFSet, max_order: int, *, iterations: int = 1, rtol: float = 1e-7,
                     frf_weights: np.ndarray | None = None,
                     first_order: int | None = None) -> RFPSystem:
@@ -356,33 +388,9 @@ def build_system_sk(frfs: FRFSet, max_order: int, *, iterations: int = 1, rtol: 
     following ones from ``max_order``. The weights of the last iteration are kept for every
     order of the diagram.
     """
-    if iterations <= 0:
-        return build_system(frfs, max_order, frf_weights=frf_weights)
-    order0 = max(2, max_order // 3) if first_order is None else int(first_order)
-    order0 = min(order0, max_order)
-    # the first, rough D from every second or fourth line when there are plenty (its poles
-    # only place the weights' peaks; on the sample hammer tests every fourth line gives the
-    # same modes as every line, to 1e-6 in frequency and 2e-6 in damping)
-    coarse = frfs
-    step = next((k for k in (4, 2) if frfs.freq_hz.size >= 2 * k * (order0 + 1)), 1)
-    if step > 1:
-        coarse = replace(frfs, freq_hz=frfs.freq_hz[::step], frf=frfs.frf[:, ::step],
-                         coherence=None, h2=None, hit_spectra=None)
-    system = build_system(coarse, order0, frf_weights=frf_weights)
-    poles = system.solve(order0)[0]
-    prev = None
-    for it in range(int(iterations)):
-        system = build_system(frfs, max_order, line_weights=sk_weights(frfs.freq_hz, poles),
-                              frf_weights=frf_weights)
-        if it == iterations - 1:
-            break
-        poles = system.solve(max_order)[0]
-        upper = np.sort_complex(poles[poles.imag > 0])
-        if prev is not None and prev.size == upper.size and upper.size and np.all(
-                np.abs(upper - prev) <= rtol * np.abs(upper)):
-            break
-        prev = upper
-    return system
+    weights = sk_line_weights(frfs, max_order, iterations=iterations, rtol=rtol,
+                              frf_weights=frf_weights, first_order=first_order)
+    return build_system(frfs, max_order, line_weights=weights, frf_weights=frf_weights)
 
 
 def compress(frfs: FRFSet, tol: float) -> tuple[FRFSet, np.ndarray]:
