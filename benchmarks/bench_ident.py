@@ -49,7 +49,7 @@ ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "recordings" / "samples"
 BAND_HZ = (80.0, 1200.0)
 MAX_ORDER = 60
-REPEAT = 7
+REPEAT = 15
 
 
 def _errors(f_hz, zeta, truth):
