@@ -169,6 +169,20 @@ def _check_multiplier(name: str, value: float, zeta: np.ndarray) -> float:
     return value
 
 
+def _check_sampling(t_s: np.ndarray, f_hz: np.ndarray) -> None:
+    """Warn when the time axis is too coarse for the model's highest mode: the waveform is
+    still computed exactly at each sample, but that mode then appears at an alias frequency
+    and its peaks are missed between samples."""
+    if t_s.size < 2 or f_hz.size == 0:
+        return
+    dt_s = float(np.min(np.diff(t_s)))
+    top_hz = float(np.max(f_hz))
+    if dt_s > 0 and 1.0 / dt_s < 2.0 * top_hz:
+        warnings.warn(f"sampling at {1.0 / dt_s:g} Hz is below twice the model's highest mode "
+                      f"({top_hz:.1f} Hz): that mode aliases in the waveform; sample at "
+                      f"{2.56 * top_hz:.0f} Hz or more", UserWarning, stacklevel=3)
+
+
 def predict_strokes(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm=0.0, *,
                     arm_mass_kg: float = DEFAULT_ARM_MASS_KG, method: str = "kawazoe",
                     hand_multiplier: float = DEFAULT_HAND_MULTIPLIER,
@@ -215,6 +229,7 @@ def predict_strokes(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm=0.0
     t = time_axis(fs_hz, n_samples) if t_s is None else np.array(t_s, float).ravel()
     if t.size < 1 or not np.all(np.isfinite(t)):
         raise ValueError(f"t_s must be a non-empty array of finite times, got {t_s!r}")
+    _check_sampling(t, modes.f_hz)
     a_gj, phi_j = modes.at(x, y)
     system = racket_arm(racket, arm_mass_kg)
     x_m, y_m = x * 1e-3, y * 1e-3

@@ -185,6 +185,8 @@ class Writer:
         """Create ``PATH.partial`` and write the header and the metadata records."""
         if self._stream is not None:
             raise RuntimeError(f"{self.path}: writer is already open")
+        # a missing folder is made, as for every other output of the toolkit
+        self.partial_path.parent.mkdir(parents=True, exist_ok=True)
         self._stream = open(self.partial_path, "wb")
         self._mcap = McapWriter(self._stream, chunk_size=_MAX_CHUNK_BYTES,
                                 compression=_COMPRESSIONS[self.compression],

@@ -61,8 +61,6 @@ def _one(racket: str, kind: str, out: Path, seed: int, command: str) -> list[str
 
     if out.suffix != ".mcap":
         raise ValueError(f"-o must name a .mcap file, got {str(out)!r}")
-    if not out.parent.is_dir():
-        raise FileNotFoundError(f"-o: directory {str(out.parent)!r} does not exist")
     session = make_session(racket, kind, seed)
     write_session(session, out, generator=command)
     return list(session.notes)
@@ -108,6 +106,9 @@ def run_synth(args) -> int:
         print(f"{len(entries)} recordings, {total / 1e6:.2f} MB in all; "
               f"took {time.perf_counter() - t0:.1f} s", file=sys.stdout)
         return 0
+    if args.only is not None:
+        raise ValueError(f"--only {args.only} works with --all (one recording is chosen with "
+                         "--racket and --kind)")
     if args.racket is None or args.kind is None:
         raise ValueError("synth needs --racket and --kind (or --all)")
     out = Path(args.output)

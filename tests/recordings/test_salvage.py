@@ -250,7 +250,8 @@ def test_salvage_never_writes_its_input(example, tmp_path):
     rec = recordings.read(cut, salvage=True)
     with pytest.raises(ValueError, match="is the input file: salvage never writes its input"):
         write_recording(rec, cut)
-    write_recording(rec, tmp_path / "out.mcap")
+    write_recording(rec, tmp_path / "salvaged" / "out.mcap")  # a missing folder is made
+    (tmp_path / "salvaged" / "out.mcap").rename(tmp_path / "out.mcap")
     after = os.stat(cut)
     assert cut.read_bytes() == raw[: len(raw) // 2]
     assert (before.st_mtime_ns, before.st_size) == (after.st_mtime_ns, after.st_size)

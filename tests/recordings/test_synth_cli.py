@@ -28,14 +28,21 @@ def test_output_must_be_mcap(tmp_path, capsys):
     assert status == 2 and ".mcap" in capsys.readouterr().err
 
 
+def test_only_without_all_is_bad_input(tmp_path, capsys):
+    status = main(["recordings", "synth", "--racket", "TSL", "--kind", "strokes", "--only",
+                   "strokes", "-o", str(tmp_path / "x.mcap")])
+    assert status == 2 and "--only strokes works with --all" in capsys.readouterr().err
+    assert not (tmp_path / "x.mcap").exists()
+
+
 @pytest.mark.slow
 def test_one_stroke_session_with_truth_and_timing(tmp_path, capsys):
-    out = tmp_path / "s.mcap"
+    out = tmp_path / "new folder" / "s.mcap"  # a missing folder is made
     assert main(["recordings", "synth", "--racket", "TSL", "--kind", "strokes", "-o",
                  str(out), "--seed", "5"]) == 0
     printed = capsys.readouterr().out
     assert "took" in printed and " s" in printed, printed
-    truth = json.loads((tmp_path / "s.truth.json").read_text())
+    truth = json.loads((out.parent / "s.truth.json").read_text())
     assert truth["seed"] == 5 and truth["kind"] == "strokes" and len(truth["strokes"]) >= 20
     rec = recordings.read(out)
     assert rec.kind == "strokes" and "--seed 5" in rec.session["generator"]
