@@ -203,13 +203,34 @@ def _profile(racket, model, fits: dict | None, settings: Settings):
     pp, gains, x_mm = {}, {}, None
     for method in [m for m in settings.methods if not fits or m in fits]:
         knobs, gain, scale = _knobs(fits, method, settings)
-        line = predict.centreline_sweep(racket, hand_held_model(model, scale), settings.speed_m_s,
+        held = hand_held_model(model, scale)
+        line = predict.centreline_sweep(racket, held, settings.speed_m_s,
                                         step_mm=settings.profile_step_mm, method=method, **knobs)
         x_mm = line["x_mm"].to_numpy(float)
         label = f"{method}, {'fitted' if fits else 'default'}"
         pp[label] = line["wrist_pp_m_s2"].to_numpy(float)
+        fit = (fits or {}).get(method)
+        if fit is not None and float(fit.wrist_phase_deg) != 0.0:
+            pp[label] = phased_wrist_pp(racket, held, settings.speed_m_s, x_mm, method=method,
+                                        knobs=knobs, phase_deg=fit.wrist_phase_deg,
+                                        band_hz=fit.compare_knobs()["wrist_phase_band_hz"])
         gains[label] = gain
     return Profile(speed_m_s=settings.speed_m_s, x_mm=x_mm, pp=pp, gains=gains)
+
+
+def phased_wrist_pp(racket, model, speed_m_s: float, x_mm, *, method: str, knobs: dict,
+                    phase_deg: float, band_hz=None) -> np.ndarray:
+    """Wrist peak-to-peak (m/s^2) at ``x_mm`` on the long axis of the predictor as fitted,
+    its transmission phase included (``phase_deg``, applied to ``band_hz``, the fit's
+    first-mode band): the phase changes the shape of the wrist waveform (its first-mode
+    content delayed against the rest), so its peak-to-peak, which the gain only scales."""
+    import predict
+    from predict.validation.compare import phase_rotate
+
+    batch = predict.predict_strokes(racket, model, speed_m_s, np.asarray(x_mm, float), 0.0,
+                                    method=method, **knobs)
+    fs_hz = 1.0 / float(batch.t_s[1] - batch.t_s[0])
+    return np.ptp(phase_rotate(batch.wrist_m_s2, phase_deg, fs_hz, band_hz), axis=1)
 
 
 def _fit(strokes_rec, racket, model, settings: Settings, say: Callable[[str], None]):

@@ -68,8 +68,9 @@ class StrokeWaves:
 class Profile:
     """Predicted wrist peak-to-peak along the face's long axis (y = 0), the Figure-5 analogue:
     ``pp[label]`` one value per impact location of ``x_mm``, label e.g. ``"kawazoe, fitted"``
-    (the predictor with the fitted knobs); ``gains[label]`` the fitted wrist gain (the scale
-    between the predictor's wrist and the measured wrist sensor; 1 when not fitted)."""
+    (the predictor with the fitted knobs and, with a fit, the wrist's transmission phase);
+    ``gains[label]`` the fitted wrist gain (the scale between the predictor's wrist and the
+    measured wrist sensor; 1 when not fitted)."""
 
     speed_m_s: float
     x_mm: np.ndarray
@@ -628,7 +629,8 @@ def figure45_section(r: RacketResult) -> list:
     blocks.append(_figure(fig, (
         f"{r.racket}: wrist peak-to-peak against impact location, predicted along the long "
         f"axis at {p.speed_m_s:g} m/s with each method's fitted multipliers (the analogue of the "
-        "paper's Figure 5; dotted: times the fitted wrist gain), with the measured strokes near "
+        "paper's Figure 5; with a fit, the wrist's fitted transmission phase is applied to its "
+        "first-mode band; dotted: times the fitted wrist gain), with the measured strokes near "
         "the axis drawn on it (colour: their speed, which differs from the curve's; hollow: the "
         "prediction with gain for each of those strokes at its own speed and place). Log scale; "
         "the vertical dotted line is the face centre.")))
