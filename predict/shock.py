@@ -5,7 +5,12 @@ Two steps, two pieces:
 - :class:`FaceModes` reads the G row of a :class:`ident.ModalModel` (modal constants
   ``A_Gjk`` in 1/kg and the mode shapes ``phi_jk = A_Gjk / sqrt(A_GGk)``) and interpolates
   them between the measured points, along and across the face. Outside the measured area it
-  refuses (:class:`MeasuredAreaError`): modal constants are not extrapolated.
+  refuses (:class:`MeasuredAreaError`): modal constants are not extrapolated. The measured
+  area of points spread over the face is the union of their Delaunay triangles whose
+  circumradius is at most twice the widest gap between neighbouring points (an alpha shape):
+  the convex hull would also hold the long slivers that join the handle's points on the axis
+  to the face's rim, across the unmeasured corners of the face near the throat, where a
+  linear interpolation mixes handle and rim values.
 - :func:`shock_waveforms` turns force pulses and modal constants into grip and wrist
   accelerations for many strokes at once, by either method.
 
@@ -40,6 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.interpolate import LinearNDInterpolator
+from scipy.spatial import cKDTree
 
 from ident.model import ModalModel, ModelError
 from predict.impact import half_sine_spectrum
@@ -69,8 +75,12 @@ class FaceModes:
     a_per_kg, phi : ndarray (n_points, n_modes)
         Modal constants ``A_Gjk`` (1/kg) and mode shapes (1/sqrt(kg)) at those points.
     layout : str
-        ``"2d"`` (piecewise-linear on the Delaunay triangles of the points) or ``"line"``
-        (the points lie on one line: linear along it, nothing off it).
+        ``"2d"`` (piecewise-linear on the Delaunay triangles of the points, those of the
+        measured area) or ``"line"`` (the points lie on one line: linear along it, nothing
+        off it).
+    alpha_mm : float
+        With ``"2d"``: the largest circumradius of a triangle of the measured area (twice the
+        widest gap between neighbouring points); NaN for ``"line"``.
     """
 
     response: str
@@ -83,6 +93,8 @@ class FaceModes:
     phi: np.ndarray
     layout: str
     _interp: object = field(default=None, repr=False, compare=False)
+    alpha_mm: float = float("nan")
+    _kept: object = field(default=None, repr=False, compare=False)
 
     @property
     def n_modes(self) -> int:
@@ -133,18 +145,25 @@ class FaceModes:
         else:
             layout = "2d"
             interp = LinearNDInterpolator(points, values, fill_value=np.nan)
+        alpha_mm, kept = float("nan"), None
+        if layout == "2d":
+            alpha_mm, kept = _measured_triangles(points, interp.tri.simplices)
         grip = model.points[response]
         return cls(response=response, x_i_m=float(grip["x_mm"]) * 1e-3,
                    y_i_m=float(grip.get("y_mm", 0.0)) * 1e-3,
                    f_hz=np.asarray(model.f_hz, float), zeta=np.asarray(model.zeta, float),
-                   points_mm=points, a_per_kg=a, phi=phi, layout=layout, _interp=interp)
+                   points_mm=points, a_per_kg=a, phi=phi, layout=layout, _interp=interp,
+                   alpha_mm=alpha_mm, _kept=kept)
 
     def _values(self, x_mm: np.ndarray, y_mm: np.ndarray) -> np.ndarray:
         """(n, 1 + 2 n_modes): a hull indicator (1 inside, NaN outside), A, phi."""
         width = 1 + 2 * self.n_modes
         if self.layout == "2d":
-            out = self._interp(np.column_stack([x_mm, y_mm]))
-            return np.asarray(out, float).reshape(len(x_mm), width)
+            q = np.column_stack([x_mm, y_mm])
+            out = np.asarray(self._interp(q), float).reshape(len(x_mm), width)
+            simplex = self._interp.tri.find_simplex(q)
+            out[(simplex < 0) | ~self._kept[np.maximum(simplex, 0)]] = np.nan
+            return out
         _, origin, direction, s_sorted, values, tol = self._interp
         rel = np.column_stack([x_mm, y_mm]) - origin
         s = rel @ direction
@@ -180,7 +199,9 @@ class FaceModes:
         if not np.all(inside):
             i = int(np.flatnonzero(~inside)[0])
             where = ("the line of its points (off-axis impacts are outside)"
-                     if self.layout == "line" else "the convex hull of its points")
+                     if self.layout == "line" else
+                     "the triangles between its points with a circumradius of at most "
+                     f"{self.alpha_mm:.0f} mm, twice the widest gap between neighbouring points")
             raise MeasuredAreaError(
                 f"impact point (x_mm={x[i]:g}, y_mm={y[i]:g}) is outside the area the modal model "
                 f"measured ({len(self.points_mm)} points, x {self.points_mm[:, 0].min():g} to "
@@ -190,6 +211,24 @@ class FaceModes:
             )
         k = self.n_modes
         return values[:, 1:1 + k], values[:, 1 + k:]
+
+
+def _measured_triangles(points_mm: np.ndarray, simplices: np.ndarray) -> tuple[float, np.ndarray]:
+    """The alpha of the measured area and which Delaunay triangles belong to it.
+
+    alpha = twice the largest nearest-neighbour distance of the points: every point then
+    reaches its neighbours, while a sliver that spans an unmeasured region (its circumcircle
+    is far larger than the point spacing) is left out. scipy has Delaunay but no alpha shape,
+    so the test is written here.
+    """
+    dist, _ = cKDTree(points_mm).query(points_mm, k=2)
+    alpha_mm = 2.0 * float(np.max(dist[:, 1]))
+    a, b, c = (points_mm[simplices[:, k]] for k in range(3))
+    la, lb, lc = (np.hypot(*(u - v).T) for u, v in ((b, c), (a, c), (a, b)))
+    area = 0.5 * np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        radius = la * lb * lc / (4.0 * area)
+    return alpha_mm, np.isfinite(radius) & (radius <= alpha_mm)
 
 
 def _window(t_s: np.ndarray, t_end_s: float):

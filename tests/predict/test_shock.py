@@ -135,6 +135,33 @@ def test_modal_constants_are_interpolated_along_and_across(is10, models):
         predict_stroke(is10, model, 30.0, 650.0)
 
 
+def test_a_sliver_from_the_handle_to_the_rim_is_not_measured_area(is10, models):
+    """The hammer-test layout: the axis from the butt to the tip every 26 mm, and off-axis
+    points on the face only from x = 430 mm. A point near the throat at y = -65 mm lies in the
+    convex hull (in a triangle joining handle points to the rim point at (510, -100)) but no
+    point was measured within 100 mm of it: refused. Between the axis and the face points, a
+    linear field comes back exactly."""
+    points = {"G": (70.0, 0.0)}
+    points |= {f"P{i:02d}": (10.0 + 26.0 * i, 0.0) for i in range(27)}
+    points |= {f"F{i}{s}": (x, s_y * y) for i, (x, y) in enumerate(
+        [(430.0, 60.0), (510.0, 60.0), (510.0, 100.0), (590.0, 60.0), (640.0, 45.0)])
+        for s, s_y in (("a", 1.0), ("b", -1.0))}
+    constants = {p: [1.0 + 0.01 * (x - 400.0) + 0.02 * y] for p, (x, y) in points.items()}
+    constants["G"] = [4.0]
+    model = models.make(points, constants, [205.0], [0.01])
+    from predict.stroke import face_modes
+    modes = face_modes(model)
+    # the widest gap: from (430, 60) to its nearest neighbour, the axis point at x = 426 mm
+    assert modes.layout == "2d" and abs(modes.alpha_mm - 2 * np.hypot(4.0, 60.0)) < 1e-9, \
+        modes.alpha_mm
+    assert not modes.inside(360.0, -65.0), "a sliver across the throat corner"
+    with pytest.raises(MeasuredAreaError, match=r"\(x_mm=360, y_mm=-65\).*circumradius of at "
+                                                r"most 120 mm"):
+        predict_stroke(is10, model, 30.0, 360.0, -65.0)
+    a, _ = modes.at([500.0, 450.0, 600.0], [-30.0, 20.0, 40.0])
+    np.testing.assert_allclose(a[:, 0], [1.4, 1.9, 3.8], rtol=1e-12)
+
+
 def test_a_centreline_model_refuses_off_axis_impacts(is10, models):
     model = models.line()
     predict_stroke(is10, model, 30.0, 500.0, 0.0)
