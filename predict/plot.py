@@ -84,10 +84,12 @@ def face_map(racket: Racket, sweep: pd.DataFrame, spots: SweetSpots | None = Non
              path=None, column: str = "wrist_pp_m_s2"):
     """Map of the wrist peak-to-peak over the face (a grid sweep at one speed), sweet spots
     marked: feel (and its 20 % region), first-mode node, centre of percussion, largest COR."""
-    fig, ax = plt.subplots(figsize=(5, 6.5))
+    # constrained layout keeps the colour bar beside the face and the legend below both
+    fig, ax = plt.subplots(figsize=(5.2, 7.0), layout="constrained")
     values = sweep[column].to_numpy(float) / (9.80665 if column.endswith("m_s2") else 1.0)
     art = ax.tricontourf(sweep["y_mm"], sweep["x_mm"], values, levels=20, cmap="viridis")
-    fig.colorbar(art, ax=ax, label="wrist peak-to-peak (g)" if column == "wrist_pp_m_s2" else column)
+    fig.colorbar(art, ax=ax, shrink=0.8,
+                 label="wrist peak-to-peak (g)" if column == "wrist_pp_m_s2" else column)
     xo, yo = racket.face_outline_mm()
     ax.plot(yo, xo, color="k", lw=1)
     if spots is not None:
@@ -100,12 +102,11 @@ def face_map(racket: Racket, sweep: pd.DataFrame, spots: SweetSpots | None = Non
             ax.plot(0, spots.node_x_mm, "rs", ms=8, label="first-mode node")
         ax.plot(0, spots.cop_x_mm, "c^", ms=8, mec="k", label="centre of percussion (grip)")
         ax.plot(spots.max_cor_y_mm, spots.max_cor_x_mm, "mo", ms=8, mec="k", label="largest COR")
-        ax.legend(loc="lower center", fontsize=7, bbox_to_anchor=(0.5, -0.32), ncol=2)
+        fig.legend(loc="outside lower center", fontsize=7, ncol=2)
     ax.set_aspect("equal")
     ax.set_xlabel("y across the face (mm)")
     ax.set_ylabel("x from the butt (mm)")
     speeds = sweep["speed_m_s"].unique()
     ax.set_title(f"{racket.racket_id} at {', '.join(f'{s:g}' for s in speeds)} m/s")
-    fig.tight_layout()
     _save(fig, path)
     return fig
