@@ -166,7 +166,7 @@ def _group_starts(keys: np.ndarray) -> np.ndarray:
         np.zeros(0, int)
 
 
-def select_mode_arrays(diagram, shapes=None, *, min_fraction: float = 0.4,
+def select_mode_arrays(diagram, *, min_fraction: float = 0.4,
                        cluster_tol: float = 0.003, min_count: int = 3,
                        decay_rate_1_s: float = 0.0, statuses=("s", "fv"),
                        estimate: str = "highest") -> dict:
@@ -207,7 +207,7 @@ def select_mode_arrays(diagram, shapes=None, *, min_fraction: float = 0.4,
     good = n_st >= need
     bounds = np.concatenate([[0], np.cumsum(n_st)])
     top = pick[bounds[1:] - 1]  # the cluster's highest order (order ascending within a label)
-    low = pick[bounds[:-1].clip(max=max(pick.size - 1, 0))]
+    low = pick[bounds[:-1]]  # every cluster keeps at least one pole: its lowest order
     # spreads: standard deviations of the kept poles about their cluster's mean
     def spread(x):
         mean = np.bincount(lab, x[pick], n_lab) / np.maximum(n_st, 1)
