@@ -127,14 +127,20 @@ def run(racket: str) -> tuple[float, float]:
           f"worst zeta error {z_err:.2e} (nearest poles at order {MAX_ORDER})")
     ok = f_ours <= f_err and z_ours <= z_err
     print(f"  errors no worse than the peer's: {ok}")
-    # the part both methods share: the roots of 30 polynomials of degree 2..60 (a companion
-    # or colleague matrix each, LAPACK's QR iterations), timed on our colleague matrices
+    # the roots of 30 polynomials of degree 2..60, which both methods must find: ours by the
+    # warm-started Aberth iteration in the three-term basis, LAPACK's QR iterations on the
+    # same colleague matrices for comparison (the peer's companion matrices cost the same)
     system = est.system_
-    mats = [system._colleague(m, system._denominator(m)) for m in est.orders_]
-    eig_s = min(_timed(lambda: [hessenberg_eigvals(c) for c in mats]) for _ in range(REPEAT))
-    print(f"  both: the eigenvalues of the {len(mats)} orders take {eig_s:.3f} s of each time; "
-          f"the rest: ours {ours_s - eig_s:.3f} s, peer {peer_s - eig_s:.3f} s "
-          f"({(peer_s - eig_s) / max(ours_s - eig_s, 1e-9):.1f}x)")
+    orders = np.asarray(est.orders_)
+    coefs = np.zeros((orders.size, orders.max() + 1))
+    for i, m in enumerate(orders):
+        coefs[i, : m + 1] = system._denominator(int(m))
+    mats = [system._colleague(int(m), coefs[i, : m + 1]) for i, m in enumerate(orders)]
+    aberth_s = min(_timed(lambda: system.denominator_roots(orders, coefs)) for _ in range(REPEAT))
+    qr_s = min(_timed(lambda: [hessenberg_eigvals(c) for c in mats]) for _ in range(REPEAT))
+    print(f"  roots of the {orders.size} orders: ours (Ehrlich-Aberth) {aberth_s * 1e3:.1f} ms, "
+          f"LAPACK QR on the same matrices {qr_s * 1e3:.1f} ms; all but the roots: ours "
+          f"{(ours_s - aberth_s) * 1e3:.1f} ms, peer (less QR) {(peer_s - qr_s) * 1e3:.1f} ms")
     return ours_s, peer_s
 
 

@@ -36,16 +36,18 @@ that keep all but 1e-7 of the energy; a real combination of FRFs has the same de
 the common-denominator problem is invariant under such a mixing), so the cost grows with the
 number of modes rather than the number of FRFs; the bases keep only the non-zero half of their
 values (a real-coefficient orthogonal polynomial on the imaginary axis is even or odd).
-Per diagram (orders 2 to 60 of a sample hammer test, about 13 ms on one core) the time goes to
-(i) the eigenvalues of the 30 colleague matrices, about 5.3 ms: LAPACK ``geev`` (called
-directly, :func:`hessenberg_eigvals`); on a matrix that is Hessenberg already its reduction
-step does nothing and balancing takes 9 %, so LAPACK's QR iterations are the floor unless a
-structured O(m^2) root solver is written (none is in numpy or scipy); (ii) the two real BLAS
-products that form all blocks ``X_r`` and the weighting before them, about 2 ms; (iii) the
-recurrences of the numerator and denominator bases, run in one loop
-(:func:`orthonormal_bases`), about 1.3 ms. The roots of all orders are filtered in one pass,
-their numerators come from one product, and the diagram and the mode selection are array
-operations over all orders and clusters at once (:mod:`ident.stabilization`).
+Per diagram (orders 2 to 60 of a sample hammer test, about 10 ms on one core) the time goes to
+(i) the two real BLAS products that form all blocks ``X_r`` and the weighting before them,
+about 2 ms; (ii) the roots of the 30 denominators, about 1.4 ms: the denominator basis obeys
+a three-term recurrence (multiplication by ``s`` is skew-adjoint on the imaginary axis; the
+Arnoldi matrix is tridiagonal to round-off, which :meth:`RFPSystem.recurrence` checks), so the
+roots come from an Ehrlich-Aberth iteration in O(m^2) a sweep, warm-started from the order
+before (:mod:`ident.roots`), instead of LAPACK's O(m^3) QR iterations on the colleague
+matrices (5 ms; still the path when the basis is not three-term); (iii) the recurrences of
+the numerator and denominator bases, run in one loop (:func:`orthonormal_bases`), about
+1.3 ms. The roots of all orders are filtered in one pass, their numerators come from one
+product, and the diagram and the mode selection are array operations over all orders and
+clusters at once (:mod:`ident.stabilization`).
 
 This module is plain numerics (no matplotlib); the estimator :class:`RFP` follows the
 scikit-learn shape (``__init__`` stores, ``fit`` validates and returns ``self``, results end in
@@ -63,6 +65,12 @@ from scipy.linalg.lapack import dgeev as _dgeev
 from scipy.linalg.lapack import dgesv as _dgesv
 
 from ident.frf import FRFSet, correct_poles, poles_to_f_zeta
+from ident.roots import three_term_roots
+
+
+# the denominator basis counts as three-term when its Arnoldi matrix has nothing above the
+# super-diagonal beyond this fraction of its largest entry (re-orthogonalisation leaves ~1e-15)
+RECURRENCE_RTOL = 1e-10
 
 
 class RFPError(ValueError):
@@ -192,9 +200,9 @@ def hessenberg_eigvals(matrix: np.ndarray) -> np.ndarray:
     """Eigenvalues of a real square matrix.
 
     LAPACK ``geev`` without eigenvectors, as ``np.linalg.eigvals`` does, called directly: at
-    the diagram's 30 small matrices numpy's checks cost a tenth of the time. (On an upper
-    Hessenberg matrix geev's reduction step has nothing to do; the QR iterations are the
-    cost.) Falls back to numpy when LAPACK reports no convergence.
+    small matrices numpy's checks cost a tenth of the time. (On an upper Hessenberg matrix
+    geev's reduction step has nothing to do; the QR iterations are the cost.) Falls back to
+    numpy when LAPACK reports no convergence.
     """
     wr, wi, _, _, info = _dgeev(matrix, compute_vl=0, compute_vr=0)
     if info != 0:
@@ -227,9 +235,33 @@ class RFPSystem:
         if not 1 <= m <= self.max_order:
             raise RFPError(f"order must be in 1..{self.max_order}, got {m}")
         a = self._denominator(m)
-        poles = hessenberg_eigvals(self._colleague(m, a)) * self.omega_scale
+        poles = self.denominator_roots([m], a[None, :])[0] * self.omega_scale
         b = self.x_blocks[:, : m + 1, : m + 1] @ a
         return poles, a, b
+
+    def recurrence(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The denominator basis's three-term recurrence (alpha, beta, gamma) of
+        :mod:`ident.roots`, or None when its Arnoldi matrix is not tridiagonal to round-off."""
+        h = self.q_hess
+        n = h.shape[1]
+        scale = float(np.abs(h).max()) if h.size else 0.0
+        if n == 0 or scale == 0.0:
+            return None
+        far = np.abs(np.triu(h[:n, :n], 2)).max(initial=0.0)
+        if far > RECURRENCE_RTOL * scale:
+            return None
+        return np.diagonal(h).copy(), np.diagonal(h, -1).copy(), \
+            np.append(np.diagonal(h, 1), 0.0)
+
+    def denominator_roots(self, orders, denominators: np.ndarray) -> list[np.ndarray]:
+        """The roots (scaled variable) of the denominators (row i: order ``orders[i]``,
+        ``a_m = 1``): Ehrlich-Aberth over the three-term recurrence (:mod:`ident.roots`), or
+        LAPACK on the colleague matrix when the basis is not three-term."""
+        rec = self.recurrence()
+        if rec is not None:
+            return three_term_roots(*rec, denominators, orders)[0]
+        return [hessenberg_eigvals(self._colleague(int(m), denominators[i, : m + 1]))
+                for i, m in enumerate(orders)]
 
     def _denominator(self, m: int) -> np.ndarray:
         """The denominator coefficients a (m+1,) with a_m = 1 at order m."""
@@ -460,14 +492,12 @@ def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float 
     w_lo, w_hi = 2 * np.pi * lo, 2 * np.pi * hi
     orders = [int(m) for m in orders]
     top = max(orders, default=0)
-    denominators = np.zeros((top + 1, len(orders)))  # a of order m in column i, zero-padded
-    roots = []
+    denominators = np.zeros((len(orders), top + 1))  # a of order m in row i, zero-padded
     for i, m in enumerate(orders):
         if not 1 <= m <= system.max_order:
             raise RFPError(f"order must be in 1..{system.max_order}, got {m}")
-        a = system._denominator(m)
-        denominators[: m + 1, i] = a
-        roots.append(hessenberg_eigvals(system._colleague(m, a)))
+        denominators[i, : m + 1] = system._denominator(m)
+    roots = system.denominator_roots(orders, denominators)
     # the filter for all orders at once: upper half plane, in the band, decaying after the
     # window correction; sorted by order, then frequency
     counts = np.array([r.size for r in roots], dtype=int)
@@ -484,7 +514,7 @@ def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float 
     # order's columns; the rows above its degree are cut by the mask), and N(pole) of every
     # kept pole with its own order's b
     deg = np.array(orders)
-    b_all = system.x_blocks[:, : top + 1, : top + 1] @ denominators  # (n_frf, top+1, n_orders)
+    b_all = system.x_blocks[:, : top + 1, : top + 1] @ denominators.T  # (n_frf, top+1, n_ord)
     b_all *= (np.arange(top + 1)[:, None] <= deg[None, :])[None]
     basis = evaluate_basis(system.p_hess, system.p_q0, kept / system.omega_scale, top)
     return [(m, kept[bounds[i]:bounds[i + 1]], basis[bounds[i]:bounds[i + 1]] @ b_all[:, :, i].T)

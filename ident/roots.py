@@ -1,0 +1,112 @@
+"""Roots of polynomials in a three-term orthonormal basis, for many orders at once.
+
+Conventions
+-----------
+The basis ``q_0, q_1, ...`` obeys the three-term recurrence of a tridiagonal Hessenberg matrix
+``H`` (diagonal ``alpha``, sub-diagonal ``beta``, super-diagonal ``gamma``)::
+
+    z q_k = gamma_{k-1} q_{k-1} + alpha_k q_k + beta_k q_{k+1}      (gamma_{-1} q_{-1} = 0)
+
+and the polynomial of degree m is ``D(z) = sum_{k<=m} c_k q_k(z)``. The RFP's denominator basis
+is such a basis: orthonormal real-coefficient polynomials on points of the imaginary axis,
+where multiplication by ``z`` is skew-adjoint, so ``alpha = 0`` and ``gamma = -beta``
+(:mod:`ident.rfp` keeps its full Arnoldi matrix; the entries above the super-diagonal are
+round-off).
+
+Why written here. The roots of D are the eigenvalues of its comrade matrix (tridiagonal plus
+one column), which LAPACK's QR iterations find in O(m^3) without using that structure; over a
+stabilization diagram of 30 orders up to 60 that is a third of the whole fit. numpy and scipy
+have no structured root solver for orthogonal-polynomial bases. The Ehrlich-Aberth iteration
+costs O(m^2) a sweep: each root is corrected by Newton's step ``D/D'`` (the recurrence
+evaluates D and D' in O(m)) deflated by all other roots. Between orders of a diagram most roots
+barely move, so each order starts from the roots of the order before (plus new starting points
+for the extra ones) and needs 4 to 13 sweeps; roots that have converged are not touched again
+(Gauss-Seidel updates). On the sample hammer tests the 30 orders take about 1.4 ms against
+5 ms for LAPACK, and the roots agree with LAPACK's to 5e-14 relative (tests/ident/test_roots.py).
+
+The loops are compiled by numba (:mod:`ident._roots_kernel`; a Python loop over 60 roots and
+60 degrees would be a thousand times slower, and numpy's vector operations at this size are
+all call overhead). An order
+whose roots do not all converge within ``max_iter`` sweeps (a multiple root converges only
+linearly; a zero leading coefficient sends a root to infinity) is solved by LAPACK instead, so
+the result never depends on the iteration's luck.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg.lapack import dgeev as _dgeev
+
+# a root has converged when its last correction is below this fraction of its size (Newton's
+# convergence is quadratic at a simple root, so the root is then good to round-off), or when D
+# at it is at the level of its own rounding error
+TOL_STEP = 1e-12
+MAX_ITER = 100
+
+
+def comrade_matrix(alpha, beta, gamma, coefs) -> np.ndarray:
+    """The comrade matrix of ``D = sum c_k q_k`` (Fortran order): its eigenvalues are D's roots."""
+    c = np.asarray(coefs, float)
+    m = c.size - 1
+    mat = np.zeros((m, m), order="F")
+    idx = np.arange(m)
+    mat[idx, idx] = np.asarray(alpha, float)[:m]
+    mat[idx[1:], idx[:-1]] = np.asarray(beta, float)[: m - 1]
+    mat[idx[:-1], idx[1:]] = np.asarray(gamma, float)[: m - 1]
+    mat[:, m - 1] -= float(beta[m - 1]) * c[:m] / c[m]
+    return mat
+
+
+def _lapack_roots(alpha, beta, gamma, coefs) -> np.ndarray:
+    mat = comrade_matrix(alpha, beta, gamma, coefs)
+    wr, wi, _, _, info = _dgeev(mat, compute_vl=0, compute_vr=0)
+    return wr + 1j * wi if info == 0 else np.linalg.eigvals(mat)
+
+
+def three_term_roots(alpha, beta, gamma, coefs, orders, *, tol: float = TOL_STEP,
+                     max_iter: int = MAX_ITER) -> tuple[list[np.ndarray], np.ndarray]:
+    """The roots of ``sum_{k<=m} coefs[i, k] q_k`` for each order ``m = orders[i]``.
+
+    Parameters
+    ----------
+    alpha, beta, gamma : the recurrence (see the module notes), at least ``max(orders)`` long.
+    coefs : (n_orders, >= max(orders)+1) real coefficients, order i in row i, ``coefs[i, m]``
+        (the leading one) non-zero.
+    orders : ascending orders (each warm-starts the next; any order is accepted).
+
+    Returns the roots of each order (complex, in the basis's variable; a root whose imaginary
+    part is round-off is returned real, as LAPACK would) and a boolean array: True where the
+    Aberth iteration converged, False where LAPACK's eigenvalues were used instead.
+    """
+    orders = np.asarray(orders, dtype=np.int64).ravel()
+    coefs = np.ascontiguousarray(coefs, dtype=float)
+    if orders.size == 0:
+        return [], np.zeros(0, bool)
+    top = int(orders.max())
+    if orders.min() < 1:
+        raise ValueError(f"three_term_roots: orders must be >= 1, got {orders.min()}")
+    if coefs.ndim != 2 or coefs.shape[0] != orders.size or coefs.shape[1] < top + 1:
+        raise ValueError(f"three_term_roots: coefs must be ({orders.size}, >= {top + 1}), "
+                         f"got {coefs.shape}")
+    rec = [np.ascontiguousarray(np.asarray(v, float)[:top]) for v in (alpha, beta, gamma)]
+    if min(v.size for v in rec) < top:
+        raise ValueError(f"three_term_roots: the recurrence must be at least {top} long")
+    if not np.all(np.isfinite(coefs)) or np.any(rec[1] == 0):
+        converged = np.zeros(orders.size, bool)
+        out = np.zeros(int(orders.sum()), complex)
+    else:
+        out = np.empty(int(orders.sum()), complex)
+        converged = np.zeros(orders.size, bool)
+        sweeps = np.zeros(orders.size, np.int64)
+        from ident._roots_kernel import aberth_orders
+
+        aberth_orders(*rec, coefs, orders, float(tol), int(max_iter), out, converged, sweeps)
+    roots = np.split(out, np.cumsum(orders)[:-1])
+    for i, m in enumerate(orders):
+        if converged[i] and np.all(np.isfinite(roots[i])):
+            r = roots[i]
+            r.imag[np.abs(r.imag) <= 64 * np.finfo(float).eps * np.abs(r)] = 0.0
+        else:
+            converged[i] = False
+            roots[i] = _lapack_roots(*rec, coefs[i, : m + 1])
+    return roots, converged

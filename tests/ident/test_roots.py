@@ -1,0 +1,179 @@
+"""Roots in a three-term basis: known roots come back, LAPACK agrees, the fallback holds."""
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import recordings
+from ident import roots as R
+from ident.identify import frfs_from_recording
+from ident.rfp import RFP, orthonormal_basis, poles_over_orders
+
+SAMPLE = Path(__file__).parent.parent.parent / "recordings" / "samples" / "IS-10_hammer.mcap"
+
+
+def _basis(n_points=400, degree=80, seed=0):
+    """The recurrence of a real orthonormal basis on the imaginary axis, as the RFP builds it."""
+    rng = np.random.default_rng(seed)
+    z = 1j * np.linspace(0.05, 1.0, n_points)
+    rho = rng.uniform(0.5, 2.0, n_points)  # an uneven weight, as the SK weighting gives
+    _, hess, _ = orthonormal_basis(z, np.ones(n_points), rho, degree)
+    alpha = np.diagonal(hess).copy()
+    beta = np.diagonal(hess, -1).copy()
+    gamma = np.append(np.diagonal(hess, 1), 0.0)
+    return hess, alpha, beta, gamma
+
+
+def _times_z(c, alpha, beta, gamma):
+    """Coefficients of z D from those of D (z q_k = gamma_{k-1} q_{k-1} + alpha_k q_k
+    + beta_k q_{k+1}), one degree more."""
+    n = c.size
+    zc = np.zeros(n + 1)
+    zc[:n] += alpha[:n] * c
+    zc[1:] += beta[:n] * c
+    zc[: n - 1] += gamma[: n - 1] * c[1:]
+    return zc
+
+
+def _coefficients_of(roots, alpha, beta, gamma):
+    """Coefficients of prod (z - r) in the basis, in real arithmetic: a real factor z - r for
+    each real root, z^2 - 2 Re(r) z + |r|^2 for each root with Im r > 0 (its conjugate is
+    implied; roots with Im r < 0 are skipped)."""
+    c = np.ones(1)
+    for r in np.asarray(roots, complex):
+        if r.imag == 0:
+            c = _times_z(c, alpha, beta, gamma) - np.append(r.real * c, 0.0)
+        elif r.imag > 0:
+            zc = _times_z(c, alpha, beta, gamma)
+            c = (_times_z(zc, alpha, beta, gamma) - 2 * r.real * np.append(zc, 0.0)
+                 + abs(r) ** 2 * np.append(c, [0.0, 0.0]))
+    return c
+
+
+def _pairs(f, zeta):
+    w = np.asarray(f, float)
+    s = w * (-np.asarray(zeta) + 1j * np.sqrt(1 - np.asarray(zeta) ** 2))
+    return np.concatenate([s, s.conj()])
+
+
+def _match(got, want):
+    """Relative distance of each wanted root to the nearest root found."""
+    return np.abs(got[:, None] - want[None, :]).min(axis=0) / np.abs(want)
+
+
+def test_known_roots_come_back():
+    _, alpha, beta, gamma = _basis()
+    # 8 modes spread over the band: the product's coefficients (by repeated multiplication,
+    # which cancels) hold these roots to about 1e-12; more roots, less (12 modes: 6e-10)
+    want = _pairs(np.linspace(0.15, 0.9, 8), np.linspace(0.002, 0.05, 8))
+    coefs = _coefficients_of(want, alpha, beta, gamma)
+    (got,), converged = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size])
+    err = _match(got, want)
+    lapack = _match(np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs)), want)
+    assert converged.all(), converged
+    assert err.max() < 1e-10, f"worst relative root error {err.max():.2e}"
+    assert err.max() < 10 * lapack.max(), (err.max(), lapack.max())
+
+
+def test_ill_conditioned_roots_stop_at_round_off():
+    """40 roots whose coefficients hold them only to 5e-7: the iteration stops when D is at
+    its rounding level (instead of running to the sweep limit) and is as close as LAPACK."""
+    _, alpha, beta, gamma = _basis()
+    rng = np.random.default_rng(4)
+    want = _pairs(np.sort(rng.uniform(0.1, 0.95, 20)), rng.uniform(0.002, 0.05, 20))
+    coefs = _coefficients_of(want, alpha, beta, gamma)
+    (got,), converged = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size])
+    err = _match(got, want).max()
+    lapack = _match(np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs)), want).max()
+    assert converged.all(), converged
+    assert err < 2 * lapack, f"Aberth {err:.2e} against LAPACK {lapack:.2e}"
+
+
+def test_all_orders_agree_with_lapack_and_converge():
+    hess, alpha, beta, gamma = _basis(seed=2)
+    rng = np.random.default_rng(5)
+    orders = np.arange(2, 61, 2)
+    coefs = np.zeros((orders.size, 61))
+    for i, m in enumerate(orders):
+        coefs[i, :m] = rng.standard_normal(m) * 0.3
+        coefs[i, m] = 1.0
+    got, converged = R.three_term_roots(alpha, beta, gamma, coefs, orders)
+    assert converged.all(), np.flatnonzero(~converged)
+    worst = 0.0
+    for i, m in enumerate(orders):
+        want = np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs[i, : m + 1]))
+        assert got[i].size == m
+        worst = max(worst, _match(got[i], want).max())
+    assert worst < 1e-10, f"worst relative difference to LAPACK {worst:.2e}"
+
+
+def test_unconverged_orders_fall_back_to_lapack():
+    _, alpha, beta, gamma = _basis()
+    coefs = _coefficients_of(_pairs([0.3, 0.6], [0.01, 0.02]), alpha, beta, gamma)
+    (got,), converged = R.three_term_roots(alpha, beta, gamma, coefs[None], [4], max_iter=1)
+    assert not converged.any()
+    want = np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs))
+    np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(want), rtol=1e-12)
+
+
+def test_orders_in_any_sequence_give_the_same_roots():
+    _, alpha, beta, gamma = _basis(seed=3)
+    rng = np.random.default_rng(6)
+    orders = np.array([10, 4, 30, 6])
+    coefs = np.zeros((4, 31))
+    for i, m in enumerate(orders):
+        coefs[i, :m] = rng.standard_normal(m) * 0.3
+        coefs[i, m] = 1.0
+    mixed, ok_mixed = R.three_term_roots(alpha, beta, gamma, coefs, orders)
+    order = np.argsort(orders)
+    sorted_, ok_sorted = R.three_term_roots(alpha, beta, gamma, coefs[order], orders[order])
+    for k, i in enumerate(order):
+        assert _match(mixed[i], sorted_[k]).max() < 1e-10, orders[i]
+    assert ok_mixed.all() and ok_sorted.all()
+
+
+def test_real_and_double_roots():
+    _, alpha, beta, gamma = _basis()
+    want_real = np.array([-0.3, 0.45, -1.7])
+    want_pair = _pairs([0.5], [0.03])
+    coefs = _coefficients_of(np.concatenate([want_real, want_pair, want_pair]),
+                             alpha, beta, gamma)
+    (got,), _ = R.three_term_roots(alpha, beta, gamma, coefs[None], [7])
+    real = got[got.imag == 0]
+    # real roots are real exactly, as LAPACK returns them (the diagram keeps Im > 0 only)
+    np.testing.assert_allclose(np.sort(real.real), np.sort(want_real), rtol=1e-12)
+    # a double root is found to the square root of round-off, whichever path found it
+    assert _match(got, want_pair).max() < 1e-6, got
+
+
+def test_bad_requests_are_refused():
+    _, alpha, beta, gamma = _basis(degree=10)
+    with pytest.raises(ValueError, match="orders must be >= 1"):
+        R.three_term_roots(alpha, beta, gamma, np.ones((1, 3)), [0])
+    with pytest.raises(ValueError, match=r"coefs must be \(1, >= 6\)"):
+        R.three_term_roots(alpha, beta, gamma, np.ones((1, 3)), [5])
+    with pytest.raises(ValueError, match="at least 20 long"):
+        R.three_term_roots(alpha, beta, gamma, np.ones((1, 21)), [20])
+
+
+def test_diagram_is_the_same_with_lapack_roots(monkeypatch):
+    """The whole stabilization diagram of a sample hammer test: Aberth roots against LAPACK's
+    on the colleague matrix."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the sample's rejected hits: not the point here
+        frfs, *_ = frfs_from_recording(recordings.read(SAMPLE))
+    est = RFP(band_hz=(80, 1200), max_order=60).fit(frfs)
+    system = est.system_
+    assert system.recurrence() is not None, "the RFP's denominator basis should be three-term"
+    fast = poles_over_orders(system, est.orders_, est.band_hz_, frfs.decay_rate_1_s)
+    monkeypatch.setattr(type(system), "recurrence", lambda self: None)
+    slow = poles_over_orders(system, est.orders_, est.band_hz_, frfs.decay_rate_1_s)
+    worst = 0.0
+    for (m, p_fast, s_fast), (_, p_slow, s_slow) in zip(fast, slow):
+        assert p_fast.size == p_slow.size, (m, p_fast, p_slow)
+        if p_fast.size:
+            worst = max(worst, np.max(np.abs(p_fast - p_slow) / np.abs(p_slow)))
+            np.testing.assert_allclose(s_fast, s_slow, rtol=1e-6, atol=1e-9 * np.abs(s_slow).max())
+    assert worst < 1e-12, f"worst relative pole difference {worst:.2e}"
