@@ -51,19 +51,150 @@ def _newton_step(alpha, inv_beta, gamma_prev, coefs, m, z):
     return p * dp.conjugate() / (dp.real * dp.real + dp.imag * dp.imag), at_noise
 
 
+# the batched evaluation runs without rescaling, so only at roots where |q_k|, |q_k'| and
+# |D'| stay below this (then |D'|^2 does not overflow); see _batch_radius
+_BATCH_LIMIT = 1e150
+# fast-math flags that let LLVM vectorise and fuse, without assuming that no NaN or inf occurs
+# (a NaN must survive, so that an order that went wrong falls back to LAPACK)
+_FAST = {"contract", "reassoc", "nsz", "arcp"}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _batch_radius(alpha, beta, gamma_prev, coefs, m):
+    """The radius within which the batched evaluation of degree m cannot overflow.
+
+    By the recurrence, for |z| >= 1, ``|q_k| <= |z|^k prod_{j<k} (1 + |alpha_j| +
+    |gamma_{j-1}|) / beta_j`` (a bound on the larger of two successive terms), and D, D' add at
+    most a factor ``(m + 1)^2 max |c|``; the radius keeps that below _BATCH_LIMIT (0 when even
+    |z| = 1 could pass it: then every root takes the rescaling path)."""
+    growth = 0.0
+    c_max = 0.0
+    for k in range(m):
+        growth += np.log((1.0 + abs(alpha[k]) + abs(gamma_prev[k])) / abs(beta[k]))
+    for k in range(m + 1):
+        c_max = max(c_max, abs(coefs[k]))
+    room = np.log(_BATCH_LIMIT) - growth - np.log((m + 1.0) ** 2 * max(c_max, 1e-300))
+    return np.exp(room / m) if room >= 0 else 0.0
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _newton_steps(alpha, inv_beta, gamma_prev, coefs, m, zr, zi, idx, n, work, ratio, at_noise):
+    """:func:`_newton_step` for the roots ``idx[:n]`` at once (each within :func:`_batch_radius`).
+
+    The recurrence is a chain of dependent steps, so one root at a time waits on every
+    multiplication; with the degree outside and the roots inside, the roots' steps are
+    independent and run as vector instructions. ``work`` (15, >= n) is scratch; the ratios
+    ``D/D'`` go to ``ratio[:n]`` and the rounding-level flags to ``at_noise[:n]``.
+    """
+    xr, xi = work[0], work[1]
+    qr, qi, q1r, q1i = work[2], work[3], work[4], work[5]  # q_k and q_{k-1}
+    dr, di, d1r, d1i = work[6], work[7], work[8], work[9]  # q_k' and q_{k-1}'
+    pr, pi_, er, ei, size = work[10], work[11], work[12], work[13], work[14]  # D, D', bound
+    c0 = coefs[0]
+    for t in range(n):
+        xr[t] = zr[idx[t]]
+        xi[t] = zi[idx[t]]
+        qr[t] = 1.0
+        qi[t] = 0.0
+        q1r[t] = 0.0
+        q1i[t] = 0.0
+        dr[t] = 0.0
+        di[t] = 0.0
+        d1r[t] = 0.0
+        d1i[t] = 0.0
+        pr[t] = c0
+        pi_[t] = 0.0
+        er[t] = 0.0
+        ei[t] = 0.0
+        size[t] = abs(c0)
+    for k in range(m):
+        a = alpha[k]
+        g = gamma_prev[k]
+        b = inv_beta[k]
+        c = coefs[k + 1]
+        ac = abs(c)
+        for t in range(n):
+            x = xr[t] - a
+            y = xi[t]
+            q_r = qr[t]
+            q_i = qi[t]
+            d_r = dr[t]
+            d_i = di[t]
+            nq_r = (x * q_r - y * q_i - g * q1r[t]) * b
+            nq_i = (x * q_i + y * q_r - g * q1i[t]) * b
+            nd_r = (q_r + x * d_r - y * d_i - g * d1r[t]) * b
+            nd_i = (q_i + x * d_i + y * d_r - g * d1i[t]) * b
+            q1r[t] = q_r
+            q1i[t] = q_i
+            d1r[t] = d_r
+            d1i[t] = d_i
+            qr[t] = nq_r
+            qi[t] = nq_i
+            dr[t] = nd_r
+            di[t] = nd_i
+            pr[t] += c * nq_r
+            pi_[t] += c * nq_i
+            er[t] += c * nd_r
+            ei[t] += c * nd_i
+            size[t] += ac * (abs(nq_r) + abs(nq_i))
+    bound = 2.0 * (m + 1) * _EPS
+    for t in range(n):
+        den = er[t] * er[t] + ei[t] * ei[t]
+        ratio[t] = complex((pr[t] * er[t] + pi_[t] * ei[t]) / den,
+                           (pi_[t] * er[t] - pr[t] * ei[t]) / den)
+        at_noise[t] = abs(pr[t]) + abs(pi_[t]) <= bound * size[t]
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _deflation(zr, zi, m, i):
+    """Aberth's deflation term: the sum over the other roots j of 1 / (z_i - z_j).
+
+    The roots are kept as separate real and imaginary arrays so that the sum vectorises."""
+    s_re = 0.0
+    s_im = 0.0
+    x = zr[i]
+    y = zi[i]
+    for j in range(i):
+        wr = x - zr[j]
+        wi = y - zi[j]
+        inv = 1.0 / (wr * wr + wi * wi)
+        s_re += wr * inv
+        s_im -= wi * inv
+    for j in range(i + 1, m):
+        wr = x - zr[j]
+        wi = y - zi[j]
+        inv = 1.0 / (wr * wr + wi * wi)
+        s_re += wr * inv
+        s_im -= wi * inv
+    return complex(s_re, s_im)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def aberth_orders(alpha, beta, gamma, coefs, orders, tol, max_iter, out, converged, sweeps):
     """All orders in sequence, each warm-started from the one before; see the module notes.
 
     ``coefs`` (n_orders, top+1) holds order i's coefficients in row i; the roots of order i go
     to ``out[sum(orders[:i]) : sum(orders[:i+1])]``.
+
+    A sweep first evaluates Newton's ratio at every unconverged root (batched), then corrects
+    the roots one after another, each with the deflation by the others' latest positions
+    (Gauss-Seidel): the ratio of root i is the same either way, since z_i itself has not moved
+    before its turn.
     """
     top = orders.max()
     inv_beta = 1.0 / beta[:top]
     gamma_prev = np.zeros(top)  # gamma_{k-1} at step k
     gamma_prev[1:] = gamma[:top - 1]
-    z = np.empty(top, np.complex128)
+    zr = np.empty(top)
+    zi = np.empty(top)
     done = np.empty(top, np.bool_)
+    idx = np.empty(top, np.int64)
+    far = np.empty(top, np.int64)
+    work = np.empty((15, top))
+    ratio_batch = np.empty(top, np.complex128)
+    noise_batch = np.empty(top, np.bool_)
+    ratio = np.empty(top, np.complex128)
+    at_noise = np.empty(top, np.bool_)
     prev = 0
     pos = 0
     for io in range(orders.size):
@@ -72,38 +203,51 @@ def aberth_orders(alpha, beta, gamma, coefs, orders, tol, max_iter, out, converg
         if m < prev:  # not ascending: start afresh
             prev = 0
         n_new = m - prev
+        radius = _batch_radius(alpha, beta, gamma_prev, c, m)
         for k in range(prev, m):
             angle = 2.0 * np.pi * (k - prev + 0.25) / n_new + _START_TURN_RAD
-            z[k] = _START_RADIUS * np.exp(1j * angle)
+            zr[k] = _START_RADIUS * np.cos(angle)
+            zi[k] = _START_RADIUS * np.sin(angle)
         for k in range(m):
             done[k] = False
         left = m
         sweep = 0
         while left > 0 and sweep < max_iter:
             sweep += 1
+            n_near = 0
+            n_far = 0
+            for i in range(m):
+                if not done[i]:
+                    if max(abs(zr[i]), abs(zi[i]), 1.0) <= radius:
+                        idx[n_near] = i
+                        n_near += 1
+                    else:
+                        far[n_far] = i
+                        n_far += 1
+            _newton_steps(alpha, inv_beta, gamma_prev, c, m, zr, zi, idx, n_near, work,
+                          ratio_batch, noise_batch)
+            for t in range(n_near):
+                ratio[idx[t]] = ratio_batch[t]
+                at_noise[idx[t]] = noise_batch[t]
+            for t in range(n_far):
+                i = far[t]
+                ratio[i], at_noise[i] = _newton_step(alpha, inv_beta, gamma_prev, c, m,
+                                                     complex(zr[i], zi[i]))
             for i in range(m):
                 if done[i]:
                     continue
-                zi = z[i]
-                ratio, at_noise = _newton_step(alpha, inv_beta, gamma_prev, c, m, zi)
-                # Aberth's deflation: sum over the other roots of 1 / (z_i - z_j)
-                s_re = 0.0
-                s_im = 0.0
-                for j in range(m):
-                    if j != i:
-                        w = zi - z[j]
-                        inv = 1.0 / (w.real * w.real + w.imag * w.imag)
-                        s_re += w.real * inv
-                        s_im -= w.imag * inv
-                t = 1.0 - ratio * complex(s_re, s_im)
-                step = ratio * t.conjugate() / (t.real * t.real + t.imag * t.imag)
-                z[i] = zi - step
-                size = abs(zi.real) + abs(zi.imag)
-                if at_noise or abs(step.real) + abs(step.imag) <= tol * size:
+                r = ratio[i]
+                t_ = 1.0 - r * _deflation(zr, zi, m, i)
+                step = r * t_.conjugate() / (t_.real * t_.real + t_.imag * t_.imag)
+                size = abs(zr[i]) + abs(zi[i])
+                zr[i] -= step.real
+                zi[i] -= step.imag
+                if at_noise[i] or abs(step.real) + abs(step.imag) <= tol * size:
                     done[i] = True
                     left -= 1
         converged[io] = left == 0
         sweeps[io] = sweep
-        out[pos:pos + m] = z[:m]
+        for k in range(m):
+            out[pos + k] = complex(zr[k], zi[k])
         pos += m
         prev = m

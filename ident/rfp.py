@@ -36,9 +36,9 @@ that keep all but 1e-7 of the energy; a real combination of FRFs has the same de
 the common-denominator problem is invariant under such a mixing), so the cost grows with the
 number of modes rather than the number of FRFs; the bases keep only the non-zero half of their
 values (a real-coefficient orthogonal polynomial on the imaginary axis is even or odd).
-Per diagram (orders 2 to 60 of a sample hammer test, about 10 ms on one core) the time goes to
+Per diagram (orders 2 to 60 of a sample hammer test, 9 to 11 ms on one core) the time goes to
 (i) the two real BLAS products that form all blocks ``X_r`` and the weighting before them,
-about 2 ms; (ii) the roots of the 30 denominators, about 1.4 ms: the denominator basis obeys
+about 2 ms; (ii) the roots of the 30 denominators, about 0.7 ms: the denominator basis obeys
 a three-term recurrence (multiplication by ``s`` is skew-adjoint on the imaginary axis; the
 Arnoldi matrix is tridiagonal to round-off, which :meth:`RFPSystem.recurrence` checks), so the
 roots come from an Ehrlich-Aberth iteration in O(m^2) a sweep, warm-started from the order

@@ -21,8 +21,10 @@ costs O(m^2) a sweep: each root is corrected by Newton's step ``D/D'`` (the recu
 evaluates D and D' in O(m)) deflated by all other roots. Between orders of a diagram most roots
 barely move, so each order starts from the roots of the order before (plus new starting points
 for the extra ones) and needs 4 to 13 sweeps; roots that have converged are not touched again
-(Gauss-Seidel updates). On the sample hammer tests the 30 orders take about 1.4 ms against
-5 ms for LAPACK, and the roots agree with LAPACK's to 5e-14 relative (tests/ident/test_roots.py).
+(Gauss-Seidel updates). Each sweep evaluates the Newton ratios of all unconverged roots in one
+batch, so that the recurrence runs as vector instructions over the roots. On the sample hammer
+tests the 30 orders take about 0.7 ms against 5 ms for LAPACK, and the roots agree with
+LAPACK's to 7e-14 relative (tests/ident/test_roots.py).
 
 The loops are compiled by numba (:mod:`ident._roots_kernel`; a Python loop over 60 roots and
 60 degrees would be a thousand times slower, and numpy's vector operations at this size are
@@ -101,12 +103,12 @@ def three_term_roots(alpha, beta, gamma, coefs, orders, *, tol: float = TOL_STEP
         from ident._roots_kernel import aberth_orders
 
         aberth_orders(*rec, coefs, orders, float(tol), int(max_iter), out, converged, sweeps)
+    # roots whose imaginary part is round-off: real, as LAPACK returns them
+    out.imag[np.abs(out.imag) <= 64 * np.finfo(float).eps * np.abs(out)] = 0.0
     roots = np.split(out, np.cumsum(orders)[:-1])
-    for i, m in enumerate(orders):
-        if converged[i] and np.all(np.isfinite(roots[i])):
-            r = roots[i]
-            r.imag[np.abs(r.imag) <= 64 * np.finfo(float).eps * np.abs(r)] = 0.0
-        else:
-            converged[i] = False
-            roots[i] = _lapack_roots(*rec, coefs[i, : m + 1])
+    finite = np.isfinite(out)
+    if not finite.all():
+        converged &= np.logical_and.reduceat(finite, np.cumsum(orders) - orders)
+    for i in np.flatnonzero(~converged):
+        roots[i] = _lapack_roots(*rec, coefs[i, : orders[i] + 1])
     return roots, converged

@@ -148,6 +148,66 @@ def test_real_and_double_roots():
     assert _match(got, want_pair).max() < 1e-6, got
 
 
+def test_roots_far_outside_the_band():
+    """Roots beyond the batched evaluation's radius (|z| > 100) take the rescaling path."""
+    _, alpha, beta, gamma = _basis()
+    want = np.concatenate([[-350.0, 2.0e3], _pairs([180.0, 0.6], [0.2, 0.01])])
+    coefs = _coefficients_of(want, alpha, beta, gamma)
+    (got,), converged = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size])
+    err = _match(got, want)
+    assert converged.all(), converged
+    assert err.max() < 1e-10, f"worst relative root error {err.max():.2e} ({got})"
+
+
+def _exact_ratio(alpha, beta, gamma, coefs, z):
+    """D(z) / D'(z) in exact rational arithmetic (complex numbers as pairs of Fractions)."""
+    from fractions import Fraction as F
+
+    def mul(u, v):
+        return (u[0] * v[0] - u[1] * v[1], u[0] * v[1] + u[1] * v[0])
+
+    zf = (F(z.real), F(z.imag))
+    q_prev, q, dq_prev, dq = (F(0), F(0)), (F(1), F(0)), (F(0), F(0)), (F(0), F(0))
+    p, dp = (F(coefs[0]), F(0)), (F(0), F(0))
+    for k in range(coefs.size - 1):
+        zk = (zf[0] - F(alpha[k]), zf[1])
+        g = F(gamma[k - 1]) if k else F(0)
+        b = F(beta[k])
+        zq, zdq = mul(zk, q), mul(zk, dq)
+        q_next = ((zq[0] - g * q_prev[0]) / b, (zq[1] - g * q_prev[1]) / b)
+        dq_next = ((q[0] + zdq[0] - g * dq_prev[0]) / b, (q[1] + zdq[1] - g * dq_prev[1]) / b)
+        q_prev, q, dq_prev, dq = q, q_next, dq, dq_next
+        c = F(coefs[k + 1])
+        p = (p[0] + c * q[0], p[1] + c * q[1])
+        dp = (dp[0] + c * dq[0], dp[1] + c * dq[1])
+    den = dp[0] ** 2 + dp[1] ** 2
+    return complex(float((p[0] * dp[0] + p[1] * dp[1]) / den),
+                   float((p[1] * dp[0] - p[0] * dp[1]) / den))
+
+
+def test_newton_ratios_are_exact_near_and_far():
+    """D/D' of both evaluations against exact rational arithmetic: the batched one inside its
+    radius, the scalar one far outside, where it rescales (|q_k| passes 1e150 at degree 60)."""
+    from ident import _roots_kernel as K
+
+    _, alpha, beta, gamma = _basis()
+    m = 60
+    coefs = np.random.default_rng(8).standard_normal(m + 1)
+    inv_beta, gamma_prev = 1.0 / beta[:m], np.append(0.0, gamma[: m - 1])
+    radius = K._batch_radius(alpha[:m], beta[:m], gamma_prev, coefs, m)
+    assert 10 < radius < 1e4, radius
+    near = np.array([0.3 + 0.8j, -5.0 - 1.0j, 0.5 * radius + 0.1j])
+    ratio, at_noise = np.empty(3, complex), np.empty(3, bool)
+    K._newton_steps(alpha[:m], inv_beta, gamma_prev, coefs, m, near.real.copy(),
+                    near.imag.copy(), np.arange(3), 3, np.empty((15, 3)), ratio, at_noise)
+    exact = np.array([_exact_ratio(alpha, beta, gamma, coefs, z) for z in near])
+    np.testing.assert_allclose(ratio, exact, rtol=1e-11)
+    far = 5e4 + 3e3j
+    scalar = K._newton_step(alpha[:m], inv_beta, gamma_prev, coefs, m, far)[0]
+    exact_far = _exact_ratio(alpha, beta, gamma, coefs, far)
+    assert abs(scalar / exact_far - 1) < 1e-12, (scalar, exact_far)
+
+
 def test_bad_requests_are_refused():
     _, alpha, beta, gamma = _basis(degree=10)
     with pytest.raises(ValueError, match="orders must be >= 1"):
