@@ -39,8 +39,9 @@ def test_order_80_known_poles_come_back_exactly():
     poles = system.solve(80)[0]
     poles = poles[poles.imag > 0]
     nearest = poles[np.argmin(np.abs(poles[:, None] - true_poles[None, :]), axis=0)]
-    # round-off of an order-80 eigenproblem: the worst pole lands 1e-9 to 2e-9 off,
-    # depending on the LAPACK path (geev balances the colleague matrix first)
+    # round-off of an order-80 root problem: the worst pole lands about 1e-10 off, whether
+    # the roots come from the Aberth iteration (ident.roots) or LAPACK's QR on the colleague
+    # matrix; the bound leaves room for other BLAS and LAPACK builds
     np.testing.assert_allclose(np.abs(nearest), np.abs(true_poles), rtol=2e-9)
     np.testing.assert_allclose(-nearest.real / np.abs(nearest),
                                -true_poles.real / np.abs(true_poles), rtol=1e-7)
