@@ -138,7 +138,10 @@ def run(racket: str) -> tuple[float, float]:
     mats = [system._colleague(int(m), coefs[i, : m + 1]) for i, m in enumerate(orders)]
     aberth_s = min(_timed(lambda: system.denominator_roots(orders, coefs)) for _ in range(REPEAT))
     qr_s = min(_timed(lambda: [hessenberg_eigvals(c) for c in mats]) for _ in range(REPEAT))
-    print(f"  roots of the {orders.size} orders: ours (Ehrlich-Aberth) {aberth_s * 1e3:.1f} ms, "
+    found = system.denominator_roots(orders, coefs)
+    print(f"  roots of the {orders.size} orders: ours (Ehrlich-Aberth, converged on "
+          f"{int(found.converged.sum())} of {orders.size}, up to {int(found.sweeps.max())} "
+          f"sweeps) {aberth_s * 1e3:.1f} ms, "
           f"LAPACK QR on the same matrices {qr_s * 1e3:.1f} ms; all but the roots: ours "
           f"{(ours_s - aberth_s) * 1e3:.1f} ms, peer (less QR) {(peer_s - qr_s) * 1e3:.1f} ms")
     return ours_s, peer_s

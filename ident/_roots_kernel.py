@@ -3,6 +3,10 @@
 Imported on the first root-finding call, so that a command that never fits a model does not
 pay numba's import (about half a second); compiled once per installation and cached in
 ``__pycache__`` (``cache=True``; the first compilation takes a few seconds).
+
+Divisions are written as real divisions throughout: under ``error_model="numpy"`` a real
+division by zero gives inf or NaN (which the caller turns into a LAPACK fallback), whereas
+numba's complex division raises ``ZeroDivisionError``.
 """
 
 import numba
@@ -15,6 +19,26 @@ _START_RADIUS = 0.7
 _START_TURN_RAD = 0.4
 _EPS = float(np.finfo(float).eps)
 _RESCALE = 1e150  # the recurrence grows like |z|^k far outside the band: rescale, keep ratios
+# the batched evaluation does not rescale, so it runs only where |D| and |D'| provably stay
+# below this (then their products and |D'|^2 do not overflow); see _batch_radius
+_BATCH_LIMIT = 1e150
+# fast-math flags that let LLVM vectorise and fuse, without assuming that no NaN or inf occurs
+# (a NaN must survive, so that an order that went wrong falls back to LAPACK)
+_FAST = {"contract", "reassoc", "nsz", "arcp"}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _quotient(num, den):
+    """``num / den`` for complex numbers by real divisions, scaled so that ``|den|^2`` can
+    neither overflow nor underflow; NaN when ``den`` is 0 or not finite."""
+    s = max(abs(den.real), abs(den.imag))
+    if not (0.0 < s < np.inf):
+        return complex(np.nan, np.nan)
+    dr = den.real / s
+    di = den.imag / s
+    d2 = dr * dr + di * di
+    return complex((num.real * dr + num.imag * di) / d2 / s,
+                   (num.imag * dr - num.real * di) / d2 / s)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -22,7 +46,8 @@ def _newton_step(alpha, inv_beta, gamma_prev, coefs, m, z):
     """``D(z) / D'(z)`` for ``D = sum_{k<=m} coefs[k] q_k`` (q_0 = 1: the ratio ignores the
     scale), and whether ``|D(z)|`` is at the level of its own rounding error (a bound of
     ``sum |coefs[k] q_k(z)|`` times ``2 (m + 1)`` units of round-off): then z is a root of a
-    polynomial whose coefficients differ from these by round-off, and no step can do better."""
+    polynomial whose coefficients differ from these by round-off, and no step can do better.
+    Rescales whenever |q_k| passes _RESCALE, so any finite z is evaluated."""
     q_prev = 0j
     q = 1.0 + 0j
     dq_prev = 0j
@@ -47,33 +72,32 @@ def _newton_step(alpha, inv_beta, gamma_prev, coefs, m, z):
             dp *= s
             size *= s
     at_noise = abs(p.real) + abs(p.imag) <= 2.0 * (m + 1) * _EPS * size
-    # p / dp by one real division (complex division's scaling is not needed here)
-    return p * dp.conjugate() / (dp.real * dp.real + dp.imag * dp.imag), at_noise
-
-
-# the batched evaluation runs without rescaling, so only at roots where |q_k|, |q_k'| and
-# |D'| stay below this (then |D'|^2 does not overflow); see _batch_radius
-_BATCH_LIMIT = 1e150
-# fast-math flags that let LLVM vectorise and fuse, without assuming that no NaN or inf occurs
-# (a NaN must survive, so that an order that went wrong falls back to LAPACK)
-_FAST = {"contract", "reassoc", "nsz", "arcp"}
+    return _quotient(p, dp), at_noise
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _batch_radius(alpha, beta, gamma_prev, coefs, m):
-    """The radius within which the batched evaluation of degree m cannot overflow.
+    """The modulus of z up to which the batched evaluation of degree m cannot pass
+    _BATCH_LIMIT.
 
-    By the recurrence, for |z| >= 1, ``|q_k| <= |z|^k prod_{j<k} (1 + |alpha_j| +
-    |gamma_{j-1}|) / beta_j`` (a bound on the larger of two successive terms), and D, D' add at
-    most a factor ``(m + 1)^2 max |c|``; the radius keeps that below _BATCH_LIMIT (0 when even
-    |z| = 1 could pass it: then every root takes the rescaling path)."""
-    growth = 0.0
+    With ``M_k = max(|q_k|, |q_{k-1}|)`` the recurrence gives ``M_{k+1} <= max(1, g_k) M_k``,
+    ``g_k = (|z| + |alpha_k| + |gamma_{k-1}|) / beta_k``, and for |z| >= 1 ``max(1, g_k) <=
+    |z| max(1, (1 + |alpha_k| + |gamma_{k-1}|) / beta_k)``, so ``|q_k| <= |z|^m G`` with G the
+    product of those maxima. The derivatives obey the same recurrence plus ``q_k / beta_k``,
+    which adds at most a factor ``m / min(beta)``; D and D' add ``(m + 1) max |c|``. The radius
+    keeps ``|z|^m G (m + 1)^2 max|c| / min(1, min beta)`` below the limit (0 when even |z| = 1
+    could pass it: then every root takes the rescaling path)."""
+    log_growth = 0.0
+    beta_min = 1.0
     c_max = 0.0
     for k in range(m):
-        growth += np.log((1.0 + abs(alpha[k]) + abs(gamma_prev[k])) / abs(beta[k]))
+        b = abs(beta[k])
+        log_growth += np.log(max(1.0, (1.0 + abs(alpha[k]) + abs(gamma_prev[k])) / b))
+        beta_min = min(beta_min, b)
     for k in range(m + 1):
         c_max = max(c_max, abs(coefs[k]))
-    room = np.log(_BATCH_LIMIT) - growth - np.log((m + 1.0) ** 2 * max(c_max, 1e-300))
+    room = (np.log(_BATCH_LIMIT) - log_growth
+            - np.log((m + 1.0) ** 2 * max(c_max, 1e-300) / beta_min))
     return np.exp(room / m) if room >= 0 else 0.0
 
 
@@ -84,7 +108,8 @@ def _newton_steps(alpha, inv_beta, gamma_prev, coefs, m, zr, zi, idx, n, work, r
     The recurrence is a chain of dependent steps, so one root at a time waits on every
     multiplication; with the degree outside and the roots inside, the roots' steps are
     independent and run as vector instructions. ``work`` (15, >= n) is scratch; the ratios
-    ``D/D'`` go to ``ratio[:n]`` and the rounding-level flags to ``at_noise[:n]``.
+    ``D/D'`` go to ``ratio[:n]`` (NaN where D' is 0 or not finite) and the rounding-level
+    flags to ``at_noise[:n]``.
     """
     xr, xi = work[0], work[1]
     qr, qi, q1r, q1i = work[2], work[3], work[4], work[5]  # q_k and q_{k-1}
@@ -139,9 +164,12 @@ def _newton_steps(alpha, inv_beta, gamma_prev, coefs, m, zr, zi, idx, n, work, r
             size[t] += ac * (abs(nq_r) + abs(nq_i))
     bound = 2.0 * (m + 1) * _EPS
     for t in range(n):
-        den = er[t] * er[t] + ei[t] * ei[t]
-        ratio[t] = complex((pr[t] * er[t] + pi_[t] * ei[t]) / den,
-                           (pi_[t] * er[t] - pr[t] * ei[t]) / den)
+        den = er[t] * er[t] + ei[t] * ei[t]  # within the radius: no overflow (see above)
+        if 0.0 < den < np.inf:
+            ratio[t] = complex((pr[t] * er[t] + pi_[t] * ei[t]) / den,
+                               (pi_[t] * er[t] - pr[t] * ei[t]) / den)
+        else:
+            ratio[t] = complex(np.nan, np.nan)
         at_noise[t] = abs(pr[t]) + abs(pi_[t]) <= bound * size[t]
 
 
@@ -174,12 +202,14 @@ def aberth_orders(alpha, beta, gamma, coefs, orders, tol, max_iter, out, converg
     """All orders in sequence, each warm-started from the one before; see the module notes.
 
     ``coefs`` (n_orders, top+1) holds order i's coefficients in row i; the roots of order i go
-    to ``out[sum(orders[:i]) : sum(orders[:i+1])]``.
+    to ``out[sum(orders[:i]) : sum(orders[:i+1])]``, whether it converged to ``converged[i]``
+    and its number of sweeps to ``sweeps[i]``. An order that did not converge hands nothing
+    on: the next one starts afresh.
 
-    A sweep first evaluates Newton's ratio at every unconverged root (batched), then corrects
-    the roots one after another, each with the deflation by the others' latest positions
-    (Gauss-Seidel): the ratio of root i is the same either way, since z_i itself has not moved
-    before its turn.
+    A sweep first evaluates Newton's ratio at every root not yet converged (batched; converged
+    roots are frozen), then corrects those roots one after another, each deflated by the
+    others' latest positions (Gauss-Seidel). Evaluating the ratios first changes nothing: the
+    ratio of root i depends on z_i alone, which has not moved before its turn.
     """
     top = orders.max()
     inv_beta = 1.0 / beta[:top]
@@ -189,7 +219,6 @@ def aberth_orders(alpha, beta, gamma, coefs, orders, tol, max_iter, out, converg
     zi = np.empty(top)
     done = np.empty(top, np.bool_)
     idx = np.empty(top, np.int64)
-    far = np.empty(top, np.int64)
     work = np.empty((15, top))
     ratio_batch = np.empty(top, np.complex128)
     noise_batch = np.empty(top, np.bool_)
@@ -203,7 +232,7 @@ def aberth_orders(alpha, beta, gamma, coefs, orders, tol, max_iter, out, converg
         if m < prev:  # not ascending: start afresh
             prev = 0
         n_new = m - prev
-        radius = _batch_radius(alpha, beta, gamma_prev, c, m)
+        radius_sq = _batch_radius(alpha, beta, gamma_prev, c, m) ** 2
         for k in range(prev, m):
             angle = 2.0 * np.pi * (k - prev + 0.25) / n_new + _START_TURN_RAD
             zr[k] = _START_RADIUS * np.cos(angle)
@@ -215,39 +244,40 @@ def aberth_orders(alpha, beta, gamma, coefs, orders, tol, max_iter, out, converg
         while left > 0 and sweep < max_iter:
             sweep += 1
             n_near = 0
-            n_far = 0
             for i in range(m):
-                if not done[i]:
-                    if max(abs(zr[i]), abs(zi[i]), 1.0) <= radius:
-                        idx[n_near] = i
-                        n_near += 1
-                    else:
-                        far[n_far] = i
-                        n_far += 1
+                if done[i]:
+                    continue
+                if max(zr[i] * zr[i] + zi[i] * zi[i], 1.0) <= radius_sq:
+                    idx[n_near] = i
+                    n_near += 1
+                else:  # far out (or not finite): the rescaling evaluation
+                    ratio[i], at_noise[i] = _newton_step(alpha, inv_beta, gamma_prev, c, m,
+                                                         complex(zr[i], zi[i]))
             _newton_steps(alpha, inv_beta, gamma_prev, c, m, zr, zi, idx, n_near, work,
                           ratio_batch, noise_batch)
             for t in range(n_near):
-                ratio[idx[t]] = ratio_batch[t]
-                at_noise[idx[t]] = noise_batch[t]
-            for t in range(n_far):
-                i = far[t]
-                ratio[i], at_noise[i] = _newton_step(alpha, inv_beta, gamma_prev, c, m,
-                                                     complex(zr[i], zi[i]))
+                i = idx[t]
+                ratio[i] = ratio_batch[t]
+                at_noise[i] = noise_batch[t]
+                if not np.isfinite(ratio[i].real):  # D' too large or 0 here: evaluate again
+                    ratio[i], at_noise[i] = _newton_step(alpha, inv_beta, gamma_prev, c, m,
+                                                         complex(zr[i], zi[i]))
             for i in range(m):
                 if done[i]:
                     continue
                 r = ratio[i]
-                t_ = 1.0 - r * _deflation(zr, zi, m, i)
-                step = r * t_.conjugate() / (t_.real * t_.real + t_.imag * t_.imag)
+                step = _quotient(r, 1.0 - r * _deflation(zr, zi, m, i))
                 size = abs(zr[i]) + abs(zi[i])
                 zr[i] -= step.real
                 zi[i] -= step.imag
                 if at_noise[i] or abs(step.real) + abs(step.imag) <= tol * size:
                     done[i] = True
                     left -= 1
-        converged[io] = left == 0
-        sweeps[io] = sweep
+        ok = left == 0
         for k in range(m):
             out[pos + k] = complex(zr[k], zi[k])
+            ok = ok and np.isfinite(zr[k]) and np.isfinite(zi[k])
+        converged[io] = ok
+        sweeps[io] = sweep
         pos += m
-        prev = m
+        prev = m if ok else 0

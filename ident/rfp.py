@@ -65,12 +65,14 @@ from scipy.linalg.lapack import dgeev as _dgeev
 from scipy.linalg.lapack import dgesv as _dgesv
 
 from ident.frf import FRFSet, correct_poles, poles_to_f_zeta
-from ident.roots import three_term_roots
+from ident.roots import Roots, three_term_roots
 
 
 # the denominator basis counts as three-term when its Arnoldi matrix has nothing above the
-# super-diagonal beyond this fraction of its largest entry (re-orthogonalisation leaves ~1e-15)
-RECURRENCE_RTOL = 1e-10
+# super-diagonal beyond this fraction of its largest entry: re-orthogonalisation leaves about
+# 2e-15 there on the samples and 2e-14 at order 80; dropping entries this small moves a root
+# by this fraction times its condition number, as round-off in the matrix itself would
+RECURRENCE_RTOL = 1e-12
 
 
 class RFPError(ValueError):
@@ -235,7 +237,7 @@ class RFPSystem:
         if not 1 <= m <= self.max_order:
             raise RFPError(f"order must be in 1..{self.max_order}, got {m}")
         a = self._denominator(m)
-        poles = self.denominator_roots([m], a[None, :])[0] * self.omega_scale
+        poles = self.denominator_roots([m], a[None, :]).roots[0] * self.omega_scale
         b = self.x_blocks[:, : m + 1, : m + 1] @ a
         return poles, a, b
 
@@ -253,15 +255,17 @@ class RFPSystem:
         return np.diagonal(h).copy(), np.diagonal(h, -1).copy(), \
             np.append(np.diagonal(h, 1), 0.0)
 
-    def denominator_roots(self, orders, denominators: np.ndarray) -> list[np.ndarray]:
+    def denominator_roots(self, orders, denominators: np.ndarray) -> Roots:
         """The roots (scaled variable) of the denominators (row i: order ``orders[i]``,
         ``a_m = 1``): Ehrlich-Aberth over the three-term recurrence (:mod:`ident.roots`), or
-        LAPACK on the colleague matrix when the basis is not three-term."""
+        LAPACK on the colleague matrix when the basis is not three-term (``converged`` all
+        False, no sweeps)."""
         rec = self.recurrence()
         if rec is not None:
-            return three_term_roots(*rec, denominators, orders)[0]
-        return [hessenberg_eigvals(self._colleague(int(m), denominators[i, : m + 1]))
-                for i, m in enumerate(orders)]
+            return three_term_roots(*rec, denominators, orders)
+        roots = [hessenberg_eigvals(self._colleague(int(m), denominators[i, : m + 1]))
+                 for i, m in enumerate(orders)]
+        return Roots(roots, np.zeros(len(roots), bool), np.zeros(len(roots), np.int64))
 
     def _denominator(self, m: int) -> np.ndarray:
         """The denominator coefficients a (m+1,) with a_m = 1 at order m."""
@@ -497,7 +501,7 @@ def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float 
         if not 1 <= m <= system.max_order:
             raise RFPError(f"order must be in 1..{system.max_order}, got {m}")
         denominators[i, : m + 1] = system._denominator(m)
-    roots = system.denominator_roots(orders, denominators)
+    roots = system.denominator_roots(orders, denominators).roots
     # the filter for all orders at once: upper half plane, in the band, decaying after the
     # window correction; sorted by order, then frequency
     counts = np.array([r.size for r in roots], dtype=int)

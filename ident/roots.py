@@ -10,8 +10,9 @@ The basis ``q_0, q_1, ...`` obeys the three-term recurrence of a tridiagonal Hes
 and the polynomial of degree m is ``D(z) = sum_{k<=m} c_k q_k(z)``. The RFP's denominator basis
 is such a basis: orthonormal real-coefficient polynomials on points of the imaginary axis,
 where multiplication by ``z`` is skew-adjoint, so ``alpha = 0`` and ``gamma = -beta``
-(:mod:`ident.rfp` keeps its full Arnoldi matrix; the entries above the super-diagonal are
-round-off).
+(:mod:`ident.rfp` keeps its full Arnoldi matrix, whose entries above the super-diagonal are
+round-off, 2e-15 of its largest on the samples; :meth:`ident.rfp.RFPSystem.recurrence` checks
+that).
 
 Why written here. The roots of D are the eigenvalues of its comrade matrix (tridiagonal plus
 one column), which LAPACK's QR iterations find in O(m^3) without using that structure; over a
@@ -20,21 +21,24 @@ have no structured root solver for orthogonal-polynomial bases. The Ehrlich-Aber
 costs O(m^2) a sweep: each root is corrected by Newton's step ``D/D'`` (the recurrence
 evaluates D and D' in O(m)) deflated by all other roots. Between orders of a diagram most roots
 barely move, so each order starts from the roots of the order before (plus new starting points
-for the extra ones) and needs 4 to 13 sweeps; roots that have converged are not touched again
-(Gauss-Seidel updates). Each sweep evaluates the Newton ratios of all unconverged roots in one
-batch, so that the recurrence runs as vector instructions over the roots. On the sample hammer
+for the extra ones) and needs 4 to 9 sweeps. A root that has converged is frozen; the others
+are corrected one after another with the latest positions of the rest (Gauss-Seidel), after
+their Newton ratios have been evaluated in one batch, so that the recurrence runs as vector
+instructions over the roots. On the sample hammer
 tests the 30 orders take about 0.7 ms against 5 ms for LAPACK, and the roots agree with
 LAPACK's to 7e-14 relative (tests/ident/test_roots.py).
 
 The loops are compiled by numba (:mod:`ident._roots_kernel`; a Python loop over 60 roots and
 60 degrees would be a thousand times slower, and numpy's vector operations at this size are
-all call overhead). An order
-whose roots do not all converge within ``max_iter`` sweeps (a multiple root converges only
-linearly; a zero leading coefficient sends a root to infinity) is solved by LAPACK instead, so
-the result never depends on the iteration's luck.
+all call overhead). An order whose roots do not all converge within ``max_iter`` sweeps (a
+multiple root converges only linearly, a zero in the recurrence's ``beta`` makes NaN) is solved
+by LAPACK instead, so the result never depends on the iteration's luck; the next order then
+starts afresh.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg.lapack import dgeev as _dgeev
@@ -44,6 +48,14 @@ from scipy.linalg.lapack import dgeev as _dgeev
 # at it is at the level of its own rounding error
 TOL_STEP = 1e-12
 MAX_ITER = 100
+
+
+class Roots(NamedTuple):
+    """The roots of each order, and how they were found."""
+
+    roots: list  # of complex arrays, one per order, in the basis's variable
+    converged: np.ndarray  # (n_orders,) True: Aberth's roots; False: LAPACK's eigenvalues
+    sweeps: np.ndarray  # (n_orders,) Aberth sweeps spent on each order
 
 
 def comrade_matrix(alpha, beta, gamma, coefs) -> np.ndarray:
@@ -66,24 +78,24 @@ def _lapack_roots(alpha, beta, gamma, coefs) -> np.ndarray:
 
 
 def three_term_roots(alpha, beta, gamma, coefs, orders, *, tol: float = TOL_STEP,
-                     max_iter: int = MAX_ITER) -> tuple[list[np.ndarray], np.ndarray]:
+                     max_iter: int = MAX_ITER) -> Roots:
     """The roots of ``sum_{k<=m} coefs[i, k] q_k`` for each order ``m = orders[i]``.
 
     Parameters
     ----------
     alpha, beta, gamma : the recurrence (see the module notes), at least ``max(orders)`` long.
-    coefs : (n_orders, >= max(orders)+1) real coefficients, order i in row i, ``coefs[i, m]``
-        (the leading one) non-zero.
-    orders : ascending orders (each warm-starts the next; any order is accepted).
+    coefs : (n_orders, >= max(orders)+1) finite real coefficients, order i in row i, with a
+        non-zero leading one ``coefs[i, m]``.
+    orders : ascending orders (each warm-starts the next; any sequence is accepted).
 
-    Returns the roots of each order (complex, in the basis's variable; a root whose imaginary
-    part is round-off is returned real, as LAPACK would) and a boolean array: True where the
-    Aberth iteration converged, False where LAPACK's eigenvalues were used instead.
+    Returns :class:`Roots`: the roots of each order (complex; a root whose imaginary part is
+    round-off is returned real, as LAPACK would), True where the Aberth iteration converged
+    and False where LAPACK's eigenvalues were used instead, and the sweeps spent.
     """
     orders = np.asarray(orders, dtype=np.int64).ravel()
     coefs = np.ascontiguousarray(coefs, dtype=float)
     if orders.size == 0:
-        return [], np.zeros(0, bool)
+        return Roots([], np.zeros(0, bool), np.zeros(0, np.int64))
     top = int(orders.max())
     if orders.min() < 1:
         raise ValueError(f"three_term_roots: orders must be >= 1, got {orders.min()}")
@@ -93,22 +105,24 @@ def three_term_roots(alpha, beta, gamma, coefs, orders, *, tol: float = TOL_STEP
     rec = [np.ascontiguousarray(np.asarray(v, float)[:top]) for v in (alpha, beta, gamma)]
     if min(v.size for v in rec) < top:
         raise ValueError(f"three_term_roots: the recurrence must be at least {top} long")
-    if not np.all(np.isfinite(coefs)) or np.any(rec[1] == 0):
-        converged = np.zeros(orders.size, bool)
-        out = np.zeros(int(orders.sum()), complex)
-    else:
-        out = np.empty(int(orders.sum()), complex)
-        converged = np.zeros(orders.size, bool)
-        sweeps = np.zeros(orders.size, np.int64)
-        from ident._roots_kernel import aberth_orders
+    for i, m in enumerate(orders):
+        row = coefs[i, : m + 1]
+        if not np.all(np.isfinite(row)):
+            raise ValueError(f"three_term_roots: the coefficients of order {m} (row {i}) are "
+                             "not all finite")
+        if row[m] == 0:
+            raise ValueError(f"three_term_roots: the leading coefficient of order {m} (row "
+                             f"{i}) is 0; the polynomial is of lower degree")
+    out = np.empty(int(orders.sum()), complex)
+    converged = np.zeros(orders.size, bool)
+    sweeps = np.zeros(orders.size, np.int64)
+    from ident._roots_kernel import aberth_orders
 
-        aberth_orders(*rec, coefs, orders, float(tol), int(max_iter), out, converged, sweeps)
+    aberth_orders(*rec, coefs, orders, float(tol), int(max_iter), out, converged, sweeps)
     # roots whose imaginary part is round-off: real, as LAPACK returns them
-    out.imag[np.abs(out.imag) <= 64 * np.finfo(float).eps * np.abs(out)] = 0.0
+    with np.errstate(invalid="ignore"):
+        out.imag[np.abs(out.imag) <= 64 * np.finfo(float).eps * np.abs(out)] = 0.0
     roots = np.split(out, np.cumsum(orders)[:-1])
-    finite = np.isfinite(out)
-    if not finite.all():
-        converged &= np.logical_and.reduceat(finite, np.cumsum(orders) - orders)
     for i in np.flatnonzero(~converged):
         roots[i] = _lapack_roots(*rec, coefs[i, : orders[i] + 1])
-    return roots, converged
+    return Roots(roots, converged, sweeps)

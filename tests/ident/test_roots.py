@@ -69,7 +69,7 @@ def test_known_roots_come_back():
     # which cancels) hold these roots to about 1e-12; more roots, less (12 modes: 6e-10)
     want = _pairs(np.linspace(0.15, 0.9, 8), np.linspace(0.002, 0.05, 8))
     coefs = _coefficients_of(want, alpha, beta, gamma)
-    (got,), converged = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size])
+    (got,), converged, _ = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size])
     err = _match(got, want)
     lapack = _match(np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs)), want)
     assert converged.all(), converged
@@ -84,7 +84,7 @@ def test_ill_conditioned_roots_stop_at_round_off():
     rng = np.random.default_rng(4)
     want = _pairs(np.sort(rng.uniform(0.1, 0.95, 20)), rng.uniform(0.002, 0.05, 20))
     coefs = _coefficients_of(want, alpha, beta, gamma)
-    (got,), converged = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size])
+    (got,), converged, _ = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size])
     err = _match(got, want).max()
     lapack = _match(np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs)), want).max()
     assert converged.all(), converged
@@ -99,7 +99,7 @@ def test_all_orders_agree_with_lapack_and_converge():
     for i, m in enumerate(orders):
         coefs[i, :m] = rng.standard_normal(m) * 0.3
         coefs[i, m] = 1.0
-    got, converged = R.three_term_roots(alpha, beta, gamma, coefs, orders)
+    got, converged, sweeps = R.three_term_roots(alpha, beta, gamma, coefs, orders)
     assert converged.all(), np.flatnonzero(~converged)
     worst = 0.0
     for i, m in enumerate(orders):
@@ -112,9 +112,20 @@ def test_all_orders_agree_with_lapack_and_converge():
 def test_unconverged_orders_fall_back_to_lapack():
     _, alpha, beta, gamma = _basis()
     coefs = _coefficients_of(_pairs([0.3, 0.6], [0.01, 0.02]), alpha, beta, gamma)
-    (got,), converged = R.three_term_roots(alpha, beta, gamma, coefs[None], [4], max_iter=1)
+    (got,), converged, _ = R.three_term_roots(alpha, beta, gamma, coefs[None], [4], max_iter=1)
     assert not converged.any()
     want = np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs))
+    np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(want), rtol=1e-12)
+
+
+def test_a_zero_in_the_recurrence_falls_back_to_lapack():
+    _, alpha, beta, gamma = _basis()
+    beta = beta.copy()
+    beta[2] = 0.0  # q_3 undefined: the kernel's NaN must end in LAPACK's eigenvalues
+    coefs = np.array([[0.3, -0.2, 0.5, 0.1, 1.0]])
+    (got,), converged, _ = R.three_term_roots(alpha, beta, gamma, coefs, [4])
+    want = np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs[0]))
+    assert not converged.any()
     np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(want), rtol=1e-12)
 
 
@@ -126,9 +137,9 @@ def test_orders_in_any_sequence_give_the_same_roots():
     for i, m in enumerate(orders):
         coefs[i, :m] = rng.standard_normal(m) * 0.3
         coefs[i, m] = 1.0
-    mixed, ok_mixed = R.three_term_roots(alpha, beta, gamma, coefs, orders)
+    mixed, ok_mixed, _ = R.three_term_roots(alpha, beta, gamma, coefs, orders)
     order = np.argsort(orders)
-    sorted_, ok_sorted = R.three_term_roots(alpha, beta, gamma, coefs[order], orders[order])
+    sorted_, ok_sorted, _ = R.three_term_roots(alpha, beta, gamma, coefs[order], orders[order])
     for k, i in enumerate(order):
         assert _match(mixed[i], sorted_[k]).max() < 1e-10, orders[i]
     assert ok_mixed.all() and ok_sorted.all()
@@ -140,7 +151,7 @@ def test_real_and_double_roots():
     want_pair = _pairs([0.5], [0.03])
     coefs = _coefficients_of(np.concatenate([want_real, want_pair, want_pair]),
                              alpha, beta, gamma)
-    (got,), _ = R.three_term_roots(alpha, beta, gamma, coefs[None], [7])
+    (got,), _, _ = R.three_term_roots(alpha, beta, gamma, coefs[None], [7])
     real = got[got.imag == 0]
     # real roots are real exactly, as LAPACK returns them (the diagram keeps Im > 0 only)
     np.testing.assert_allclose(np.sort(real.real), np.sort(want_real), rtol=1e-12)
@@ -148,15 +159,43 @@ def test_real_and_double_roots():
     assert _match(got, want_pair).max() < 1e-6, got
 
 
-def test_roots_far_outside_the_band():
-    """Roots beyond the batched evaluation's radius (|z| > 100) take the rescaling path."""
+def test_roots_far_outside_the_batch_radius():
+    """A small leading coefficient sends a root far out (3e5, where |q_60| would reach 1e328
+    unscaled), beyond the radius of the batched evaluation: its steps take the rescaling path.
+    All roots agree with LAPACK, and exact arithmetic puts Newton's step at the far root at
+    round-off."""
+    from ident import _roots_kernel as K
+
     _, alpha, beta, gamma = _basis()
-    want = np.concatenate([[-350.0, 2.0e3], _pairs([180.0, 0.6], [0.2, 0.01])])
-    coefs = _coefficients_of(want, alpha, beta, gamma)
-    (got,), converged = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size])
-    err = _match(got, want)
+    m = 60
+    coefs = np.random.default_rng(9).standard_normal(m + 1)
+    coefs[m] = 1e-6
+    (got,), converged, _ = R.three_term_roots(alpha, beta, gamma, coefs[None], [m])
+    radius = K._batch_radius(alpha[:m], beta[:m], np.append(0.0, gamma[: m - 1]), coefs, m)
+    want = np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs))
     assert converged.all(), converged
-    assert err.max() < 1e-10, f"worst relative root error {err.max():.2e} ({got})"
+    far = got[np.abs(got) > radius]
+    assert far.size and np.abs(far).min() > 1e5, (far, radius)
+    err = _match(got, want)
+    assert err.max() < 1e-12, f"worst relative difference to LAPACK {err.max():.2e}"
+    step = max(abs(_exact_ratio(alpha, beta, gamma, coefs, z) / z) for z in far)
+    assert step < 1e-15, f"exact Newton step at the far root: {step:.1e} of the root"
+
+
+def test_an_order_that_fails_falls_back_and_the_next_converges():
+    """An order that does not converge (a root of multiplicity three converges only linearly;
+    ten sweeps are allowed) gets LAPACK's roots, and the next order (which then starts afresh,
+    not from the unfinished roots) converges."""
+    _, alpha, beta, gamma = _basis()
+    triple = _coefficients_of(_pairs([0.5, 0.5, 0.5], [0.03, 0.03, 0.03]), alpha, beta, gamma)
+    want = _pairs([0.2, 0.45, 0.8], [0.02, 0.01, 0.03])
+    coefs = np.stack([triple, _coefficients_of(want, alpha, beta, gamma)])
+    roots, converged, sweeps = R.three_term_roots(alpha, beta, gamma, coefs, [6, 6],
+                                                  max_iter=10)
+    assert not converged[0] and converged[1], (converged, sweeps)
+    lapack = np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, triple))
+    np.testing.assert_allclose(np.sort_complex(roots[0]), np.sort_complex(lapack), rtol=1e-12)
+    assert _match(roots[1], want).max() < 1e-12, roots[1]
 
 
 def _exact_ratio(alpha, beta, gamma, coefs, z):
@@ -210,6 +249,11 @@ def test_newton_ratios_are_exact_near_and_far():
 
 def test_bad_requests_are_refused():
     _, alpha, beta, gamma = _basis(degree=10)
+    with pytest.raises(ValueError, match="leading coefficient of order 3 .row 0. is 0"):
+        R.three_term_roots(alpha, beta, gamma, np.array([[1.0, 2.0, 3.0, 0.0]]), [3])
+    with pytest.raises(ValueError, match="order 2 .row 1. are not all finite"):
+        R.three_term_roots(alpha, beta, gamma, np.array([[1.0, 1.0, 0.0], [1.0, np.nan, 1.0]]),
+                           [1, 2])
     with pytest.raises(ValueError, match="orders must be >= 1"):
         R.three_term_roots(alpha, beta, gamma, np.ones((1, 3)), [0])
     with pytest.raises(ValueError, match=r"coefs must be \(1, >= 6\)"):
@@ -227,6 +271,13 @@ def test_diagram_is_the_same_with_lapack_roots(monkeypatch):
     est = RFP(band_hz=(80, 1200), max_order=60).fit(frfs)
     system = est.system_
     assert system.recurrence() is not None, "the RFP's denominator basis should be three-term"
+    orders = np.asarray(est.orders_)
+    dens = np.zeros((orders.size, orders.max() + 1))
+    for i, m in enumerate(orders):
+        dens[i, : m + 1] = system._denominator(int(m))
+    found = system.denominator_roots(orders, dens)
+    assert found.converged.all(), f"orders left to LAPACK: {orders[~found.converged]}"
+    assert found.sweeps.max() <= 20, found.sweeps
     fast = poles_over_orders(system, est.orders_, est.band_hz_, frfs.decay_rate_1_s)
     monkeypatch.setattr(type(system), "recurrence", lambda self: None)
     slow = poles_over_orders(system, est.orders_, est.band_hz_, frfs.decay_rate_1_s)
