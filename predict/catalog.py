@@ -24,7 +24,9 @@ from __future__ import annotations
 import math
 import os
 import tomllib
+import warnings
 from dataclasses import asdict, dataclass, fields
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +40,13 @@ DEFAULT_GRIP_AXIS_MM = 70.0
 
 
 class RacketError(ValueError):
-    """A racket description that is incomplete, inconsistent in units, or implausible."""
+    """A racket description that is incomplete, in the wrong units, implausible or physically
+    impossible."""
+
+
+class RacketWarning(UserWarning):
+    """A racket description that is possible but inconsistent (a stated I_GR that breaks the
+    parallel-axis rule, as IS-10's row of Table 1 does)."""
 
 
 # Plausible ranges of each field, in the field's own unit: a value outside says the unit is
@@ -62,6 +70,10 @@ _REQUIRED = ("length_mm", "face_area_cm2", "mass_g", "cg_from_butt_mm", "I_GY_g_
 _OPTIONAL = ("I_GR_g_m2", "grip_axis_from_butt_mm", "first_frequency_hz", "string_tension_lb",
              "reduced_mass_centre_g", "face_centre_from_butt_mm", "face_aspect_ratio")
 _TEXT = ("racket_id", "name", "source")
+# Masses, lengths and inertias: zero or less is not a unit slip but an impossibility, said so
+# before the plausible ranges are checked.
+_POSITIVE = ("length_mm", "face_area_cm2", "mass_g", "I_GY_g_m2", "I_GR_g_m2", "I_GX_g_m2",
+             "reduced_mass_centre_g")
 # A quantity stem -> the field that carries it, to name the right key when a file uses
 # another unit (mass_kg, length_m, I_GY_kg_m2 ...).
 _STEMS = {
@@ -131,6 +143,9 @@ class Racket:
                 raise RacketError(f"{where}: {key} must be a number, got {value!r}")
             if not math.isfinite(float(value)):
                 raise RacketError(f"{where}: {key} must be finite, got {value!r}")
+            if key in _POSITIVE and not float(value) > 0:
+                raise RacketError(f"{where}: {key} = {value!r} is impossible: a mass, a length, "
+                                  "an area or a moment of inertia must be positive")
             lo, hi, unit = _RANGES[key]
             if not lo <= float(value) <= hi:
                 raise RacketError(
@@ -147,9 +162,9 @@ class Racket:
                 f"{where}: reduced_mass_centre_g = {self.reduced_mass_centre_g!r} must be below "
                 f"mass_g = {self.mass_g!r}"
             )
-        if not self.cg_from_butt_mm < self.length_mm:
-            raise RacketError(f"{where}: cg_from_butt_mm = {self.cg_from_butt_mm!r} must be below "
-                              f"length_mm = {self.length_mm!r}")
+        impossible = self.impossibilities()
+        if impossible:
+            raise RacketError(f"{where} is physically impossible: " + "; ".join(impossible))
         tip = self.face_centre_m + self.face_semi_axes_m[0]
         if tip * 1e3 > self.length_mm:
             raise RacketError(
@@ -157,6 +172,43 @@ class Racket:
                 f"length_mm = {self.length_mm!r} (face_area_cm2 = {self.face_area_cm2!r}, "
                 f"face_aspect_ratio = {self.face_aspect_ratio!r})"
             )
+
+    def impossibilities(self) -> tuple[str, ...]:
+        """What the rigid-body values make impossible, each with the keys, values and rule.
+
+        - the centre of mass lies on the racket: ``cg_from_butt_mm < length_mm``;
+        - it lies between the grip axis and the face centre (a racket is held behind its
+          centre of mass, and its head is not so heavy that the centre of mass passes the
+          middle of the strings);
+        - the centre of percussion for the grip axis, with the default arm
+          (:meth:`centre_of_percussion_mm`), lies on the racket, before the tip.
+
+        Called by ``__post_init__``: a :class:`Racket` that exists passes them all.
+        """
+        out = []
+        if not self.cg_from_butt_mm < self.length_mm:
+            return (f"cg_from_butt_mm = {self.cg_from_butt_mm!r} is not below length_mm = "
+                    f"{self.length_mm!r} (rule: the centre of mass lies on the racket)",)
+        if not self.cg_from_butt_mm > self.grip_axis_from_butt_mm:
+            return (f"cg_from_butt_mm = {self.cg_from_butt_mm!r} is not beyond "
+                    f"grip_axis_from_butt_mm = {self.grip_axis_from_butt_mm!r} (rule: the hand "
+                    "holds the racket behind its centre of mass)",)
+        if self.face_centre_from_butt_mm is not None \
+                and not self.cg_from_butt_mm < self.face_centre_from_butt_mm:
+            out.append(f"cg_from_butt_mm = {self.cg_from_butt_mm!r} is not below "
+                       f"face_centre_from_butt_mm = {self.face_centre_from_butt_mm!r} (rule: the "
+                       "centre of mass lies between the grip and the face centre)")
+        cop_mm = self.centre_of_percussion_mm()
+        if cop_mm > self.length_mm:
+            from predict.defaults import ARM_MASS_KG
+
+            out.append(f"the centre of percussion for the grip axis, x_c + I_c / (M (x_c - "
+                       f"x_grip)) with the default arm ({ARM_MASS_KG:g} kg at "
+                       f"{self.grip_axis_from_butt_mm:g} mm), is {cop_mm:.0f} mm from the butt, "
+                       f"beyond the tip: length_mm = {self.length_mm!r} (from cg_from_butt_mm = "
+                       f"{self.cg_from_butt_mm!r}, I_GY_g_m2 = {self.I_GY_g_m2!r}, mass_g = "
+                       f"{self.mass_g!r}; rule: the centre of percussion lies on the racket)")
+        return tuple(out)
 
     # ------------------------------------------------------------------ SI values
     @property
@@ -213,25 +265,45 @@ class Racket:
         return (self.face_centre_m + a * np.cos(theta)) * 1e3, b * np.sin(theta) * 1e3
 
     # ------------------------------------------------------------------ checks
+    @property
+    def I_GR_parallel_axis_g_m2(self) -> float:  # noqa: N802 (the paper's symbol)
+        """I_GR by the parallel-axis rule: ``I_GY + M (x_G - x_grip)^2``, g m^2."""
+        d_m = self.cg_m - self.grip_axis_m
+        return self.I_GY_g_m2 + self.mass_g * d_m**2
+
+    def centre_of_percussion_mm(self, arm_mass_kg: float | None = None,
+                                x_i_mm: float | None = None) -> float:
+        """The impact point on the long axis where the rigid-body acceleration at ``x_i_mm``
+        (default: the grip axis) vanishes, with the arm's equivalent mass ``arm_mass_kg``
+        (default ``predict.defaults.ARM_MASS_KG``) at the grip axis, mm from the butt:
+        ``x_c + I_c / (M (x_c - x_i))`` (PHYSICS.md section 2, :mod:`predict.arm`).
+
+        For ``x_i`` at the grip axis the arm's mass cancels: the result is the free racket's
+        ``x_G + I_GY / (M_R (x_G - x_grip))``.
+        """
+        from predict.arm import racket_arm  # predict.arm imports this module
+        from predict.defaults import ARM_MASS_KG
+
+        system = racket_arm(self, ARM_MASS_KG if arm_mass_kg is None else arm_mass_kg)
+        x_i_m = self.grip_axis_m if x_i_mm is None else float(x_i_mm) * 1e-3
+        return system.centre_of_percussion_m(x_i_m) * 1e3
+
     def consistency(self, *, rtol: float = 0.02) -> tuple[ConsistencyFinding, ...]:
-        """The rigid-body rules the values break by more than ``rtol``.
+        """The rigid-body rules that the values break by more than ``rtol`` while staying
+        possible (the impossible ones are refused on construction, :meth:`impossibilities`).
 
         - parallel axes: ``I_GR = I_GY + M (x_G - x_grip)^2`` (IS-10 of Table 1 breaks it:
-          11.2 + 0.241 * 0.312^2 * 1e3 = 34.7 g m^2, tabulated 36.7);
-        - the face centre lies beyond the centre of gravity.
+          11.2 + 0.241 * 0.312^2 * 1e3 = 34.7 g m^2, tabulated 36.7). The predictor uses
+          I_GY; a stated I_GR only checks it.
         """
         findings = []
         if self.I_GR_g_m2 is not None:
             d_m = self.cg_m - self.grip_axis_m
-            expected = self.I_GY_g_m2 + self.mass_g * d_m**2
+            expected = self.I_GR_parallel_axis_g_m2
             if abs(self.I_GR_g_m2 - expected) > rtol * expected:
                 findings.append(ConsistencyFinding(
                     f"parallel-axis rule I_GR = I_GY + M d^2 (d = {d_m * 1e3:.0f} mm)",
                     expected, self.I_GR_g_m2, "g m^2"))
-        if self.face_centre_m <= self.cg_m:
-            findings.append(ConsistencyFinding(
-                "face centre beyond the centre of gravity", self.cg_from_butt_mm,
-                self.face_centre_mm, "mm"))
         return tuple(findings)
 
     # ------------------------------------------------------------------ constructors
@@ -287,11 +359,16 @@ class Racket:
                 )
         values.setdefault("source", source)
         try:
-            return cls(racket_id=str(rid), **values)
+            racket = cls(racket_id=str(rid), **values)
         except RacketError as exc:
             raise RacketError(f"{source}: {exc}") from None
         except TypeError as exc:  # a value of a type the dataclass refuses
             raise RacketError(f"{source}: {exc}") from None
+        for finding in racket.consistency():
+            warnings.warn(f"{source}: racket {racket.racket_id!r} is inconsistent: {finding}; "
+                          "the predictor uses I_GY_g_m2 (a stated I_GR_g_m2 only checks it)",
+                          RacketWarning, stacklevel=2)
+        return racket
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike) -> "Racket":
@@ -315,6 +392,9 @@ class Racket:
                 data = tomllib.load(handle)
         except tomllib.TOMLDecodeError as exc:
             raise RacketError(f"{path}: not a TOML file ({exc})") from None
+        except UnicodeDecodeError:  # a binary file (a recording given by mistake)
+            raise RacketError(f"{path}: not a TOML file (it is not UTF-8 text; a racket file "
+                              "is TOML text such as length_mm = 685.0)") from None
         if "racket" in data and isinstance(data["racket"], dict) and len(data) == 1:
             data = data["racket"]
         return cls.from_properties(data, source=str(path))
@@ -322,6 +402,12 @@ class Racket:
     def to_properties(self) -> dict:
         """The fields as a flat dict (the inverse of :meth:`from_properties`), Nones left out."""
         return {k: v for k, v in asdict(self).items() if v is not None}
+
+    def recording_properties(self) -> dict[str, float]:
+        """The ``racket`` metadata record of a recording (RECORDING_FORMAT.md): the numeric
+        fields, Nones left out. The id is the session's ``racket`` key; the name and the source
+        are text, which the record (decimal numbers only) does not hold."""
+        return {k: float(v) for k, v in self.to_properties().items() if k not in _TEXT}
 
 
 def _table1(racket_id, length, area, mass, cg, i_gy, i_gr, i_gx, f1, tension, m_r, name):
@@ -342,3 +428,34 @@ CATALOG: dict[str, Racket] = {
 }
 
 FIELDS = tuple(f.name for f in fields(Racket))
+
+
+def racket_of_recordings(racket_id: str, recordings: Sequence) -> Racket:
+    """The racket ``racket_id`` of a session's recordings (a hammer test and its strokes).
+
+    The catalogue's racket of that id, else the properties of the first recording in
+    ``recordings`` (objects with ``path`` and ``racket_properties``, as ``recordings.read``
+    returns; None entries are skipped) that has a ``racket`` record; the same checks as a
+    TOML file's (:meth:`Racket.from_properties`).
+
+    Raises
+    ------
+    RacketError when the id is not in the catalogue and no recording has the record; it names
+    every file looked in.
+    """
+    try:
+        return Racket.from_catalog(racket_id)
+    except RacketError:
+        pass
+    looked = [rec for rec in recordings if rec is not None]
+    for rec in looked:
+        props = getattr(rec, "racket_properties", None)
+        if props:
+            return Racket.from_properties(props, racket_id=racket_id,
+                                          source=f"{rec.path}, metadata 'racket'")
+    files = " nor ".join(str(rec.path) for rec in looked) or "no recording"
+    raise RacketError(
+        f"racket {racket_id!r} is not in the catalogue {sorted(CATALOG)}, and neither {files} "
+        "has its properties (a 'racket' metadata record); give them with --racket-file "
+        "R.toml, or import the recordings with --racket-file R.toml")
+
