@@ -202,9 +202,10 @@ class Racket:
         if cop_mm > self.length_mm:
             from predict.defaults import ARM_MASS_KG
 
-            out.append(f"the centre of percussion for the grip axis, x_c + I_c / (M (x_c - "
-                       f"x_grip)) with the default arm ({ARM_MASS_KG:g} kg at "
-                       f"{self.grip_axis_from_butt_mm:g} mm), is {cop_mm:.0f} mm from the butt, "
+            out.append(f"the centre of percussion for the grip axis, x_G + I_GY / (M (x_G - "
+                       f"x_grip)), with the default arm ({ARM_MASS_KG:g} kg at "
+                       f"{self.grip_axis_from_butt_mm:g} mm) as without it, is {cop_mm:.0f} mm "
+                       "from the butt, "
                        f"beyond the tip: length_mm = {self.length_mm!r} (from cg_from_butt_mm = "
                        f"{self.cg_from_butt_mm!r}, I_GY_g_m2 = {self.I_GY_g_m2!r}, mass_g = "
                        f"{self.mass_g!r}; rule: the centre of percussion lies on the racket)")
@@ -271,22 +272,18 @@ class Racket:
         d_m = self.cg_m - self.grip_axis_m
         return self.I_GY_g_m2 + self.mass_g * d_m**2
 
-    def centre_of_percussion_mm(self, arm_mass_kg: float | None = None,
-                                x_i_mm: float | None = None) -> float:
-        """The impact point on the long axis where the rigid-body acceleration at ``x_i_mm``
-        (default: the grip axis) vanishes, with the arm's equivalent mass ``arm_mass_kg``
-        (default ``predict.defaults.ARM_MASS_KG``) at the grip axis, mm from the butt:
-        ``x_c + I_c / (M (x_c - x_i))`` (PHYSICS.md section 2, :mod:`predict.arm`).
+    def centre_of_percussion_mm(self) -> float:
+        """The impact point on the long axis where the rigid-body acceleration at the grip axis
+        vanishes, mm from the butt: ``x_G + I_GY / (M_R (x_G - x_grip))``.
 
-        For ``x_i`` at the grip axis the arm's mass cancels: the result is the free racket's
-        ``x_G + I_GY / (M_R (x_G - x_grip))``.
+        With the arm's equivalent mass at the grip axis (Kawazoe's arm, :mod:`predict.arm`)
+        the general ``x_c + I_c / (M (x_c - x_grip))`` gives the same point whatever the arm's
+        mass: a mass at the pivot moves neither the pivot nor its centre of percussion. So this
+        is the centre of percussion with the default arm too (``predict.arm`` cannot be
+        imported here: it imports this module).
         """
-        from predict.arm import racket_arm  # predict.arm imports this module
-        from predict.defaults import ARM_MASS_KG
-
-        system = racket_arm(self, ARM_MASS_KG if arm_mass_kg is None else arm_mass_kg)
-        x_i_m = self.grip_axis_m if x_i_mm is None else float(x_i_mm) * 1e-3
-        return system.centre_of_percussion_m(x_i_m) * 1e3
+        d_m = self.cg_m - self.grip_axis_m
+        return (self.cg_m + self.I_GY_kg_m2 / (self.mass_kg * d_m)) * 1e3
 
     def consistency(self, *, rtol: float = 0.02) -> tuple[ConsistencyFinding, ...]:
         """The rigid-body rules that the values break by more than ``rtol`` while staying

@@ -22,6 +22,7 @@ from wristshock import (
     __version__,
     commands_ident,
     commands_predict,
+    commands_racket,
     commands_recordings,
     commands_validate,
 )
@@ -46,13 +47,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"wristshock {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
-    for module in (commands_recordings, commands_ident, commands_predict, commands_validate):
+    for module in (commands_recordings, commands_ident, commands_predict, commands_validate,
+                   commands_racket):
         module.register(subparsers)
     return parser
 
 
 def _command_name(args: argparse.Namespace) -> str:
-    sub = getattr(args, "recordings_command", None)
+    sub = getattr(args, "recordings_command", None) or getattr(args, "racket_command", None)
     return f"{args.command} {sub}" if sub else str(args.command)
 
 

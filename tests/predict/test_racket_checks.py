@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from predict import CATALOG, Racket, RacketError
+from predict import CATALOG, Racket, RacketError, racket_arm
 from predict.catalog import RacketWarning, racket_of_recordings
 
 # a racket that is possible and consistent (I_GR = 15 + 300 g x (250 mm)^2 = 33.75 g m^2)
@@ -40,6 +40,10 @@ def test_the_catalogue_is_possible_and_its_centre_of_percussion_on_the_face(rack
     # x_G + I_GY / (M (x_G - x_grip)): IS-10 382 + 11.2 / (241 x 0.312) = 531 mm
     free_mm = (racket.cg_m + racket.I_GY_kg_m2 / (racket.mass_kg * (racket.cg_m - 0.070))) * 1e3
     np.testing.assert_allclose(cop_mm, free_mm, rtol=1e-12)
+    # the arm's mass at the grip axis does not move it (predict.arm's general formula)
+    for arm_mass_kg in (0.0, 1.0, 5.0):
+        with_arm = racket_arm(racket, arm_mass_kg).centre_of_percussion_m(0.070) * 1e3
+        np.testing.assert_allclose(with_arm, cop_mm, rtol=1e-12, err_msg=f"arm {arm_mass_kg} kg")
     assert racket.cg_from_butt_mm < cop_mm < racket.face_centre_mm + racket.face_semi_axes_m[0] * 1e3, \
         (racket_id, cop_mm)
 
@@ -79,7 +83,8 @@ def test_centre_of_percussion_beyond_the_tip_is_refused(tmp_path):
      r"cg_from_butt_mm = 700\.0 is not below length_mm = 685\.0 \(rule: the centre of mass lies "
      r"on the racket\)"),
     (("cg_from_butt_mm = 320.0", "cg_from_butt_mm = 320.0\ngrip_axis_from_butt_mm = 250.0"),
-     r"with the default arm \(1 kg at 250 mm\), is 1034 mm from the butt, beyond the tip"),
+     r"with the default arm \(1 kg at 250 mm\) as without it, is 1034 mm from the butt, "
+     r"beyond the tip"),
     (("cg_from_butt_mm = 320.0", "cg_from_butt_mm = 150.0\ngrip_axis_from_butt_mm = 200.0"),
      r"cg_from_butt_mm = 150\.0 is not beyond grip_axis_from_butt_mm = 200\.0 \(rule: the hand "
      r"holds the racket behind its centre of mass\)"),

@@ -45,6 +45,8 @@ def test_sweep_writes_sweep_csv_and_plots(tmp_path, model_path, capsys):
     assert "centre of percussion" in text and "first-mode node" in text
 
 
+# IS-10's row breaks the parallel-axis rule: a --racket-file of it is warned (RacketWarning)
+@pytest.mark.filterwarnings("default::predict.catalog.RacketWarning")
 def test_racket_file(tmp_path, model_path):
     racket = Racket.from_catalog("IS-10")
     fields = racket.to_properties()
