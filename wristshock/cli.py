@@ -33,7 +33,7 @@ EXIT_BAD_INPUT = 2
 
 # argument names that hold files a command reads; an output must never be one of them
 _INPUT_ARGS = ("file", "recording", "source", "model", "strokes", "hammer", "racket_file",
-               "points")
+               "points", "events_file")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -25,7 +25,13 @@ acceleration: m/s^2, mm/s^2, g): a force column labelled 'g' in the file is refu
 importer decides that you did not state (a sample rate rounded from a written period, a full
 scale estimated from the data, a header that disagrees with the data) is printed as a note
 and kept in the recording (session keys import_notes, import_channels, import_source and its
-SHA-256). Use --list first to see the columns, their unit labels and the rate."""
+SHA-256). Use --list first to see the columns, their unit labels and the rate.
+
+--events-file adds the session's events from a CSV file (strokes: when each ball hit, how
+fast and where; a hammer test: which point the hammer strikes from when), every row checked
+before anything is written; --racket-file stores a racket's properties (a TOML file, checked
+as by `wristshock racket check`) as the recording's racket record, so that ident, fit-damping
+and report need no catalogue entry."""
 
 EPILOG = """\
 columns:
@@ -48,6 +54,14 @@ columns:
   Fields may be left empty ('F=hammer:force::roving'); trailing ones may be left out.
   With --channel, only the columns named are imported; without, all of them.
 
+events file (--events-file EVENTS.csv; a header row, one row an event):
+  strokes      t_s, relative_speed_m_s, impact_x_mm, impact_y_mm; optional label,
+               ball_speed_m_s, racket_speed_m_s, notes (written as /events/stroke)
+  hammer_test  t_s, point (written as /events/point: from t_s on the hammer strikes point)
+  t_s is on the data file's clock (its time column; else sample n is at n / rate) and must
+  fall inside the data. A missing column, a text in a number or a time outside the recording
+  is an error naming the file, the row and the column.
+
 full scale:
   --full-scale COLUMN=VALUE gives the DAQ range in the column's unit. Without it the full
   scale is --full-scale-margin (1.5) x the largest magnitude in the data, and a note says
@@ -62,6 +76,9 @@ examples:
   wristshock recordings import grip.uff -o grip.mcap --kind strokes --racket TSL \\
       --channel '1=grip:acceleration::G' --point G=70,0 --full-scale 1=4900
   wristshock recordings import strokes.csv -o strokes.mcap --kind strokes --racket TSL \\
+      --channel 'grip=grip:acceleration::G' --point G=70,0 --full-scale grip=4900
+  wristshock recordings import strokes.csv -o strokes.mcap --kind strokes \\
+      --racket-file my_frame.toml --events-file strokes_events.csv \\
       --channel 'grip=grip:acceleration::G' --point G=70,0 --full-scale grip=4900
 """
 
@@ -80,8 +97,14 @@ def register(recordings_subparsers) -> argparse.ArgumentParser:
     g = p.add_argument_group("the session")
     g.add_argument("--kind", choices=("hammer_test", "strokes"),
                    help="default: hammer_test when a force channel is imported, else strokes")
-    g.add_argument("--racket", metavar="ID", default="unknown",
-                   help="racket id (default: %(default)s)")
+    g.add_argument("--racket", metavar="ID", default=None,
+                   help="racket id (default: the id of --racket-file, else unknown)")
+    g.add_argument("--racket-file", metavar="R.toml", type=Path, default=None,
+                   help="the racket's properties (TOML, the catalogue's fields; see "
+                        "`wristshock racket check`), stored as the recording's racket record")
+    g.add_argument("--events-file", metavar="EVENTS.csv", type=Path, default=None,
+                   help="the session's events: strokes (t_s, relative_speed_m_s, impact_x_mm, "
+                        "impact_y_mm, ...) or hammer points (t_s, point); see below")
     g.add_argument("--start-time", metavar="ISO",
                    help="ISO 8601 date-time of time zero of the file's clock (its first "
                         "sample, unless X0 or the time column starts later), UTC unless it "
@@ -202,16 +225,18 @@ def run(args) -> int:
         raise ValueError("-o OUT.mcap is required (or --list to see the file's columns)")
     extra = {k: v for k, v in (("operator", args.operator),
                                ("description", args.description)) if v}
+    racket_id, racket_properties = _racket(args, extra)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ImportNoteWarning)
         result = import_file(
-            args.file, args.output, kind=args.kind, racket=args.racket,
+            args.file, args.output, kind=args.kind, racket=racket_id,
             channels=args.channel or None, units=args.unit, scales=args.scale,
             full_scales=args.full_scale, full_scale_margin=args.full_scale_margin,
             points=load_points(args), hit_points=args.hit_point, rate_hz=args.rate,
             start_time=args.start_time, format=args.format, time_column=_time_column(args),
             delimiter=_delimiter(args), segment=args.segment, compression=args.compression,
-            extra_session=extra)
+            extra_session=extra, events_file=args.events_file,
+            racket_properties=racket_properties)
     for w in caught:
         if issubclass(w.category, ImportNoteWarning):
             print(f"wristshock recordings import: note: {w.message}", file=sys.stderr)
@@ -226,4 +251,27 @@ def run(args) -> int:
               f"(numbers in {row.unit_of_numbers}, from {row.unit_from}; label in file: "
               f"{label}), point {row.point}, full scale {row.full_scale:g} "
               f"({row.full_scale_from}), peak {row.peak:.4g}")
+    for topic, count in result.events.items():
+        print(f"  {topic}: {count} event(s)")
+    if result.racket_properties:
+        print(f"  racket record: {len(result.racket_properties)} properties from "
+              f"{args.racket_file}")
     return 0
+
+
+def _racket(args, extra: dict) -> tuple[str, dict | None]:
+    """The racket id and the ``racket`` record: ``--racket-file`` checked as everywhere
+    (``predict.Racket.from_toml``), its id unless ``--racket`` names the same one."""
+    if args.racket_file is None:
+        return args.racket or "unknown", None
+    import predict
+    from recordings.files import sha256_file
+
+    racket = predict.Racket.from_toml(args.racket_file)
+    if args.racket is not None and args.racket.upper() != racket.racket_id.upper():
+        raise ValueError(f"--racket {args.racket!r} differs from the racket_id "
+                         f"{racket.racket_id!r} of --racket-file {args.racket_file}; give one "
+                         "of them, or the same id")
+    extra["import_racket_source"] = Path(args.racket_file).name
+    extra["import_racket_sha256"] = sha256_file(args.racket_file)
+    return args.racket or racket.racket_id, racket.recording_properties()

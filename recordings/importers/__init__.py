@@ -60,13 +60,15 @@ from recordings.importers._source import (
 )
 from recordings.importers._time import parse_iso
 from recordings.importers.csv import read_csv
+from recordings.importers.events import EventsFileError, FileEvent, read_events_file
 from recordings.importers.lvm import read_lvm
 from recordings.importers.uff58 import read_uff58
 from recordings.writer import Writer
 
-__all__ = ["FORMATS", "ChannelSpec", "ImportFileError", "ImportNoteWarning", "ImportResult",
-           "SourceColumn", "SourceData", "detect_format", "import_file", "parse_assignment",
-           "parse_hit_point", "parse_point", "read_source"]
+__all__ = ["FORMATS", "ChannelSpec", "EventsFileError", "FileEvent", "ImportFileError",
+           "ImportNoteWarning", "ImportResult", "SourceColumn", "SourceData", "detect_format",
+           "import_file", "parse_assignment", "parse_hit_point", "parse_point",
+           "read_events_file", "read_source"]
 
 FORMATS = ("lvm", "uff58", "csv")
 _MCAP_MAGIC = b"\x89MCAP"
@@ -204,6 +206,8 @@ class ImportResult:
         ``peak`` (largest magnitude, in ``unit``).
     notes : every note of the import (also in the recording's ``import_notes``).
     warnings : the notes that were also warned (the importer decided them).
+    events : event topic -> number of events written (``/events/point``, ``/events/stroke``).
+    racket_properties : the ``racket`` record written (empty when none).
     """
 
     path: Path
@@ -216,6 +220,8 @@ class ImportResult:
     channels: pd.DataFrame
     notes: tuple[str, ...]
     warnings: tuple[str, ...]
+    events: dict = dataclasses.field(default_factory=dict)
+    racket_properties: dict = dataclasses.field(default_factory=dict)
 
     @property
     def duration_s(self) -> float:
@@ -245,7 +251,9 @@ def import_file(path, out_path, *, kind: str | None = None, racket: str = "unkno
                 start_time: str | None = None, format: str | None = None,
                 time_column: str | None = None, delimiter: str | None = None,
                 segment: int | None = None, compression: str = "zstd",
-                extra_session: dict | None = None) -> ImportResult:
+                extra_session: dict | None = None, events_file=None,
+                events_delimiter: str | None = None,
+                racket_properties: Mapping | None = None) -> ImportResult:
     """Import a LabVIEW ``.lvm``, UFF 58 or CSV file as a ``wristshock-daq/1`` recording.
 
     Parameters
@@ -278,6 +286,16 @@ def import_file(path, out_path, *, kind: str | None = None, racket: str = "unkno
     segment : for an ``.lvm`` file with several segments, which one (1 = the first).
     compression : ``zstd``, ``lz4`` or ``none``.
     extra_session : further session keys (``operator``, ``description``, ``player`` ...).
+    events_file : a CSV file of events (:mod:`recordings.importers.events`): for strokes
+        ``t_s``, ``relative_speed_m_s``, ``impact_x_mm``, ``impact_y_mm`` [, ``label``,
+        ``ball_speed_m_s``, ``racket_speed_m_s``, ``notes``] (``/events/stroke``); for a hammer
+        test ``t_s``, ``point`` (``/events/point``, with ``hit_points`` if both are given).
+        Times on the data file's clock; every row is checked before anything is written.
+        ``events_delimiter`` is its delimiter (sniffed by default).
+    racket_properties : the racket's physical properties (the catalogue's fields in their
+        units, numbers only: ``length_mm``, ``mass_g`` ...), written as the ``racket``
+        metadata record. The toolkit's command line takes them from ``--racket-file R.toml``
+        after checking them (``predict.Racket``; this package does not import it).
 
     Returns
     -------
@@ -286,7 +304,8 @@ def import_file(path, out_path, *, kind: str | None = None, racket: str = "unkno
     Raises
     ------
     ImportFileError (a ValueError) for a file or mapping that cannot be imported as stated:
-    it names the file, the column, what was found and the option that resolves it.
+    it names the file, the column, what was found and the option that resolves it;
+    EventsFileError (one of them) for an events file, naming its row and column too.
     FileNotFoundError for a missing input.
 
     Warns
@@ -323,13 +342,26 @@ def import_file(path, out_path, *, kind: str | None = None, racket: str = "unkno
         notes.append(Note(f"kind {kind} (default: {'a' if kind == 'hammer_test' else 'no'} "
                           f"force channel)"))
     _check_points(path, kind, plans, points)
-    _check_hits(path, kind, hits, points, source.n_samples / source.fs_hz)
+    duration_s = source.n_samples / source.fs_hz
+    _check_hits(path, kind, hits, points, duration_s)
+    events = [FileEvent("point", t_s, {"point": pid}, 0, 0) for pid, t_s in hits]
+    session_extra = dict(extra_session or {})
+    if events_file is not None:
+        events += read_events_file(events_file, kind, duration_s=duration_s,
+                                   t0_s=source.t0_s or 0.0, points=points,
+                                   delimiter=events_delimiter)
+        session_extra.setdefault("import_events_source", Path(events_file).name)
+        session_extra.setdefault("import_events_sha256", sha256_file(events_file))
+        notes.append(Note(f"{len(events) - len(hits)} event(s) from {Path(events_file).name}"
+                          + (f", their times less the file's first sample at "
+                             f"{source.t0_s:g} s" if source.t0_s else "")))
+    racket_record = _racket_record(racket_properties)
     created, start_ns = _start_time(source, start_time, notes)
-    session = _session_record(path, source, plans, notes, extra_session)
+    session = _session_record(path, source, plans, notes, session_extra)
 
     _write(out_path, plans, source, kind=kind, racket=str(racket), start_ns=start_ns,
-           created=created, session=session, points=points, hits=hits,
-           compression=compression)
+           created=created, session=session, points=points, events=events,
+           racket_properties=racket_record, compression=compression)
 
     warned = []
     for note in notes:
@@ -339,7 +371,31 @@ def import_file(path, out_path, *, kind: str | None = None, racket: str = "unkno
     return ImportResult(path=out_path, source=path, format=source.format, kind=kind,
                         racket=str(racket), fs_hz=float(source.fs_hz),
                         n_samples=source.n_samples, channels=_channel_table(plans),
-                        notes=tuple(n.text for n in notes), warnings=tuple(warned))
+                        notes=tuple(n.text for n in notes), warnings=tuple(warned),
+                        events=_event_counts(events), racket_properties=racket_record or {})
+
+
+def _event_counts(events) -> dict:
+    counts: dict[str, int] = {}
+    for event in events:
+        topic = f"/events/{event.topic_name}"
+        counts[topic] = counts.get(topic, 0) + 1
+    return counts
+
+
+def _racket_record(racket_properties) -> dict | None:
+    """The ``racket`` record: finite numbers only (the format's rule), refused by key."""
+    if racket_properties is None:
+        return None
+    record = {}
+    for key, value in dict(racket_properties).items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer,
+                                                             np.floating)) \
+                or not math.isfinite(float(value)):
+            raise ValueError(f"racket_properties[{key!r}] must be a finite number (the racket "
+                             f"record holds decimal numbers only), got {value!r}")
+        record[str(key)] = float(value)
+    return record
 
 
 def _check_arguments(path: Path, out_path: Path, kind, racket) -> None:
@@ -458,24 +514,29 @@ def _check_points(path, kind: str, plans: list[ChannelPlan], points: dict | None
 
 
 def _write(out_path: Path, plans: list[ChannelPlan], source: SourceData, *, kind, racket,
-           start_ns, created, session, points, hits, compression) -> None:
+           start_ns, created, session, points, events, racket_properties, compression) -> None:
     """Write the recording and check it; a failed check removes it (that would be a bug)."""
     fs_hz = float(source.fs_hz)
     n = source.n_samples
     # Blocks of about a second (1024 to 8192 samples), all channels in turn, so that each
-    # chunk holds the same span of every channel and readers seek by time.
+    # chunk holds the same span of every channel and readers seek by time; each event goes
+    # in before the block in which it falls, so events are in time order among the data.
     block = int(min(8192, max(1024, round(fs_hz))))
+    pending = sorted(events, key=lambda e: e.t_s)
     with Writer(out_path, kind=kind, racket=racket, start_time_ns=start_ns, created=created,
                 synthetic=False, extra_session=session, points=points,
-                compression=compression) as writer:
+                racket_properties=racket_properties, compression=compression) as writer:
         for p in plans:
             writer.add_sensor(p.sensor, quantity=p.quantity, unit=p.unit, sample_rate_hz=fs_hz,
                               full_scale=p.full_scale, point=p.point, direction=p.direction)
-        for pid, t_s in sorted(hits, key=lambda h: h[1]):
-            writer.write_event("point", t_s, {"point": pid})
         for first in range(0, n, block):
+            while pending and pending[0].t_s < (first + block) / fs_hz:
+                event = pending.pop(0)
+                writer.write_event(event.topic_name, event.t_s, event.payload)
             for p in plans:
                 writer.write_samples(p.sensor, first, p.values[first:first + block])
+        for event in pending:  # at the very end of the data
+            writer.write_event(event.topic_name, event.t_s, event.payload)
     problems = check(out_path)
     if problems:
         os.replace(out_path, out_path.with_name(out_path.name + ".rejected"))
