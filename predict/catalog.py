@@ -450,9 +450,16 @@ def racket_of_recordings(racket_id: str, recordings: Sequence) -> Racket:
         if props:
             return Racket.from_properties(props, racket_id=racket_id,
                                           source=f"{rec.path}, metadata 'racket'")
-    files = " nor ".join(str(rec.path) for rec in looked) or "no recording"
+    files = [str(rec.path) for rec in looked]
+    if not files:
+        where = ""
+    elif len(files) == 1:
+        where = f", and {files[0]} does not have its properties (a 'racket' metadata record)"
+    else:
+        where = (f", and neither {' nor '.join(files)} has its properties (a 'racket' "
+                 "metadata record)")
     raise RacketError(
-        f"racket {racket_id!r} is not in the catalogue {sorted(CATALOG)}, and neither {files} "
-        "has its properties (a 'racket' metadata record); give them with --racket-file "
-        "R.toml, or import the recordings with --racket-file R.toml")
+        f"racket {racket_id!r} is not in the catalogue {sorted(CATALOG)}{where}; give them "
+        "with --racket-file R.toml" + (", or import the recordings with --racket-file R.toml"
+                                       if files else ""))
 

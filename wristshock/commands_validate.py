@@ -175,6 +175,11 @@ def register_report(subparsers) -> argparse.ArgumentParser:
                         help="the strokes recording of the same racket (repeat, same order)")
     parser.add_argument("--racket", action="append", default=[], metavar="ID",
                         help="racket id of each pair (default: the recording's racket)")
+    parser.add_argument("--racket-file", action="append", default=[], metavar="R.toml",
+                        help="the racket's properties of each pair (TOML; '-' for a pair whose "
+                             "racket is in the catalogue or in its recordings' racket record; "
+                             "default: the catalogue, else the hammer test's or the strokes' "
+                             "racket record)")
     parser.add_argument("--outputs", metavar="DIR", default=None,
                         help="also write DIR/<racket>/model.json, fit.json and sweep.csv")
     parser.set_defaults(func=run_report)
@@ -202,17 +207,18 @@ def run_report(args) -> int:
         raise ValueError(f"-o {output} is a directory; give a file name such as report.html")
     if args.n_boot is not None and args.n_boot < 1:
         raise ValueError(f"--n-boot must be >= 1, got {args.n_boot}")
-    if args.racket:
-        import predict
-
-        for racket_id in args.racket:  # an unknown id fails now, not after the identification
-            if racket_id.upper() not in {key.upper() for key in predict.CATALOG}:
-                raise ValueError(f"--racket {racket_id!r} is not in the catalogue "
-                                 f"{sorted(predict.CATALOG)}; the report compares catalogue "
-                                 "rackets")
+    if args.racket_file and len(args.racket_file) != len(hammers):
+        raise ValueError(f"give one --racket-file per --hammer (or none; '-' for a pair that "
+                         f"needs none): got {len(hammers)} --hammer and {len(args.racket_file)} "
+                         "--racket-file")
     settings = _settings(args)
     racket_ids = args.racket or [None] * len(hammers)
-    jobs = [(r, h, strokes[i] if strokes else None) for i, (r, h) in enumerate(zip(racket_ids, hammers))]
+    # every pair's racket now (the recordings' index only), not after an identification
+    rackets = [_pair_racket(racket_ids[i], h, strokes[i] if strokes else None,
+                            args.racket_file[i] if args.racket_file else None)
+               for i, h in enumerate(hammers)]
+    jobs = [(rackets[i].racket_id, h, strokes[i] if strokes else None, rackets[i])
+            for i, h in enumerate(hammers)]
     analyses = pipeline.analyse_many(jobs, settings, progress=not args.no_progress)
     if args.outputs:
         for analysis in analyses:
@@ -222,6 +228,24 @@ def run_report(args) -> int:
     path = report.write_html(doc, output)
     print(f"wrote {path}")
     return 0
+
+
+def _pair_racket(racket_id, hammer: Path, strokes: Path | None, racket_file):
+    """The racket of a ``--hammer``/``--strokes`` pair: its ``--racket-file``, else the
+    catalogue's, else the racket record of either recording (the error names both)."""
+    import predict
+    import recordings
+    from predict.catalog import racket_of_recordings
+
+    if racket_file not in (None, "-"):
+        racket = predict.Racket.from_toml(racket_file)
+        if racket_id is not None and racket_id.upper() != racket.racket_id.upper():
+            raise ValueError(f"--racket {racket_id!r} differs from the racket_id "
+                             f"{racket.racket_id!r} of --racket-file {racket_file}")
+        return racket
+    hammer_rec = recordings.read(hammer)
+    strokes_rec = recordings.read(strokes) if strokes is not None else None
+    return racket_of_recordings(racket_id or hammer_rec.racket_id, [hammer_rec, strokes_rec])
 
 
 def register_demo(subparsers) -> argparse.ArgumentParser:

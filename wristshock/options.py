@@ -42,12 +42,13 @@ def racket(*, from_recording: bool = False) -> argparse.ArgumentParser:
 
 def racket_of(args: argparse.Namespace, rec=None):
     """The racket that ``racket()``'s options name: ``--racket-file``, else ``--racket``, else
-    the recording's own (``rec``)."""
+    the recording's own (``rec``): the catalogue's, else the recording's racket record."""
     import predict
+    from predict.catalog import racket_of_recordings
 
     if args.racket_file:
         return predict.Racket.from_toml(args.racket_file)
-    return predict.Racket.from_catalog(args.racket or rec.racket_id)
+    return racket_of_recordings(args.racket or rec.racket_id, [rec])
 
 
 def model_file() -> argparse.ArgumentParser:

@@ -173,19 +173,12 @@ def _read(path: Path, role: str, inputs: dict):
     return rec, RecordingInfo.of(rec, role)
 
 
-def _racket(racket_id: str, rec) -> Racket:
-    """The catalogue racket, else the one the recording describes."""
-    import predict
+def _racket(racket_id: str, hammer_rec, strokes_rec=None) -> Racket:
+    """The catalogue racket, else the one either recording of the pair describes (its
+    ``racket`` record); the error names the files looked in."""
+    from predict.catalog import racket_of_recordings
 
-    try:
-        return predict.Racket.from_catalog(racket_id)
-    except ValueError:
-        props = getattr(rec, "racket_properties", None)
-        if not props:
-            raise PipelineError(
-                f"racket {racket_id!r} is not in the catalogue and {rec.path} has no racket "
-                "properties; give them in the recording's 'racket' metadata") from None
-        return predict.Racket.from_properties(props, racket_id=racket_id)
+    return racket_of_recordings(racket_id, [hammer_rec, strokes_rec])
 
 
 # ------------------------------------------------------------------------------ identification
@@ -358,8 +351,13 @@ class _Steps:
 
 
 def analyse(racket_id: str | None, hammer: str | os.PathLike, strokes: str | os.PathLike | None = None,
-            *, settings: Settings | None = None, progress: bool = False) -> Analysis:
+            *, settings: Settings | None = None, progress: bool = False,
+            racket: Racket | None = None) -> Analysis:
     """Every step for one racket (``racket_id`` None: the hammer recording's racket).
+
+    ``racket`` (a ``predict.Racket``, from ``--racket-file``) gives the racket's properties
+    and id; without it they come from the catalogue, else from the ``racket`` record of the
+    hammer test or of the strokes.
 
     Warnings of the steps (a fit at the edge of its grid, an implausible modal constant...)
     are not lost and not fatal: each distinct one is kept in the result's ``notes``, which
@@ -369,7 +367,7 @@ def analyse(racket_id: str | None, hammer: str | os.PathLike, strokes: str | os.
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         analysis = _analyse(racket_id, Path(hammer), None if strokes is None else Path(strokes),
-                            settings, progress)
+                            settings, progress, racket)
     notes = tuple(dict.fromkeys(f"{analysis.racket}: {w.category.__name__}: {w.message}"
                                 for w in caught))
     if progress:
@@ -386,30 +384,35 @@ def _print_notes(notes: Sequence[str]) -> None:
 
 
 def _analyse(racket_id: str | None, hammer: Path, strokes: Path | None, settings: Settings,
-             progress: bool) -> Analysis:
+             progress: bool, racket: Racket | None = None) -> Analysis:
     import predict
     from predict.validation import extract_strokes
     from wristshock import figures
     from wristshock.report_sections import racket_sections
 
+    if racket is not None:
+        racket_id = racket.racket_id
     steps = _Steps(racket_id or hammer.stem, progress)
     try:
         inputs: dict = {}
         steps.start("identifying")
         hammer_rec, hammer_info = _read(hammer, "hammer test", inputs)
         racket_id = racket_id or hammer_rec.racket_id
-        ident_result = _identify(hammer_rec, settings)
-        model = ident_result.model
-        racket = _racket(racket_id, hammer_rec)
-        steps.done("ident")
         infos, fits, compared = [hammer_info], None, None
+        strokes_rec = None
         if strokes is not None:
-            steps.start("fitting")
+            # read now (the index only): the racket may be described by the strokes alone
             strokes_rec, strokes_info = _read(strokes, "strokes", inputs)
             infos.append(strokes_info)
             if strokes_rec.racket_id and strokes_rec.racket_id != racket_id:
                 raise PipelineError(f"{strokes}: strokes of racket {strokes_rec.racket_id!r}, "
                                     f"the hammer test {hammer} is of {racket_id!r}")
+        racket = racket if racket is not None else _racket(racket_id, hammer_rec, strokes_rec)
+        ident_result = _identify(hammer_rec, settings)
+        model = ident_result.model
+        steps.done("ident")
+        if strokes is not None:
+            steps.start("fitting")
             stroke_set = extract_strokes(strokes_rec)
             fits = _fit(stroke_set, strokes_rec, racket, model, settings)
             steps.done("fit")
@@ -450,13 +453,15 @@ def _analyse(racket_id: str | None, hammer: Path, strokes: Path | None, settings
 
 # ------------------------------------------------------------------------------ several rackets
 def _run_one(job: tuple) -> Analysis:
-    racket_id, hammer, strokes, settings, progress = job
-    return analyse(racket_id, hammer, strokes, settings=settings, progress=progress)
+    racket_id, hammer, strokes, settings, progress, racket = job
+    return analyse(racket_id, hammer, strokes, settings=settings, progress=progress,
+                   racket=racket)
 
 
 def analyse_many(jobs: Sequence[tuple], settings: Settings | None = None,
                  progress: bool = False) -> list[Analysis]:
-    """``analyse`` for each ``(racket_id, hammer, strokes)``, in parallel when cores allow.
+    """``analyse`` for each ``(racket_id, hammer, strokes)`` or ``(racket_id, hammer, strokes,
+    racket)`` (``racket`` a ``predict.Racket`` or None), in parallel when cores allow.
 
     Results come back in the order of ``jobs``. With ``settings.jobs`` None the number of
     worker processes is min(len(jobs), cores); 1 runs in this process. ``progress``: a bar
@@ -470,7 +475,8 @@ def analyse_many(jobs: Sequence[tuple], settings: Settings | None = None,
     serial = n_workers <= 1 or len(jobs) <= 1
     # In worker processes a step bar would interleave with the others': the rackets' bar
     # (here) says how far the run is, and the notes are printed here as each racket ends.
-    work = [(r, h, s, settings, progress and serial) for r, h, s in jobs]
+    work = [(r, h, s, settings, progress and serial, rest[0] if rest else None)
+            for r, h, s, *rest in jobs]
     bar = tqdm(total=len(work), desc="rackets", unit="racket", file=sys.stderr,
                disable=not progress)
     try:
