@@ -431,9 +431,9 @@ def racket_of_recordings(racket_id: str, recordings: Sequence) -> Racket:
     """The racket ``racket_id`` of a session's recordings (a hammer test and its strokes).
 
     The catalogue's racket of that id, else the properties of the first recording in
-    ``recordings`` (objects with ``path`` and ``racket_properties``, as ``recordings.read``
-    returns; None entries are skipped) that has a ``racket`` record; the same checks as a
-    TOML file's (:meth:`Racket.from_properties`).
+    ``recordings`` (objects with ``path``, ``racket_id`` and ``racket_properties``, as
+    ``recordings.read`` returns; None entries are skipped) of that racket that has a
+    ``racket`` record; the same checks as a TOML file's (:meth:`Racket.from_properties`).
 
     Raises
     ------
@@ -447,6 +447,9 @@ def racket_of_recordings(racket_id: str, recordings: Sequence) -> Racket:
     looked = [rec for rec in recordings if rec is not None]
     for rec in looked:
         props = getattr(rec, "racket_properties", None)
+        rec_id = getattr(rec, "racket_id", None)
+        if rec_id and str(rec_id).upper() != str(racket_id).upper():
+            continue  # another racket's properties (a recording named with --racket X)
         if props:
             return Racket.from_properties(props, racket_id=racket_id,
                                           source=f"{rec.path}, metadata 'racket'")

@@ -211,14 +211,19 @@ def run_report(args) -> int:
         raise ValueError(f"give one --racket-file per --hammer (or none; '-' for a pair that "
                          f"needs none): got {len(hammers)} --hammer and {len(args.racket_file)} "
                          "--racket-file")
+    import predict
+
     settings = _settings(args)
     racket_ids = args.racket or [None] * len(hammers)
-    # every pair's racket now (the recordings' index only), not after an identification
-    rackets = [_pair_racket(racket_ids[i], h, strokes[i] if strokes else None,
-                            args.racket_file[i] if args.racket_file else None)
-               for i, h in enumerate(hammers)]
-    jobs = [(rackets[i].racket_id, h, strokes[i] if strokes else None, rackets[i])
-            for i, h in enumerate(hammers)]
+    # every pair's racket now (the recordings' index only), not after an identification; a
+    # catalogue racket goes by its id, a described one with its properties
+    jobs = []
+    for i, h in enumerate(hammers):
+        s = strokes[i] if strokes else None
+        racket = _pair_racket(racket_ids[i], h, s,
+                              args.racket_file[i] if args.racket_file else None)
+        in_catalogue = predict.CATALOG.get(racket.racket_id) is racket
+        jobs.append((racket_ids[i], h, s) if in_catalogue else (racket.racket_id, h, s, racket))
     analyses = pipeline.analyse_many(jobs, settings, progress=not args.no_progress)
     if args.outputs:
         for analysis in analyses:
@@ -243,9 +248,17 @@ def _pair_racket(racket_id, hammer: Path, strokes: Path | None, racket_file):
             raise ValueError(f"--racket {racket_id!r} differs from the racket_id "
                              f"{racket.racket_id!r} of --racket-file {racket_file}")
         return racket
+    if racket_id is not None and racket_id.upper() in {k.upper() for k in predict.CATALOG}:
+        return predict.Racket.from_catalog(racket_id)
     hammer_rec = recordings.read(hammer)
     strokes_rec = recordings.read(strokes) if strokes is not None else None
-    return racket_of_recordings(racket_id or hammer_rec.racket_id, [hammer_rec, strokes_rec])
+    try:
+        return racket_of_recordings(racket_id or hammer_rec.racket_id, [hammer_rec, strokes_rec])
+    except predict.RacketError as exc:
+        message = str(exc)
+        if racket_id is not None and message.startswith("racket "):
+            message = "--" + message  # the id the user gave: "--racket 'X' is not in ..."
+        raise predict.RacketError(message) from None
 
 
 def register_demo(subparsers) -> argparse.ArgumentParser:
