@@ -7,11 +7,20 @@ multiplier under the key ``hand_held_multiplier`` (the file format's name for th
 
 from __future__ import annotations
 
-#: the predictor's methods: the paper's equation 2 as written, and the exact modal convolution
-METHODS = ("kawazoe", "convolution")
-#: the method of ``predict_stroke``, ``predict`` and ``sweep`` when none is given
-PREDICT_METHOD = "kawazoe"
-#: the method the damping multipliers are fitted for (``fit-damping``, the demo, the report)
+#: the modal methods (``predict.predict_strokes``): the paper's equation 2 as written, and the
+#: exact modal convolution
+MODAL_METHODS = ("kawazoe", "convolution")
+#: the predictor's methods: the modal ones, and the convolution with the hand-arm transmissions
+#: identified from strokes (``predict.Predictor``)
+METHODS = (*MODAL_METHODS, "handarm")
+#: the method that validates best (held-out, README "Which method"): the default wherever a
+#: fit with hand-arm models is given (``predict --fit``, ``sweep --fit``, the report)
+PREDICT_METHOD = "handarm"
+#: the default without hand-arm models (a racket with no strokes measured), and the method of
+#: ``predict_stroke``: the best of the modal methods held out (README "Which method")
+MODAL_METHOD = "convolution"
+#: the modal method the damping multipliers are fitted for (``fit-damping``, the demo, the
+#: report); the fit then identifies the hand-arm models on top of it
 FIT_METHOD = "convolution"
 
 #: the arm's equivalent mass at the grip axis, kg (Kawazoe's reduced-mass figures)
@@ -30,3 +39,11 @@ WRIST_PHASE_DEG = 0.0
 #: the predictor's clock: sample rate and window length of a predicted stroke
 FS_HZ = 51200.0
 N_SAMPLES = 2048
+#: the window of a ``handarm`` prediction when none is given, s (the measured strokes' 100 ms
+#: after the impact: the hand and the arm ring longer than the racket's modes)
+HANDARM_WINDOW_S = 0.105
+
+
+def default_method(has_hand_arm: bool) -> str:
+    """The default method: ``PREDICT_METHOD`` with hand-arm models, else ``MODAL_METHOD``."""
+    return PREDICT_METHOD if has_hand_arm else MODAL_METHOD

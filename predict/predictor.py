@@ -1,7 +1,9 @@
 """The predictor as one object: a racket, its modal model, a method and the model's knobs.
 
-``Predictor(racket, model, method=..., knobs=Knobs(...))`` answers ``.predict(speed_m_s, x_mm,
-y_mm, t_s)`` with the grip and wrist accelerations of many strokes at once, and
+``Predictor(racket, model, method=..., knobs=Knobs(...), hand_arm=...)`` answers
+``.predict(speed_m_s, x_mm, y_mm, t_s)`` with the grip and wrist accelerations of many strokes
+at once (``.signals(...)``: every signal it has, the elbow too where a hand-arm model has
+one), and
 ``.covers(x_mm, y_mm)`` says where it can answer (on the face and inside the area the hammer
 test measured). ``.with_knobs(...)`` gives the same predictor with other knobs; copies share
 one cache of the model's face interpolation, which is slow to set up and the same for every
@@ -18,6 +20,16 @@ Knobs (defaults in ``predict.defaults``)
   ``g (cos(phi) y + sin(phi) H[y])``, y the model's wrist waveform and H[y] its quadrature
   in ``wrist_phase_band_hz`` (``predict.filters.phase_rotate``; None: of the whole signal).
   The paper's model has g = 1 and phi = 0; a fit to measured strokes may free both.
+
+Methods (``predict.defaults.METHODS``)
+--------------------------------------
+- ``kawazoe``: the paper's equation 2 as written (the wrist with its damping multiplied);
+- ``convolution``: each mode driven by the force pulse exactly, the wrist as in the paper;
+- ``handarm``: the convolution predictor for the racket, and the grip, wrist and elbow as the
+  hand-arm transmissions identified from a session's strokes (``predict.handarm``) applied to
+  its predicted excitation. It needs ``hand_arm``; it is the method that validates best
+  (README, "Which method"), so it is the default wherever a fit with hand-arm models is
+  given, and ``convolution`` is the default without one.
 
 Notes
 -----
@@ -37,6 +49,7 @@ from ident.model import ModalModel
 from predict import defaults
 from predict.catalog import Racket
 from predict.filters import phase_rotate
+from predict.handarm import HandArm, excitation
 from predict.shock import FaceModes
 from predict.stroke import StrokeBatch, predict_strokes, time_axis
 
@@ -126,11 +139,13 @@ class Predictor:
         A ``predict.Racket`` or a catalogue id.
     model : ident.ModalModel
         Needs the row of the grip accelerometer ``response`` with its driving point.
-    method : str
-        ``"kawazoe"`` (the paper's equation 2) or ``"convolution"`` (each mode driven by the
-        force pulse exactly); default ``predict.defaults.PREDICT_METHOD``.
+    method : str or None
+        ``"kawazoe"``, ``"convolution"`` or ``"handarm"`` (module notes); None: ``handarm``
+        with a ``hand_arm``, else ``convolution`` (``predict.defaults.default_method``).
     knobs : Knobs
         The model's knobs (module notes).
+    hand_arm : predict.HandArm, optional
+        The hand-arm transmissions of the ``handarm`` method.
     response : str
         The grip accelerometer's point in the model.
     options
@@ -138,16 +153,24 @@ class Predictor:
     """
 
     def __init__(self, racket: Racket | str, model: ModalModel, *,
-                 method: str = defaults.PREDICT_METHOD, knobs: Knobs | None = None,
-                 response: str = "G", _faces: _FaceCache | None = None, **options):
+                 method: str | None = None, knobs: Knobs | None = None,
+                 hand_arm: HandArm | None = None, response: str = "G",
+                 _faces: _FaceCache | None = None, **options):
+        if method is None:
+            method = defaults.default_method(hand_arm is not None)
         if method not in defaults.METHODS:
             raise ValueError(f"method must be one of {defaults.METHODS}, got {method!r}")
+        if method == "handarm" and hand_arm is None:
+            raise ValueError("the handarm method needs hand-arm models (hand_arm=...): they "
+                             "come with a fit to measured strokes (FIT.json from "
+                             "`wristshock fit-damping`, or FitResult.hand_arm)")
         if isinstance(racket, str):
             racket = Racket.from_catalog(racket)
         self.racket = racket
         self.model = model
         self.method = method
         self.knobs = Knobs() if knobs is None else knobs
+        self.hand_arm = hand_arm
         self.response = response
         self.options = dict(options)
         fresh = _faces is None
@@ -163,8 +186,9 @@ class Predictor:
         return state
 
     def __repr__(self) -> str:
+        hand_arm = "" if self.hand_arm is None else f", hand_arm={self.hand_arm.signals}"
         return (f"Predictor({self.racket.racket_id!r}, method={self.method!r}, "
-                f"knobs={self.knobs!r})")
+                f"knobs={self.knobs!r}{hand_arm})")
 
     # ---------------------------------------------------------------- derived values
     @property
@@ -182,6 +206,19 @@ class Predictor:
         """The modal model with the frequency scale applied (the racket as held)."""
         return scaled_model(self.model, self.knobs.frequency_scale)
 
+    @property
+    def modal_method(self) -> str:
+        """The method of the racket's modal response (``handarm`` rests on ``convolution``)."""
+        return "convolution" if self.method == "handarm" else self.method
+
+    @property
+    def signal_names(self) -> tuple:
+        """The signals ``.signals`` answers with: grip and wrist, and the elbow where the
+        hand-arm model has one."""
+        extra = () if self.method != "handarm" else tuple(
+            s for s in self.hand_arm.signals if s not in ("grip", "wrist"))
+        return ("grip", "wrist", *extra)
+
     # ---------------------------------------------------------------- copies
     def with_knobs(self, **changes) -> Predictor:
         """The same predictor with some knobs changed (names of ``Knobs``)."""
@@ -190,12 +227,22 @@ class Predictor:
             raise TypeError(f"unknown knobs {sorted(unknown)}; known: "
                             f"{[f.name for f in dataclasses.fields(Knobs)]}")
         knobs = dataclasses.replace(self.knobs, **changes)
-        return Predictor(self.racket, self.model, method=self.method, knobs=knobs,
-                         response=self.response, _faces=self._faces, **self.options)
+        return self._copy(self.method, knobs, self.hand_arm)
 
     def with_method(self, method: str) -> Predictor:
-        """The same predictor with another method (same knobs, same face cache)."""
-        return Predictor(self.racket, self.model, method=method, knobs=self.knobs,
+        """The same predictor with another method (same knobs, hand-arm models and face
+        cache)."""
+        return self._copy(method, self.knobs, self.hand_arm)
+
+    def with_hand_arm(self, hand_arm: HandArm | None, method: str | None = None) -> Predictor:
+        """The same predictor with these hand-arm models, by default with the ``handarm``
+        method (None: without them, and with its modal method)."""
+        if method is None:
+            method = "handarm" if hand_arm is not None else self.modal_method
+        return self._copy(method, self.knobs, hand_arm)
+
+    def _copy(self, method: str, knobs: Knobs, hand_arm) -> Predictor:
+        return Predictor(self.racket, self.model, method=method, knobs=knobs, hand_arm=hand_arm,
                          response=self.response, _faces=self._faces, **self.options)
 
     # ---------------------------------------------------------------- answers
@@ -215,31 +262,52 @@ class Predictor:
             # the racket/model mismatch was said once, when the predictor was made
             warnings.filterwarnings("ignore", message="the modal model is of racket")
             return predict_strokes(self.racket, self.held_model, speed_m_s, x_mm, y_mm,
-                                   method=self.method, t_s=t_s, response=self.response,
+                                   method=self.modal_method, t_s=t_s, response=self.response,
                                    faces=self._faces.at(knobs.frequency_scale),
                                    **knobs.stroke_options(), **self.options)
 
-    def predict(self, speed_m_s, x_mm, y_mm, t_s=None, *,
-                fs_hz: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Grip and wrist acceleration (m/s^2), arrays of shape (n_strokes, t_s.size), the
-        wrist with its gain and phase (module notes). ``fs_hz`` is the rate of ``t_s`` for
-        the phase's filter (default: from the spacing of ``t_s``)."""
+    def default_clock(self) -> tuple[np.ndarray, float]:
+        """The time axis and rate of a prediction when none is given: ``defaults.FS_HZ`` and
+        ``N_SAMPLES`` (40 ms), and with the ``handarm`` method ``HANDARM_WINDOW_S`` (the hand
+        and arm ring for tens of milliseconds, longer than the racket's modes)."""
+        n = defaults.N_SAMPLES
+        if self.method == "handarm":
+            n = max(n, int(np.ceil(defaults.HANDARM_WINDOW_S * defaults.FS_HZ)))
+        return time_axis(defaults.FS_HZ, n), defaults.FS_HZ
+
+    def signals(self, speed_m_s, x_mm, y_mm, t_s=None, *,
+                fs_hz: float | None = None) -> dict:
+        """Every signal the predictor has (``signal_names``: name -> (n_strokes, t_s.size)
+        array, m/s^2): the modal grip and the wrist with its gain and phase, or with the
+        ``handarm`` method the hand-arm models' signals (the modal grip where the model has
+        no grip). ``fs_hz`` is the rate of ``t_s`` (default: from its spacing)."""
         if t_s is None:
-            t_s = time_axis(defaults.FS_HZ, defaults.N_SAMPLES)
-            fs_hz = defaults.FS_HZ if fs_hz is None else fs_hz
+            t_s, fs_hz = self.default_clock()
         t_s = np.asarray(t_s, float)
+        if fs_hz is None:
+            fs_hz = 1.0 / float(t_s[1] - t_s[0])
         result = self.batch(speed_m_s, x_mm, y_mm, t_s)
         grip = np.asarray(result.grip_m_s2, float)
+        if self.method == "handarm":
+            out = {"grip": grip}
+            out.update(self.hand_arm.respond(excitation(result, self.racket.cg_from_butt_mm),
+                                             fs_hz))
+            return {name: out[name] for name in self.signal_names}
         wrist = np.asarray(result.wrist_m_s2, float)
         knobs = self.knobs
         if knobs.wrist_phase_deg != 0.0:
-            if fs_hz is None:
-                fs_hz = 1.0 / float(t_s[1] - t_s[0])
             wrist = phase_rotate(wrist, knobs.wrist_phase_deg, fs_hz, knobs.wrist_phase_band_hz)
-        return grip, wrist * knobs.wrist_gain
+        return {"grip": grip, "wrist": wrist * knobs.wrist_gain}
+
+    def predict(self, speed_m_s, x_mm, y_mm, t_s=None, *,
+                fs_hz: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Grip and wrist acceleration (m/s^2), arrays of shape (n_strokes, t_s.size)
+        (``signals``, its grip and wrist)."""
+        out = self.signals(speed_m_s, x_mm, y_mm, t_s, fs_hz=fs_hz)
+        return out["grip"], out["wrist"]
 
     def wrist_pp_m_s2(self, speed_m_s, x_mm, y_mm=0.0) -> np.ndarray:
         """Peak-to-peak of the predicted wrist (m/s^2, gain and phase included) on the
-        default clock, one value a stroke: the paper's comfort measure."""
+        default clock (``default_clock``), one value a stroke: the paper's comfort measure."""
         _, wrist = self.predict(speed_m_s, x_mm, y_mm)
         return np.ptp(wrist, axis=1)

@@ -48,7 +48,7 @@ from scipy.interpolate import LinearNDInterpolator
 from scipy.spatial import cKDTree
 
 from ident.model import ModalModel, ModelError
-from predict.defaults import METHODS
+from predict.defaults import MODAL_METHODS as METHODS
 from predict.impact import half_sine_spectrum
 
 _CHUNK = 64  # strokes per block: keeps the (block x samples) arrays in cache

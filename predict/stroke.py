@@ -185,7 +185,7 @@ def _check_sampling(t_s: np.ndarray, f_hz: np.ndarray) -> None:
 
 
 def predict_strokes(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm=0.0, *,
-                    arm_mass_kg: float = DEFAULT_ARM_MASS_KG, method: str = defaults.PREDICT_METHOD,
+                    arm_mass_kg: float = DEFAULT_ARM_MASS_KG, method: str = defaults.MODAL_METHOD,
                     hand_multiplier: float = DEFAULT_HAND_MULTIPLIER,
                     wrist_multiplier: float = DEFAULT_WRIST_MULTIPLIER, ball: Ball = Ball(),
                     t_s=None, fs_hz: float = DEFAULT_FS_HZ, n_samples: int = DEFAULT_N_SAMPLES,
@@ -203,7 +203,8 @@ def predict_strokes(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm=0.0
         face (mm); broadcast together to n strokes.
     arm_mass_kg : float
         Equivalent arm mass at the grip axis (0 for a free racket).
-    method : ``"kawazoe"`` (equation 2) or ``"convolution"`` (exact modal response)
+    method : ``"kawazoe"`` (equation 2) or ``"convolution"`` (exact modal response; the
+        default, ``predict.defaults.MODAL_METHOD``: it validates better, README "Which method")
     hand_multiplier, wrist_multiplier : float
         ``zeta' = hand_multiplier * zeta`` at the grip, ``zeta'' = wrist_multiplier * zeta'``
         at the wrist.
@@ -256,7 +257,7 @@ def predict_strokes(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm=0.0
 
 def predict_stroke(racket: Racket, model: ModalModel, speed_m_s: float, x_mm: float,
                    y_mm: float = 0.0, *, arm_mass_kg: float = DEFAULT_ARM_MASS_KG,
-                   method: str = defaults.PREDICT_METHOD, hand_multiplier: float = DEFAULT_HAND_MULTIPLIER,
+                   method: str = defaults.MODAL_METHOD, hand_multiplier: float = DEFAULT_HAND_MULTIPLIER,
                    wrist_multiplier: float = DEFAULT_WRIST_MULTIPLIER, **options) -> Stroke:
     """Predict one stroke (see :func:`predict_strokes` for the parameters and ``options``)."""
     for name, value in (("speed_m_s", speed_m_s), ("x_mm", x_mm), ("y_mm", y_mm)):

@@ -78,7 +78,7 @@ class Settings:
     band_hz: tuple | None = None
     max_order: int | None = None
     fit_method: str = defaults.FIT_METHOD
-    methods: tuple = defaults.METHODS
+    methods: tuple = defaults.MODAL_METHODS
     arm_mass_kg: float = defaults.ARM_MASS_KG
     hand_multiplier: float = defaults.HAND_MULTIPLIER
     wrist_multiplier: float = defaults.WRIST_MULTIPLIER
@@ -203,7 +203,7 @@ def _predictor(racket, model, fits: dict | None, method: str, settings: Settings
 
     fit = (fits or {}).get(method)
     if fit is not None:
-        return fit.predictor()
+        return fit.predictor(hand_arm=False)
     return predict.Predictor(racket, model, method=method, knobs=settings.default_knobs)
 
 
@@ -253,7 +253,7 @@ def _comparison(strokes, fits: dict, racket, model, settings: Settings):
     predictions = {}
     frames = []
     for method in [m for m in settings.methods if m in fits]:
-        fitted = fits[method].predictor()
+        fitted = fits[method].predictor(hand_arm=False)
         variants = {"default": fitted.with_knobs(**vars(settings.default_knobs)),
                     "fitted": fitted}
         for variant, predictor in variants.items():

@@ -27,7 +27,7 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
-from predict.defaults import METHODS
+from predict.defaults import MODAL_METHODS as METHODS
 from predict.validation.strokes import StrokeError, StrokeSet
 
 
@@ -66,6 +66,20 @@ def predict_for(strokes: StrokeSet, predictor) -> tuple[np.ndarray, np.ndarray]:
 
 
 # ------------------------------------------------------------------ alignment
+def signals_for(strokes: StrokeSet, predictor) -> dict:
+    """Every predicted signal (``predictor.signals``: grip, wrist and, where the predictor has
+    one, elbow) for every stroke of ``strokes``, on its ``t_s`` axis."""
+    table = strokes.table
+    out = predictor.signals(table["speed_m_s"].to_numpy(float), table["x_mm"].to_numpy(float),
+                            table["y_mm"].to_numpy(float), strokes.t_s, fs_hz=strokes.fs_hz)
+    expected = (strokes.n_strokes, strokes.t_s.size)
+    for name, value in out.items():
+        if np.shape(value) != expected:
+            raise StrokeError(f"the predictor's {name} must have shape {expected}, got "
+                              f"{np.shape(value)}")
+    return {name: np.asarray(value, float) for name, value in out.items()}
+
+
 def align_to_prediction(strokes: StrokeSet, predicted_grip_m_s2: np.ndarray, *,
                         max_shift_s: float | None = None) -> StrokeSet:
     """Impact times refined by cross-correlating the measured grip with the predicted one.

@@ -38,7 +38,7 @@ import pandas as pd
 from scipy.stats import spearmanr
 from tqdm import tqdm
 
-from predict.validation.compare import predict_for, reject_uncovered, waveform_metrics
+from predict.validation.compare import reject_uncovered, signals_for, waveform_metrics
 from predict.validation.fit import MultiplierFit
 from predict.validation.handarm import HandArm
 from predict.validation.options import FitError, FitOptions, ValidationOptions
@@ -64,17 +64,15 @@ def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int):
     base = predictor.with_method("convolution" if method == "handarm" else method)
     options = FitOptions(n_boot=n_boot, fit_hand_arm=method == "handarm")
     fit = MultiplierFit(options).fit(strokes, base)
-    return fit.predictor(), fit.hand_arm
+    return fit.predictor(hand_arm=False), fit.hand_arm
 
 
 def predictions(strokes: StrokeSet, predictor, hand_arm: HandArm | None) -> dict:
-    """Signal name -> predicted windows for every stroke of ``strokes``: the predictor's grip
-    and wrist, replaced by the hand-arm models' where there are any."""
-    grip, wrist = predict_for(strokes, predictor)
-    out = {"grip": grip, "wrist": wrist}
+    """Signal name -> predicted windows for every stroke of ``strokes``: the predictor's
+    signals, with the ``handarm`` method where ``hand_arm`` is given."""
     if hand_arm is not None:
-        out.update(hand_arm.predict(strokes, predictor))
-    return out
+        predictor = predictor.with_hand_arm(hand_arm)
+    return signals_for(strokes, predictor)
 
 
 def _scores(strokes: StrokeSet, predicted: dict) -> pd.DataFrame:

@@ -111,6 +111,7 @@ class FitResult:
     # --------------------------------------------------------------- derived values
     @property
     def method(self) -> str:
+        """The modal method the multipliers were fitted for (FIT.json ``method``)."""
         return str(getattr(self.base, "method", ""))
 
     @property
@@ -135,9 +136,14 @@ class FitResult:
         values = {knob: getattr(self, knob).value for knob in KNOB_OF.values()}
         return Knobs(**values, wrist_phase_band_hz=self.band_hz)
 
-    def predictor(self):
-        """The fitted predictor: the one the fit was made for, at the fitted knobs."""
-        return self.base.with_knobs(**vars(self.knobs()))
+    def predictor(self, hand_arm: bool = True):
+        """The fitted predictor: the one the fit was made for, at the fitted knobs, and with
+        the ``handarm`` method when the fit has hand-arm models (``hand_arm`` False: the modal
+        predictor the multipliers were fitted for)."""
+        modal = self.base.with_knobs(**vars(self.knobs()))
+        if hand_arm and self.hand_arm is not None:
+            return modal.with_hand_arm(self.hand_arm)
+        return modal
 
     def with_hand_arm(self, hand_arm) -> FitResult:
         """The same fit with the hand-arm transmissions identified on its strokes."""
@@ -206,20 +212,22 @@ def read_fit(path) -> dict:
 
 
 def fitted_predictor(data: dict, base, *, where: str = "FIT.json"):
-    """The predictor a FIT.json describes, for ``base`` (a ``predict.Predictor`` of the same
-    racket and method), and its hand-arm models (None in version 1 or when none were fitted).
-    A fit of another racket or method is refused: its knobs mean nothing for this one."""
-    from predict.validation.handarm import HandArm
+    """The modal predictor a FIT.json describes, for ``base`` (a ``predict.Predictor`` of the
+    same racket and modal method), and its hand-arm models (None in version 1 or when none were
+    fitted; ``predictor.with_hand_arm(models)`` is then the ``handarm`` predictor). A fit of
+    another racket or method is refused: its knobs mean nothing for this one."""
+    from predict.handarm import HandArm
 
     racket = str(data.get("racket", ""))
     if racket and racket.upper() != base.racket.racket_id.upper():
         raise FitError(f"{where}: the fit is of racket {racket!r}, the predictor's is "
                        f"{base.racket.racket_id!r}")
-    if data.get("method") and data["method"] != base.method:
+    if data.get("method") and data["method"] != base.modal_method:
         raise FitError(f"{where}: the fit is for the {data['method']!r} method, the predictor "
                        f"uses {base.method!r}")
     band = (data.get("settings") or {}).get("band_hz")
     knobs = {knob: float(data[key]["value"]) for key, knob in KNOB_OF.items()}
-    predictor = base.with_knobs(**knobs, wrist_phase_band_hz=None if band is None else tuple(band))
+    predictor = base.with_hand_arm(None).with_knobs(
+        **knobs, wrist_phase_band_hz=None if band is None else tuple(band))
     hand_arm = data.get("hand_arm")
     return predictor, None if not hand_arm else HandArm.from_dict(hand_arm, where=where)

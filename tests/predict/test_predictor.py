@@ -58,10 +58,12 @@ def test_predict_is_predict_strokes_at_the_knobs(model):
 
 
 def test_copies_share_the_face_cache_and_keep_the_rest(model):
-    p = predict.Predictor("TSL", model)
+    p = predict.Predictor("TSL", model, method="kawazoe")
     q = p.with_knobs(hand_multiplier=3.0).with_method("convolution")
     assert q._faces is p._faces
-    assert (q.method, p.method) == ("convolution", defaults.PREDICT_METHOD)
+    assert (q.method, p.method) == ("convolution", "kawazoe")
+    # without hand-arm models the default is the modal method, with them the hand-arm one
+    assert predict.Predictor("TSL", model).method == defaults.MODAL_METHOD
     assert (q.knobs.hand_multiplier, p.knobs.hand_multiplier) == (3.0, defaults.HAND_MULTIPLIER)
     assert q.covers(np.array([500.0, 100.0]), np.array([0.0, 0.0])).tolist() == [True, False]
     # a pickled predictor (to worker processes) rebuilds its cache and answers the same
@@ -104,3 +106,58 @@ def test_wrist_phase_keeps_half_turns_and_changes_the_shape(model):
     np.testing.assert_allclose(pp[360.0], plain, rtol=1e-9)
     rel = pp[-72.0] / plain - 1
     assert np.all(np.abs(rel) > 1e-3) and np.all(np.abs(rel) < 0.5), rel
+
+
+def _one_pole_pair(output: str, f_hz: float, zeta: float, residue_on: str, gain: float):
+    """A transmission with one pole pair driven by one input only: H(s) = 2 Re(r/(s - p))."""
+    from predict.handarm import INPUTS
+    from predict.transmission import Transmission
+
+    w = 2 * np.pi * f_hz
+    p = complex(-zeta * w, w * np.sqrt(1 - zeta ** 2))
+    residues = np.zeros((len(INPUTS), 2), complex)
+    k = INPUTS.index(residue_on)
+    residues[k] = [gain * 1j, -gain * 1j]  # conjugate pair
+    return Transmission(inputs=INPUTS, output=output, poles_rad_s=np.array([p, p.conjugate()]),
+                        residues=residues, direct=np.zeros(len(INPUTS)), band_hz=(5.0, 600.0),
+                        quality={})
+
+
+def test_handarm_method_is_the_transmission_applied_to_the_predicted_force(model):
+    """The handarm wrist is the linear system's response to the predicted contact force: a
+    known pole pair driven by the force gives back scipy's simulation of it; the elbow comes
+    along, the grip stays the modal one when the model has none."""
+    from scipy import signal
+
+    from predict.handarm import HandArm
+
+    wrist = _one_pole_pair("wrist_m_s2", 40.0, 0.2, "force_n", 3.0)
+    elbow = _one_pole_pair("elbow_m_s2", 25.0, 0.3, "moment_n_m", -5.0)
+    arm = HandArm({"wrist": wrist, "elbow": elbow})
+    modal = predict.Predictor("TSL", model, method="convolution")
+    p = modal.with_hand_arm(arm)
+    assert p.method == "handarm" and p.signal_names == ("grip", "wrist", "elbow")
+    t_s = np.arange(-100, 4000) / 25600.0
+    out = p.signals(28.0, 520.0, 10.0, t_s)
+    batch = modal.batch(28.0, 520.0, 10.0, t_s)
+    np.testing.assert_array_equal(out["grip"], batch.grip_m_s2)
+    w = 2 * np.pi * 40.0
+    pole = complex(-0.2 * w, w * np.sqrt(1 - 0.04))
+    # 2 Re(r / (s - p)) = (2 Re(r) s - 2 Re(r p*)) / (s^2 - 2 Re(p) s + |p|^2), Re(r) = 0
+    num = [-2 * (3j * pole.conjugate()).real]
+    den = [1.0, -2 * pole.real, abs(pole) ** 2]
+    # (the force is zero before the contact, so the system starts at rest at t_s[0])
+    _, expected, _ = signal.lsim(signal.lti(num, den), batch.force_n[0], t_s - t_s[0])
+    peak = np.max(np.abs(expected))
+    np.testing.assert_allclose(out["wrist"][0], expected, atol=2e-3 * peak,
+                               err_msg=f"peak {peak:.4g} m/s^2")
+    assert np.max(np.abs(out["elbow"])) > 0
+    # the default clock of the handarm method holds the arm's slow ringing: 105 ms
+    t_default, fs = p.default_clock()
+    assert abs(t_default[-1] - t_default[0] - defaults.HANDARM_WINDOW_S) < 2 / fs, t_default[-1]
+    # copies keep the models; pickles answer the same; without models the method is refused
+    q = pickle.loads(pickle.dumps(p.with_knobs(hand_multiplier=3.0)))
+    assert q.hand_arm is arm or q.hand_arm.signals == arm.signals
+    assert p.with_hand_arm(None).method == "convolution"
+    with pytest.raises(ValueError, match="hand-arm models"):
+        predict.Predictor("TSL", model, method="handarm")

@@ -107,7 +107,7 @@ def test_equation2_waveform_and_the_damping_multipliers(is10, models):
     zeta' = 2.5 zeta, and the wrist the same with zeta'' = 3 zeta'."""
     from predict import half_sine_spectrum
     model = models.line()
-    stroke = predict_stroke(is10, model, 30.0, 470.0)
+    stroke = predict_stroke(is10, model, 30.0, 470.0, method="kawazoe")
     after = stroke.t_s >= stroke.contact_time_s
     t, w = stroke.t_s[after], 2 * np.pi * 205.0
     amp = w * -2.0 * half_sine_spectrum(205.0, stroke.peak_force_n, stroke.contact_time_s)
