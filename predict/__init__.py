@@ -2,8 +2,8 @@
 
 One module a step: ``catalog`` (rackets) -> ``arm`` (racket-arm system) -> ``impact``
 (reduced mass, contact time, force pulse, COR) -> ``shock`` (grip and wrist waveforms) ->
-``stroke`` (the two put together) -> ``predictor`` (``Predictor``: racket, model, method and
-knobs in one object) -> ``comfort`` (metrics) -> ``sweep`` (the face, sweet spots); the
+``stroke`` (the two put together) -> ``handarm`` (the hand-arm transmissions) ->
+``predictor`` (``Predictor``: racket, model, method, knobs and hand-arm models in one object) -> ``comfort`` (metrics) -> ``sweep`` (the face, sweet spots); the
 defaults in ``defaults``, the shared filters in ``filters``, figures in ``plot``; the
 validation against measured strokes and the multiplier fit in ``predict.validation``.
 """
@@ -32,7 +32,9 @@ _HOME = {
     "predict_stroke": "stroke", "predict_strokes": "stroke", "time_axis": "stroke",
     "SWEEP_COLUMNS": "sweep", "SweetSpots": "sweep", "centreline_sweep": "sweep",
     "first_mode_node_mm": "sweep", "grid_sweep": "sweep", "sweep_points": "sweep",
-    "sweet_spots": "sweep",
+    "sweet_spots": "sweep", "predictor_points": "sweep", "centreline_sweep_of": "sweep",
+    "grid_sweep_of": "sweep",
+    "HandArm": "handarm",
 }
 
 __all__ = sorted(_HOME)

@@ -3,7 +3,10 @@
 A sweep predicts a stroke at every point of a line or grid (vectorized, in blocks) and keeps
 the figures of SWEEP.csv, one row a point: ``x_mm``, ``y_mm``, ``speed_m_s``,
 ``reduced_mass_kg``, ``contact_time_s``, ``cor``, ``rebound_power``, ``grip_pp_m_s2``,
-``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2``.
+``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2``, and with a ``handarm`` predictor whose hand-arm
+model has an elbow, ``elbow_pp_m_s2``. ``sweep_points``/``centreline_sweep``/``grid_sweep``
+take a racket, a model and the modal knobs; ``..._of(predictor, ...)`` take a
+``predict.Predictor`` (any method, its knobs and hand-arm models).
 
 Sweet spots (PHYSICS.md section 2):
 
@@ -63,6 +66,60 @@ def sweep_points(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm, *,
     return pd.concat(parts, ignore_index=True)[list(SWEEP_COLUMNS)]
 
 
+def predictor_points(predictor, speed_m_s, x_mm, y_mm, *, t_s=None,
+                     fs_hz: float | None = None) -> pd.DataFrame:
+    """``sweep_points`` for a ``predict.Predictor``, on the time axis ``t_s`` at ``fs_hz``
+    (None: the predictor's ``default_clock``): the SWEEP.csv figures of its signals,
+    ``elbow_pp_m_s2`` too where it has an elbow."""
+    v, x, y = (a.ravel() for a in np.broadcast_arrays(np.asarray(speed_m_s, float),
+                                                      np.asarray(x_mm, float),
+                                                      np.asarray(y_mm, float)))
+    check_speed(v)
+    if t_s is None:
+        t_s, fs_hz = predictor.default_clock()
+    t_s = np.asarray(t_s, float)
+    fs_hz = uniform_fs_hz(t_s) if fs_hz is None else float(fs_hz)
+    columns = list(SWEEP_COLUMNS) + (["elbow_pp_m_s2"] if "elbow" in predictor.signal_names
+                                     else [])
+    parts = []
+    for s0 in range(0, len(v), _BLOCK):
+        sl = slice(s0, s0 + _BLOCK)
+        batch = predictor.batch(v[sl], x[sl], y[sl], t_s)
+        signals = predictor.signals_of(batch, fs_hz)
+        part = {
+            "x_mm": batch.x_mm, "y_mm": batch.y_mm, "speed_m_s": batch.speed_m_s,
+            "reduced_mass_kg": batch.reduced_mass_kg, "contact_time_s": batch.contact_time_s,
+            "cor": batch.cor, "rebound_power": batch.rebound_power,
+            "grip_pp_m_s2": np.ptp(signals["grip"], axis=1),
+            "wrist_pp_m_s2": np.ptp(signals["wrist"], axis=1),
+            "wrist_wh_rms_m_s2": wh_rms(signals["wrist"], fs_hz, axis=1),
+        }
+        if "elbow" in signals:
+            part["elbow_pp_m_s2"] = np.ptp(signals["elbow"], axis=1)
+        parts.append(pd.DataFrame(part))
+    if not parts:
+        return pd.DataFrame({c: pd.Series(dtype=float) for c in columns})
+    return pd.concat(parts, ignore_index=True)[columns]
+
+
+def centreline_sweep_of(predictor, speed_m_s, *, step_mm: float = 5.0, **clock) -> pd.DataFrame:
+    """``centreline_sweep`` with a ``predict.Predictor`` (``predictor_points``; ``clock``:
+    its ``t_s`` and ``fs_hz``)."""
+    x = _centreline(predictor.racket, predictor.held_model, step_mm, predictor.response)
+    speeds = np.atleast_1d(check_speed(speed_m_s))
+    vv, xx = np.meshgrid(speeds, x, indexing="ij")
+    return predictor_points(predictor, vv, xx, 0.0, **clock)
+
+
+def grid_sweep_of(predictor, speed_m_s, *, nx: int = 100, ny: int = 50, **clock) -> pd.DataFrame:
+    """``grid_sweep`` with a ``predict.Predictor`` (``predictor_points``; ``clock``: its
+    ``t_s`` and ``fs_hz``)."""
+    gx, gy = _grid(predictor.racket, predictor.held_model, nx, ny, predictor.response)
+    speeds = np.atleast_1d(check_speed(speed_m_s))
+    return predictor_points(predictor, np.repeat(speeds, gx.size), np.tile(gx, speeds.size),
+                            np.tile(gy, speeds.size), **clock)
+
+
 def _allowed(racket: Racket, model: ModalModel, x_mm, y_mm, response: str) -> np.ndarray:
     return racket.on_face(x_mm, y_mm) & face_modes(model, response).inside(x_mm, y_mm)
 
@@ -71,12 +128,7 @@ def centreline_sweep(racket: Racket, model: ModalModel, speed_m_s, *, step_mm: f
                      response: str = "G", **options) -> pd.DataFrame:
     """Sweep along the centreline (y = 0), every ``step_mm``, where the face and the
     measured area overlap; several speeds give one block of rows per speed."""
-    a, _ = racket.face_semi_axes_m
-    x = np.arange(racket.face_centre_mm - a * 1e3, racket.face_centre_mm + a * 1e3 + 1e-9, step_mm)
-    x = x[_allowed(racket, model, x, np.zeros_like(x), response)]
-    if x.size == 0:
-        raise ValueError(f"the modal model measured no point of the centreline of the face of "
-                         f"{racket.racket_id}")
+    x = _centreline(racket, model, step_mm, response)
     speeds = np.atleast_1d(check_speed(speed_m_s))
     vv, xx = np.meshgrid(speeds, x, indexing="ij")
     return sweep_points(racket, model, vv, xx, 0.0, response=response, **options)
@@ -86,6 +138,26 @@ def grid_sweep(racket: Racket, model: ModalModel, speed_m_s, *, nx: int = 100, n
                response: str = "G", **options) -> pd.DataFrame:
     """Sweep an nx x ny grid over the face's bounding box, keeping the points on the face and
     in the measured area. With odd ``ny`` the centreline is one of the rows."""
+    gx, gy = _grid(racket, model, nx, ny, response)
+    speeds = np.atleast_1d(check_speed(speed_m_s))
+    vv = np.repeat(speeds, gx.size)
+    return sweep_points(racket, model, vv, np.tile(gx, speeds.size), np.tile(gy, speeds.size),
+                        response=response, **options)
+
+
+def _centreline(racket: Racket, model: ModalModel, step_mm: float, response: str) -> np.ndarray:
+    """Points of the centreline every ``step_mm`` where the face and the measured area overlap."""
+    a, _ = racket.face_semi_axes_m
+    x = np.arange(racket.face_centre_mm - a * 1e3, racket.face_centre_mm + a * 1e3 + 1e-9, step_mm)
+    x = x[_allowed(racket, model, x, np.zeros_like(x), response)]
+    if x.size == 0:
+        raise ValueError(f"the modal model measured no point of the centreline of the face of "
+                         f"{racket.racket_id}")
+    return x
+
+
+def _grid(racket: Racket, model: ModalModel, nx: int, ny: int, response: str) -> tuple:
+    """The points of an nx x ny grid on the face and in the measured area."""
     if nx < 2 or ny < 1:
         raise ValueError(f"nx >= 2 and ny >= 1 are needed, got nx={nx!r}, ny={ny!r}")
     a, b = (v * 1e3 for v in racket.face_semi_axes_m)
@@ -98,10 +170,7 @@ def grid_sweep(racket: Racket, model: ModalModel, speed_m_s, *, nx: int = 100, n
     if gx.size == 0:
         raise ValueError(f"no grid point lies both on the face of {racket.racket_id} and in the "
                          "area the modal model measured")
-    speeds = np.atleast_1d(check_speed(speed_m_s))
-    vv = np.repeat(speeds, gx.size)
-    return sweep_points(racket, model, vv, np.tile(gx, speeds.size), np.tile(gy, speeds.size),
-                        response=response, **options)
+    return gx, gy
 
 
 @dataclass(frozen=True)

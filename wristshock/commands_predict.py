@@ -1,8 +1,13 @@
 """Subcommands of `wristshock` (group: predict): `predict` (one stroke) and `sweep` (the face).
 
-WAVE.csv columns: t_s, force_n, grip_m_s2, wrist_m_s2. SWEEP.csv columns: x_mm, y_mm,
-speed_m_s, reduced_mass_kg, contact_time_s, cor, rebound_power, grip_pp_m_s2, wrist_pp_m_s2,
-wrist_wh_rms_m_s2 (DESIGN.md).
+WAVE.csv columns: t_s, force_n, grip_m_s2, wrist_m_s2 (and elbow_m_s2 where the fit's
+hand-arm model has an elbow). SWEEP.csv columns: x_mm, y_mm, speed_m_s, reduced_mass_kg,
+contact_time_s, cor, rebound_power, grip_pp_m_s2, wrist_pp_m_s2, wrist_wh_rms_m_s2 (and
+elbow_pp_m_s2 likewise) (DESIGN.md).
+
+The method: with ``--fit FIT.json`` (from ``wristshock fit-damping``) the fitted knobs, and the
+hand-arm models when the fit has them (the ``handarm`` method, the one that validates best);
+without a fit, ``convolution`` at the given knobs (``predict.defaults``; README "Which method").
 """
 
 from __future__ import annotations
@@ -12,6 +17,7 @@ import os
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from wristshock import options
@@ -43,33 +49,88 @@ def _model(args):
     return ModalModel.load(args.model)
 
 
-def _predictor_kwargs(args) -> dict:
-    return {"arm_mass_kg": args.arm_mass_kg, "method": args.method,
-            "hand_multiplier": args.hand_multiplier, "wrist_multiplier": args.wrist_multiplier,
-            "fs_hz": args.fs_hz, "n_samples": args.n_samples,
+def _predictor(args, racket, model):
+    """The ``predict.Predictor`` the options describe: ``--fit``'s knobs and hand-arm models,
+    else the knob options; ``--method`` None: the default for what there is."""
+    import predict
+    from predict import defaults
+
+    options = {"self_consistent": args.self_consistent}
+    if args.fit is None:
+        knobs = predict.Knobs(hand_multiplier=args.hand_multiplier,
+                              wrist_multiplier=args.wrist_multiplier,
+                              arm_mass_kg=args.arm_mass_kg)
+        method = args.method or defaults.default_method(False)
+        if method == "handarm":
+            raise ValueError("--method handarm needs --fit FIT.json: the hand-arm models come "
+                             "from a fit to measured strokes (wristshock fit-damping)")
+        return predict.Predictor(racket, model, method=method, knobs=knobs, **options)
+    from predict.validation.result import fitted_predictor, read_fit
+
+    given = {"--hand-multiplier": (args.hand_multiplier, defaults.HAND_MULTIPLIER),
+             "--wrist-multiplier": (args.wrist_multiplier, defaults.WRIST_MULTIPLIER),
+             "--arm-mass-kg": (args.arm_mass_kg, defaults.ARM_MASS_KG)}
+    clash = [name for name, (value, default) in given.items() if value != default]
+    if clash:
+        raise ValueError(f"{', '.join(clash)} and --fit {args.fit}: the fit's own values are "
+                         "used; give one or the other")
+    data = read_fit(args.fit)
+    base = predict.Predictor(racket, model, method=data.get("method") or defaults.FIT_METHOD,
+                             **options)
+    fitted, hand_arm = fitted_predictor(data, base, where=str(args.fit))
+    method = args.method or defaults.default_method(hand_arm is not None)
+    if method == "handarm":
+        if hand_arm is None:
+            raise ValueError(f"--method handarm: {args.fit} has no hand-arm models (a "
+                             "wristshock-fit/1 file, or a fit without them); fit again")
+        return fitted.with_hand_arm(hand_arm)
+    return fitted.with_method(method)
+
+
+def _clock(args, predictor):
+    """The time axis and rate of the predicted waveforms: ``--fs-hz`` and ``--n-samples``
+    (None: the predictor's default window at that rate)."""
+    from predict import time_axis
+
+    n = args.n_samples
+    if n is None:
+        t_default, _ = predictor.default_clock()
+        n = int(round((t_default[-1] - t_default[0]) * args.fs_hz)) + 1
+    return time_axis(args.fs_hz, n), float(args.fs_hz)
+
+
+def _modal_kwargs(args, predictor) -> dict:
+    """The modal knobs of the paper's figures (Figure 4: the modal model's waveforms)."""
+    return {"arm_mass_kg": predictor.knobs.arm_mass_kg, "method": predictor.modal_method,
+            "hand_multiplier": predictor.knobs.hand_multiplier,
+            "wrist_multiplier": predictor.knobs.wrist_multiplier,
             "self_consistent": args.self_consistent}
 
 
 def _knobs() -> list[argparse.ArgumentParser]:
     """The options of both commands: the racket, its model and the predictor's knobs."""
-    from predict.defaults import PREDICT_METHOD
+    from predict import defaults
 
-    return [options.racket(), options.model_file(), options.arm_mass("0 = free racket"),
-            options.method(default=PREDICT_METHOD, what="modal terms"), options.multipliers(),
-            options.clock()]
+    return [options.racket(), options.model_file(), options.fitted(),
+            options.arm_mass("0 = free racket"),
+            options.method(default=None, what=f"the predictor's method (default: "
+                           f"{defaults.PREDICT_METHOD} with a --fit that has hand-arm models, else "
+                           f"{defaults.MODAL_METHOD})"),
+            options.multipliers(), options.clock(n_samples_default=None)]
 
 
 def register(subparsers) -> None:
     """Add this group's subcommands to the `wristshock` parser."""
     p = subparsers.add_parser(
         "predict", help="one predicted stroke -> WAVE.csv", parents=_knobs(),
-        description="Predict the force, grip and wrist waveforms of one stroke (Kawazoe).")
+        description="Predict the force, grip, wrist (and elbow) waveforms of one stroke.")
     p.add_argument("--speed", type=float, required=True, metavar="V",
                    help="ball speed relative to the racket (m/s)")
     p.add_argument("--x-mm", type=float, required=True, help="impact location from the butt (mm)")
     p.add_argument("--y-mm", type=float, default=0.0, help="impact location across the face (mm)")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="WAVE.csv",
-                   help="the waveforms to write (columns t_s, force_n, grip_m_s2, wrist_m_s2)")
+                   help="the waveforms to write (columns t_s, force_n, grip_m_s2, wrist_m_s2, "
+                        "and elbow_m_s2 where the fit has an elbow model)")
     p.set_defaults(func=run_predict)
 
     s = subparsers.add_parser(
@@ -90,18 +151,22 @@ def register(subparsers) -> None:
 
 
 def run_predict(args) -> int:
-    from predict import predict_stroke
     racket, model = _racket(args), _model(args)
-    stroke = predict_stroke(racket, model, args.speed, args.x_mm, args.y_mm, **_predictor_kwargs(args))
-    frame = pd.DataFrame({"t_s": stroke.t_s, "force_n": stroke.force_n,
-                          "grip_m_s2": stroke.grip_m_s2, "wrist_m_s2": stroke.wrist_m_s2})
+    predictor = _predictor(args, racket, model)
+    t_s, fs_hz = _clock(args, predictor)
+    batch = predictor.batch(args.speed, args.x_mm, args.y_mm, t_s)
+    signals = predictor.signals_of(batch, fs_hz)
+    stroke = batch.stroke(0)
+    frame = pd.DataFrame({"t_s": t_s, "force_n": stroke.force_n,
+                          **{f"{name}_m_s2": signals[name][0] for name in signals}})
     path = _write_csv(frame, args.output)
+    pp = {name: float(np.ptp(signals[name][0])) for name in signals}
+    shown = ", ".join(f"{name} p-p {value:.0f} m/s^2 ({value / G0:.0f} g)"
+                      for name, value in pp.items())
     print(f"{racket.racket_id} at x = {args.x_mm:g} mm, y = {args.y_mm:g} mm, {args.speed:g} m/s "
-          f"({stroke.method}): reduced mass {stroke.reduced_mass_kg * 1e3:.1f} g, contact "
-          f"{stroke.contact_time_s * 1e3:.2f} ms, peak force {stroke.peak_force_n:.0f} N "
-          f"({stroke.peak_force_n / G0:.0f} kgf), COR {stroke.cor:.3f}, rebound power "
-          f"{stroke.rebound_power:.3f}, grip p-p {stroke.grip_pp_m_s2 / G0:.0f} g, wrist p-p "
-          f"{stroke.wrist_pp_m_s2 / G0:.0f} g")
+          f"({predictor.method}): reduced mass {stroke.reduced_mass_kg:.4f} kg, contact "
+          f"{stroke.contact_time_s * 1e3:.2f} ms, peak force {stroke.peak_force_n:.0f} N, "
+          f"COR {stroke.cor:.3f}, rebound power {stroke.rebound_power:.3f}, {shown}")
     print(f"wrote {path}")
     return 0
 
@@ -109,33 +174,38 @@ def run_predict(args) -> int:
 def run_sweep(args) -> int:
     from tqdm import tqdm
 
-    from predict import centreline_sweep, grid_sweep, sweet_spots
+    from predict import centreline_sweep_of, grid_sweep_of, sweet_spots
     racket, model = _racket(args), _model(args)
-    knobs = _predictor_kwargs(args)
+    predictor = _predictor(args, racket, model)
+    t_s, fs_hz = _clock(args, predictor)
+    held = predictor.held_model
     parts, spots = [], {}
     for speed in tqdm(args.speed, desc="sweep", unit="speed", file=sys.stderr,
                       disable=args.no_progress or len(args.speed) < 2):
-        frame = grid_sweep(racket, model, speed, nx=args.nx, ny=args.ny, **knobs)
+        frame = grid_sweep_of(predictor, speed, nx=args.nx, ny=args.ny, t_s=t_s, fs_hz=fs_hz)
         parts.append(frame)
-        spots[speed] = sweet_spots(racket, model, frame, arm_mass_kg=args.arm_mass_kg)
+        spots[speed] = sweet_spots(racket, held, frame, arm_mass_kg=predictor.knobs.arm_mass_kg)
     sweep = pd.concat(parts, ignore_index=True)
     path = _write_csv(sweep, args.output)
     for speed, s in spots.items():
         node = f"{s.node_x_mm:.0f} mm" if s.node_x_mm == s.node_x_mm else "none on the face"
-        print(f"{racket.racket_id} at {speed:g} m/s: feel x = {s.feel_x_mm:.0f} mm, y = "
-              f"{s.feel_y_mm:.0f} mm (wrist p-p {s.feel_wrist_pp_m_s2 / G0:.0f} g, within 20 %: "
-              f"{s.feel_region_size:.1f} {s.feel_region_unit}); first-mode node {node}; centre of "
-              f"percussion {s.cop_x_mm:.0f} mm; largest COR {s.max_cor:.3f} at x = "
-              f"{s.max_cor_x_mm:.0f} mm, y = {s.max_cor_y_mm:.0f} mm")
+        print(f"{racket.racket_id} at {speed:g} m/s ({predictor.method}): feel x = "
+              f"{s.feel_x_mm:.0f} mm, y = {s.feel_y_mm:.0f} mm (wrist p-p "
+              f"{s.feel_wrist_pp_m_s2:.0f} m/s^2, within 20 %: {s.feel_region_size:.1f} "
+              f"{s.feel_region_unit}); first-mode node {node}; centre of percussion "
+              f"{s.cop_x_mm:.0f} mm; largest COR {s.max_cor:.3f} at x = {s.max_cor_x_mm:.0f} mm, "
+              f"y = {s.max_cor_y_mm:.0f} mm")
     print(f"wrote {path} ({len(sweep)} points)")
     if args.plots is not None:
         from predict import plot
         speed = args.speed[0]
-        line = centreline_sweep(racket, model, speed, **knobs)
+        line = centreline_sweep_of(predictor, speed, t_s=t_s, fs_hz=fs_hz)
         out = Path(args.plots)
+        modal = _modal_kwargs(args, predictor)
         figures = [
-            plot.figure4(racket, model, speed_m_s=speed, path=out / "figure4.png", **knobs),
-            plot.figure5({racket.racket_id: line}, path=out / "figure5.png"),
+            plot.figure4(racket, held, speed_m_s=speed, path=out / "figure4.png", **modal),
+            plot.figure5({f"{racket.racket_id} ({predictor.method})": line},
+                         path=out / "figure5.png"),
             plot.face_map(racket, sweep[sweep["speed_m_s"] == speed], spots[speed],
                           path=out / "face_map.png"),
         ]

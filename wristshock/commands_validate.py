@@ -33,7 +33,7 @@ def register_fit_damping(subparsers) -> argparse.ArgumentParser:
                  options.racket(from_recording=True),
                  options.arm_mass("the start value with --fit-arm-mass"),
                  options.fit_switches(arm_mass=True), options.objective(),
-                 options.method(default=defaults.FIT_METHOD, what="predictor method the "
+                 options.method(default=defaults.FIT_METHOD, modal=True, what="predictor method the "
                                 "multipliers are fitted for"),
                  options.bootstrap(), options.progress()],
         description=(
@@ -129,7 +129,7 @@ def _pipeline_options() -> list[argparse.ArgumentParser]:
                        metavar="V", help="impact speed of the sweep and the along-the-face "
                                          "figures, m/s (default %(default)s, the paper's)")
     return [options.identification(),
-            options.method(default=defaults.FIT_METHOD, what="the predictor method whose fit is "
+            options.method(default=defaults.FIT_METHOD, modal=True, what="the predictor method whose fit is "
                            "written and swept (every method is fitted and compared)"),
             options.arm_mass(), options.fit_switches(), speed, options.bootstrap(),
             options.jobs(), options.progress()]

@@ -59,14 +59,27 @@ def model_file() -> argparse.ArgumentParser:
     return p
 
 
-def method(*, default: str, what: str) -> argparse.ArgumentParser:
-    """``--method`` (``predict.defaults.METHODS``); ``what`` says what it chooses."""
-    from predict.defaults import METHODS
+def method(*, default: str | None, what: str, modal: bool = False) -> argparse.ArgumentParser:
+    """``--method`` (``predict.defaults.METHODS``, or with ``modal`` only the modal ones);
+    ``what`` says what it chooses (and, with ``default`` None, what the default is)."""
+    from predict.defaults import METHODS, MODAL_METHODS
 
     p = _parser()
-    p.add_argument("--method", choices=METHODS, default=default,
-                   help=f"{what}: kawazoe (the paper's equation 2) or convolution (the exact "
-                        "modal response); default %(default)s")
+    choices = MODAL_METHODS if modal else METHODS
+    said = "" if default is None else "; default %(default)s"
+    p.add_argument("--method", choices=choices, default=default,
+                   help=f"{what}: kawazoe (the paper's equation 2), convolution (the exact "
+                        "modal response)" + ("" if modal else ", handarm (convolution and the "
+                                             "hand-arm models of a fit)") + said)
+    return p
+
+
+def fitted() -> argparse.ArgumentParser:
+    """``--fit FIT.json``: a fit's knobs and hand-arm models for the predictor."""
+    p = _parser()
+    p.add_argument("--fit", metavar="FIT.json", type=Path, default=None,
+                   help="predict with this fit (wristshock fit-damping): its knobs and, when it "
+                        "has them, its hand-arm models (the handarm method)")
     return p
 
 
@@ -93,15 +106,22 @@ def multipliers() -> argparse.ArgumentParser:
     return p
 
 
-def clock() -> argparse.ArgumentParser:
-    """``--fs-hz``, ``--n-samples`` of a predicted waveform, and ``--self-consistent``."""
-    from predict.defaults import FS_HZ, N_SAMPLES
+def clock(*, n_samples_default: int | None | str = "N_SAMPLES") -> argparse.ArgumentParser:
+    """``--fs-hz``, ``--n-samples`` of a predicted waveform, and ``--self-consistent``;
+    ``n_samples_default`` None: the method's own window (``Predictor.default_clock``)."""
+    from predict.defaults import FS_HZ, HANDARM_WINDOW_S, N_SAMPLES
 
     p = _parser()
     p.add_argument("--fs-hz", type=float, default=FS_HZ,
                    help="sample rate of the predicted waveforms, Hz (default %(default)s)")
-    p.add_argument("--n-samples", type=int, default=N_SAMPLES,
-                   help="samples per waveform from contact start (default %(default)s)")
+    if n_samples_default is None:
+        p.add_argument("--n-samples", type=int, default=None,
+                       help=f"samples per waveform from contact start (default: {N_SAMPLES} "
+                            f"at {FS_HZ:g} Hz, i.e. {N_SAMPLES / FS_HZ * 1e3:.0f} ms, and "
+                            f"{HANDARM_WINDOW_S * 1e3:.0f} ms with the handarm method)")
+    else:
+        p.add_argument("--n-samples", type=int, default=N_SAMPLES,
+                       help="samples per waveform from contact start (default %(default)s)")
     p.add_argument("--self-consistent", action="store_true",
                    help="iterate impulse and COR to self-consistency (off in the paper)")
     return p

@@ -56,15 +56,17 @@ def test_the_predictors_defaults_are_read_from_predict_defaults(capsys):
     for words in (f"(default {defaults.ARM_MASS_KG}; 0 = free racket)",
                   f"hand-held damping / modal-test damping (default {defaults.HAND_MULTIPLIER})",
                   f"wrist damping / grip damping (default {defaults.WRIST_MULTIPLIER})",
-                  f"default {defaults.PREDICT_METHOD}", f"(default {defaults.FS_HZ})",
-                  f"(default {defaults.N_SAMPLES})"):
-        assert words in text, (words, text)
+                  f"default: {defaults.PREDICT_METHOD} with a --fit",
+                  f"else {defaults.MODAL_METHOD}", f"(default {defaults.FS_HZ})",
+                  f"(default: {defaults.N_SAMPLES} at"):
+        assert words in " ".join(text.split()), (words, text)
     args = cli.build_parser().parse_args(["sweep", "--model", "m.json", "--speed", "30",
                                           "-o", "s.csv"])
+    # the method and the window: None, for the predictor to choose by what it is given
     assert (args.arm_mass_kg, args.hand_multiplier, args.wrist_multiplier, args.method,
             args.fs_hz, args.n_samples) == (
         defaults.ARM_MASS_KG, defaults.HAND_MULTIPLIER, defaults.WRIST_MULTIPLIER,
-        defaults.PREDICT_METHOD, defaults.FS_HZ, defaults.N_SAMPLES), args
+        None, defaults.FS_HZ, None), args
 
 
 def test_a_default_changed_in_its_home_changes_every_command(monkeypatch):
@@ -98,4 +100,4 @@ def test_the_fit_and_report_share_the_fits_defaults():
     assert report_args.speed == settings.speed_m_s, report_args
     assert fit_args.objective == fit.objective, fit_args
     assert (settings.hand_multiplier, settings.wrist_multiplier, settings.methods) == (
-        defaults.HAND_MULTIPLIER, defaults.WRIST_MULTIPLIER, defaults.METHODS), settings
+        defaults.HAND_MULTIPLIER, defaults.WRIST_MULTIPLIER, defaults.MODAL_METHODS), settings
