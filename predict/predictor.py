@@ -286,14 +286,17 @@ class Predictor:
         t_s = np.asarray(t_s, float)
         if fs_hz is None:
             fs_hz = 1.0 / float(t_s[1] - t_s[0])
-        result = self.batch(speed_m_s, x_mm, y_mm, t_s)
-        grip = np.asarray(result.grip_m_s2, float)
+        return self.signals_of(self.batch(speed_m_s, x_mm, y_mm, t_s), fs_hz)
+
+    def signals_of(self, batch: StrokeBatch, fs_hz: float) -> dict:
+        """``signals`` for a batch this predictor made (``batch``), on its clock of ``fs_hz``."""
+        grip = np.asarray(batch.grip_m_s2, float)
         if self.method == "handarm":
             out = {"grip": grip}
-            out.update(self.hand_arm.respond(excitation(result, self.racket.cg_from_butt_mm),
+            out.update(self.hand_arm.respond(excitation(batch, self.racket.cg_from_butt_mm),
                                              fs_hz))
             return {name: out[name] for name in self.signal_names}
-        wrist = np.asarray(result.wrist_m_s2, float)
+        wrist = np.asarray(batch.wrist_m_s2, float)
         knobs = self.knobs
         if knobs.wrist_phase_deg != 0.0:
             wrist = phase_rotate(wrist, knobs.wrist_phase_deg, fs_hz, knobs.wrist_phase_band_hz)

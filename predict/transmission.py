@@ -38,6 +38,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import least_squares
 from scipy.special import expit
 from scipy.signal import lfilter
@@ -46,6 +47,8 @@ from threadpoolctl import threadpool_limits
 #: the largest damping ratio a pole of a transmission may have (beyond it a pair is two real
 #: poles in all but name, and a nonlinear fit could wander there)
 MAX_ZETA = 0.95
+#: evaluations a parameter of the short refinement that screens the starts of the pole fit
+SCREEN_NFEV = 8
 
 
 class TransmissionError(ValueError):
@@ -212,7 +215,7 @@ def _solve_residues(u: np.ndarray, y: np.ndarray, upper: np.ndarray, fs_hz: floa
     regressors = pole_responses(u, upper, fs_hz)
     design, index = _real_design(regressors, u, upper)
     w = np.repeat(weights, y.shape[1])
-    coef, *_ = np.linalg.lstsq(design * w[:, None], y.ravel() * w, rcond=None)
+    coef = _least_squares(design * w[:, None], y.ravel() * w)
     residues = np.zeros((u.shape[0], upper.size), complex)
     direct = np.zeros(u.shape[0])
     for c, (i, k, part) in zip(coef, index):
@@ -224,6 +227,25 @@ def _solve_residues(u: np.ndarray, y: np.ndarray, upper: np.ndarray, fs_hz: floa
             residues[i, k] += c
     resid = (design @ coef - y.ravel()) * w
     return residues, direct, resid
+
+
+def _least_squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """argmin ||a x - b|| for a tall ``a`` (thousands of rows, tens of columns): the normal
+    equations of the column-scaled matrix by Cholesky, which is several times faster than an
+    SVD-based solver on this shape and called thousands of times by the pole refinement; the
+    SVD solver where the scaled Gram matrix is too ill-conditioned for it (cond > 1e10: the
+    normal equations square the condition number)."""
+    scale = np.sqrt(np.einsum("ij,ij->j", a, a))
+    scale[scale == 0] = 1.0
+    scaled = a / scale
+    gram = scaled.T @ scaled
+    if np.linalg.cond(gram) < 1e10:
+        try:
+            factor = cho_factor(gram, check_finite=False)
+            return cho_solve(factor, scaled.T @ b, check_finite=False) / scale
+        except np.linalg.LinAlgError:
+            pass
+    return np.linalg.lstsq(scaled, b, rcond=None)[0] / scale
 
 
 def mimo_h1(u: np.ndarray, y: np.ndarray, fs_hz: float, band_hz) -> tuple:
@@ -298,14 +320,22 @@ def _identify(names, u, y, fs_hz, output_name, n_poles, band_hz, refine) -> Tran
     starts = [_completed(_stable_upper(poles, band_hz, fs_hz), n_poles // 2, band_hz, fs_hz),
               _grid_poles(n_poles // 2, band_hz, fs_hz, zeta=0.05),
               _grid_poles(n_poles // 2, band_hz, fs_hz, zeta=0.3)]
+    # Each start is refined a little (``SCREEN_NFEV`` evaluations a parameter) and only the
+    # best goes on to convergence: the starts differ by which basin they fall into, and that
+    # shows within a few iterations, while the full refinement costs most of the time.
     best = None
     for upper in starts:
         if refine:
-            upper = _refine_poles(u, y, upper, fs_hz, weights, band_hz)
+            upper = _refine_poles(u, y, upper, fs_hz, weights, band_hz, nfev_per_param=SCREEN_NFEV)
         residues, direct, resid = _solve_residues(u, y, upper, fs_hz, weights)
         cost = float(resid @ resid)
         if best is None or cost < best[0]:
             best = (cost, upper, residues, direct, resid)
+    if refine:
+        upper = _refine_poles(u, y, best[1], fs_hz, weights, band_hz)
+        residues, direct, resid = _solve_residues(u, y, upper, fs_hz, weights)
+        if float(resid @ resid) <= best[0]:
+            best = (float(resid @ resid), upper, residues, direct, resid)
     _, upper, residues, direct, resid = best
     poles_all, residues_all = _with_conjugates(upper, residues)
     nrmse = np.sqrt(np.sum(resid.reshape(y.shape) ** 2, axis=1))
@@ -358,7 +388,7 @@ def _clip_damping(p: complex) -> complex:
     return complex(-zeta * wn, wn * np.sqrt(1 - zeta * zeta))
 
 
-def _refine_poles(u, y, upper, fs_hz, weights, band_hz) -> np.ndarray:
+def _refine_poles(u, y, upper, fs_hz, weights, band_hz, nfev_per_param: int = 40) -> np.ndarray:
     """The poles that minimise the waveform residual, the residues solved at each step
     (variable projection), in (log natural frequency, logit of the damping ratio)."""
     complex_ = upper.imag > 0
@@ -400,5 +430,5 @@ def _refine_poles(u, y, upper, fs_hz, weights, band_hz) -> np.ndarray:
         return _solve_residues(u, y, unpack(x), fs_hz, weights)[2]
 
     sol = least_squares(residual, np.array(x0), bounds=(lo, hi), method="trf", x_scale=1.0,
-                        diff_step=1e-5, max_nfev=40 * len(x0))
+                        diff_step=1e-5, max_nfev=nfev_per_param * len(x0))
     return unpack(sol.x)

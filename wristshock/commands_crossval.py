@@ -41,7 +41,9 @@ def run(args) -> int:
     from predict import defaults
     from predict.validation import extract_strokes
     from predict.validation.crossval import cross_validate, score_fit
-    from predict.validation.result import fitted_predictor, read_fit
+    import pandas as pd
+
+    from predict.validation.result import fitted_predictor, onset_alignment, read_fit
 
     settings = ValidationOptions(folds=args.folds, seed=args.seed)
     given = read_fit(args.fit) if args.fit else None
@@ -58,7 +60,8 @@ def run(args) -> int:
     else:
         base = predict.Predictor(racket, model, method=given.get("method") or defaults.FIT_METHOD)
         fitted, hand_arm = fitted_predictor(given, base, where=args.fit)
-        result = score_fit(strokes, fitted, hand_arm, settings)
+        alignment = onset_alignment(pd.DataFrame(given.get("per_stroke") or []))
+        result = score_fit(strokes, fitted, hand_arm, settings, onset_alignment=alignment)
     data = result.to_dict()
     data["provenance"] = {"tool": f"wristshock {__version__}", "command": "validate",
                           "strokes": {"path": str(args.strokes),
@@ -86,4 +89,9 @@ def table(data: dict) -> str:
                          f"{f['pp_ratio']:9.3f} {f['pp_spearman']:8.3f}")
     floor = ", ".join(f"{k} {v['nrmse']:.3f}" for k, v in data["floor"].items())
     lines.append(f"  floor (annotation errors and sensor noise): {floor}")
+    if data.get("ablation"):
+        lines.append("  ablation (held-out median NRMSE; each step adds one change):")
+        for row in data["ablation"]:
+            figures = "  ".join(f"{k} {row[k]:.3f}" for k in ("grip", "wrist", "elbow") if k in row)
+            lines.append(f"    {row['step']:13s} {figures}   {row['change']}")
     return "\n".join(lines)

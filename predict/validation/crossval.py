@@ -12,9 +12,12 @@ Methods scored:
 
 K-fold: the used strokes are split into ``folds`` groups at random (``seed``); everything
 fitted from strokes (multipliers, frequency scale, gains, the hand-arm models) is fitted on
-the other groups and scores the held-out one. Held-out strokes keep their extracted impact
-times (the grip's onset near the annotation): they are not aligned on the prediction, since
-that would fit a parameter to the data scored.
+the other groups and scores the held-out one. Held-out strokes are not aligned on the
+prediction, since that would fit a parameter to the data scored: each is cut at its grip's
+onset (the AIC picker near the annotation) plus the median offset between the onset and the
+fitted alignment of the training strokes (``FoldFit.onset_offset_s``: the predictor's time zero,
+the start of its half-sine force, lies a fraction of a millisecond from where the picker
+finds the first motion, and that lag is a property of the session learnt on the training folds).
 
 Metrics per held-out stroke and signal (``compare.waveform_metrics``): ``nrmse``, ``corr``
 and the peak-to-peak of prediction and measurement. Per method and signal: the medians of
@@ -23,10 +26,14 @@ peak-to-peak, ``pp_spearman`` the rank correlation of the two over strokes, and
 ``nrmse_in_sample`` (the same method fitted on all strokes and scored on them) beside it.
 
 The floor, estimated without the truth: the predictor (the best method, fitted on all strokes)
-at the annotated speed, place and time against itself at those perturbed by the annotation
-uncertainties (``annotation_sd``: normal, independent), NRMSE median over strokes and draws;
-combined in quadrature with the sensor noise (its level before the impact over the window's
-RMS). A model cannot be expected to come closer to a measurement than that.
+at the annotated speed and place and the validation's impact time against itself at those
+perturbed by their uncertainties (normal, independent): ``annotation_sd``'s place and speed,
+and for the time the scatter of the onset about the fitted alignment (1.4826 times the median
+absolute deviation over the strokes, ``FoldFit.onset_sd_s``), since the held-out windows are
+placed at the onset, not at the annotated time (whose 1 ms would set a floor near 1 for the
+grip); NRMSE median over strokes and draws, combined in quadrature with the sensor noise (its
+level before the impact over the window's RMS). A model cannot be expected to come closer to a
+measurement than that.
 """
 
 from __future__ import annotations
@@ -47,6 +54,23 @@ from predict.validation.strokes import StrokeSet
 FORMAT = "wristshock-validation/1"
 METHODS = ("kawazoe", "convolution", "handarm")
 SIGNALS = ("grip", "wrist", "elbow")
+#: the ablation's steps, each one change on the step before it (``ablation_scores``), scored
+#: held out with the same folds as the methods
+ABLATION = (
+    ("paper", "the paper's method as published: equation 2, default multipliers"),
+    ("paper_fitted", "equation 2 with the multipliers, frequency scale, wrist gain and phase "
+                     "fitted on the training folds"),
+    ("convolution", "each mode driven by the force pulse exactly instead of equation 2"),
+    ("timing", "held-out windows moved by the training folds' lag between the onset picker "
+               "and the predictor's time zero"),
+    ("arm_mass", "the rigid-body term with the lab's effective arm mass at the impact's "
+                 "frequencies (0.01 kg) instead of 1 kg, other knobs as fitted"),
+    ("handarm", "the grip, wrist and elbow through the hand-arm transmissions identified on "
+                "the training folds"),
+)
+#: the arm mass of the ``arm_mass`` step (kg): the virtual lab's arm, driven at the grip, moves
+#: like about 10 g at the impact's frequencies (its truth files' ``arm_effective_mass_kg``)
+ABLATION_ARM_MASS_KG = 0.01
 
 
 def fold_of(n: int, folds: int, seed: int) -> np.ndarray:
@@ -58,13 +82,33 @@ def fold_of(n: int, folds: int, seed: int) -> np.ndarray:
     return out
 
 
-def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int):
-    """The fitted predictor of ``method`` on ``strokes`` and, for ``handarm``, the hand-arm
-    models identified on the strokes as the multiplier fit aligned them (else None)."""
-    base = predictor.with_method("convolution" if method == "handarm" else method)
+@dataclass(frozen=True)
+class FoldFit:
+    """What a fit on training strokes carries to the held-out ones: the fitted (modal)
+    predictor, the hand-arm models (``handarm``; else None), and the offset and scatter of the
+    fitted alignment about the grip's onset (s; module notes)."""
+
+    predictor: object
+    hand_arm: HandArm | None
+    onset_offset_s: float
+    onset_sd_s: float
+
+    def place(self, strokes: StrokeSet) -> StrokeSet:
+        """Held-out ``strokes`` (cut at their onsets) cut at onset + ``onset_offset_s``."""
+        if self.onset_offset_s == 0.0:
+            return strokes
+        return strokes.with_impact_times(strokes.table["t_impact_s"].to_numpy(float)
+                                         + self.onset_offset_s)
+
+
+def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int) -> FoldFit:
+    """The fit of ``method`` on ``strokes`` (cut at their onsets): the fitted predictor, for
+    ``handarm`` the hand-arm models identified on the strokes as the multiplier fit aligned
+    them, and the alignment's offset and scatter about the onsets."""
+    base = predictor.with_hand_arm(None, "convolution" if method == "handarm" else method)
     options = FitOptions(n_boot=n_boot, fit_hand_arm=method == "handarm")
     fit = MultiplierFit(options).fit(strokes, base)
-    return fit.predictor(hand_arm=False), fit.hand_arm
+    return FoldFit(fit.predictor(hand_arm=False), fit.hand_arm, *fit.onset_alignment())
 
 
 def predictions(strokes: StrokeSet, predictor, hand_arm: HandArm | None) -> dict:
@@ -118,6 +162,7 @@ class ValidationResult:
     scores: pd.DataFrame   # held-out, one row a method, stroke and signal
     default_method: str
     provenance: dict = field(default_factory=dict)
+    ablation: list = field(default_factory=list)  # ``ablation_table`` rows
 
     def to_dict(self) -> dict:
         from recordings.files import jsonable
@@ -127,7 +172,8 @@ class ValidationResult:
             "folds": self.folds, "n_strokes_used": self.n_strokes_used,
             "default_method": self.default_method, "methods": self.methods,
             "floor": self.floor, "annotation_sd": dict(self.options.annotation_sd),
-            "options": asdict(self.options), "provenance": self.provenance,
+            "options": asdict(self.options), "ablation": self.ablation,
+            "provenance": self.provenance,
         })
 
 
@@ -140,9 +186,55 @@ def best_method(methods: dict) -> str:
     return min(methods, key=total)
 
 
+def ablation_scores(test: StrokeSet, predictor, fitted: dict, fold: int) -> pd.DataFrame:
+    """The held-out scores of each ``ABLATION`` step on one fold's ``test`` strokes (cut at
+    their onsets), from the fold's fits of ``kawazoe`` and ``convolution`` (the latter with
+    its hand-arm models): one row a step, stroke and signal."""
+    paper = fitted["kawazoe"]
+    conv = fitted["convolution"]
+    at_onset = replace(conv, onset_offset_s=0.0, hand_arm=None)
+    timed = replace(conv, hand_arm=None)
+    steps = {
+        "paper": replace(paper, predictor=predictor.with_hand_arm(None, "kawazoe"),
+                         onset_offset_s=0.0),
+        "paper_fitted": replace(paper, onset_offset_s=0.0, hand_arm=None),
+        "convolution": at_onset,
+        "timing": timed,
+        "arm_mass": replace(timed, predictor=timed.predictor.with_knobs(
+            arm_mass_kg=ABLATION_ARM_MASS_KG)),
+        "handarm": conv,
+    }
+    frames = []
+    for name, _ in ABLATION:
+        step = steps[name]
+        if name == "handarm" and step.hand_arm is None:
+            continue
+        placed = step.place(test)
+        frame = _scores(placed, predictions(placed, step.predictor, step.hand_arm))
+        frame.insert(0, "step", name)
+        frame.insert(1, "fold", fold)
+        frames.append(frame)
+    return pd.concat(frames, ignore_index=True)
+
+
+def ablation_table(scores: pd.DataFrame) -> list:
+    """The ablation's rows: per step its change and the held-out median NRMSE per signal."""
+    rows = []
+    changes = dict(ABLATION)
+    for name, part in scores.groupby("step", sort=False):
+        row = {"step": name, "change": changes[name]}
+        for signal, values in part.groupby("signal", sort=False):
+            row[signal] = float(values["nrmse"].median())
+        rows.append(row)
+    return rows
+
+
 def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | None = None, *,
-                   methods=METHODS, progress: bool = False) -> ValidationResult:
-    """K-fold held-out validation of ``methods`` on the used strokes (module notes)."""
+                   methods=METHODS, ablation: bool = True,
+                   progress: bool = False) -> ValidationResult:
+    """K-fold held-out validation of ``methods`` on the used strokes (module notes); with
+    ``ablation`` (and kawazoe and convolution among the methods), the ``ABLATION`` steps
+    scored on the same folds."""
     options = options or ValidationOptions()
     work = reject_uncovered(strokes, predictor)
     used = work.select(work.used)
@@ -151,22 +243,37 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
                        f"folds; each fold's fit needs at least 3 strokes of its own and "
                        f"{options.folds - 1} folds to learn from: use fewer folds")
     fold = fold_of(used.n_used, options.folds, options.seed)
-    held_out, in_sample, full = [], {}, {}
-    steps = len(methods) * (options.folds + 1)
-    with tqdm(total=steps, desc="validate", unit="fit", disable=not progress,
-              leave=False) as bar:
-        for method in methods:
-            for k in range(options.folds):
-                train, test = used.select(fold != k), used.select(fold == k)
-                fitted, hand_arm = fit_method(train, predictor, method, options.n_boot)
-                frame = _scores(test, predictions(test, fitted, hand_arm))
+    held_out, in_sample, full, ablated = [], {}, {}, []
+    # ``handarm`` is the convolution fit with the hand-arm models on top: one fit serves both
+    fits_for = {m: ("convolution" if m == "handarm" else m) for m in methods}
+    modal = list(dict.fromkeys(fits_for.values()))
+    with tqdm(total=len(modal) * (options.folds + 1), desc="validate", unit="fit",
+              disable=not progress, leave=False) as bar:
+        for k in [*range(options.folds), None]:
+            train = used if k is None else used.select(fold != k)
+            test = used if k is None else used.select(fold == k)
+            fitted = {}
+            for name in modal:
+                with_arm = name == "convolution" and "handarm" in methods
+                fitted[name] = fit_method(train, predictor, "handarm" if with_arm else name,
+                                          options.n_boot)
+                bar.update()
+            if k is not None and ablation and {"kawazoe", "convolution"} <= set(fitted):
+                ablated.append(ablation_scores(test, predictor, fitted, k))
+            for method in methods:
+                fold_fit = fitted[fits_for[method]]
+                if method != "handarm":
+                    fold_fit = replace(fold_fit, hand_arm=None)
+                placed = fold_fit.place(test)
+                frame = _scores(placed, predictions(placed, fold_fit.predictor,
+                                                    fold_fit.hand_arm))
+                if k is None:
+                    full[method] = fold_fit
+                    in_sample[method] = summary(frame)
+                    continue
                 frame.insert(0, "method", method)
                 frame.insert(1, "fold", k)
                 held_out.append(frame)
-                bar.update()
-            full[method] = fit_method(used, predictor, method, options.n_boot)
-            in_sample[method] = summary(_scores(used, predictions(used, *full[method])))
-            bar.update()
     scores = pd.concat(held_out, ignore_index=True)
     figures = {}
     for method, rows in scores.groupby("method", sort=False):
@@ -174,19 +281,25 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
         for name in figures[method]:
             figures[method][name]["nrmse_in_sample"] = in_sample[method][name]["nrmse"]
     default = best_method(figures)
-    floor = annotation_floor(used, *full[default], options)
+    best = full[default]
+    floor = annotation_floor(best.place(used), best.predictor, best.hand_arm, options,
+                             time_sd_s=best.onset_sd_s)
     return ValidationResult(racket=strokes.racket, source=strokes.path, options=options,
                             folds=options.folds, n_strokes_used=used.n_used, methods=figures,
-                            floor=floor,
-                            scores=scores, default_method=default)
+                            floor=floor, scores=scores, default_method=default,
+                            ablation=ablation_table(pd.concat(ablated, ignore_index=True))
+                            if ablated else [])
 
 
-def annotation_floor(strokes: StrokeSet, predictor, hand_arm,
-                     options: ValidationOptions) -> dict:
+def annotation_floor(strokes: StrokeSet, predictor, hand_arm, options: ValidationOptions, *,
+                     time_sd_s: float | None = None) -> dict:
     """The floor per signal (module notes): the prediction's own NRMSE under the annotation
-    uncertainties, with the sensor noise, median over strokes and draws."""
+    uncertainties, with the sensor noise, median over strokes and draws; ``time_sd_s`` the
+    uncertainty of the impact times the strokes are cut at (None: the annotation's)."""
     rng = np.random.default_rng(options.seed + 1)
-    sd = options.annotation_sd
+    sd = dict(options.annotation_sd)
+    if time_sd_s is not None:
+        sd["time_s"] = float(time_sd_s)
     nominal = predictions(strokes, predictor, hand_arm)
     table = strokes.table
     n = strokes.n_strokes
@@ -221,17 +334,20 @@ def annotation_floor(strokes: StrokeSet, predictor, hand_arm,
                                    / np.nansum(m ** 2, axis=1)))
         floor[name] = {"nrmse": float(np.sqrt(model_part + noise)),
                        "annotation_nrmse": float(np.sqrt(model_part)),
-                       "noise_nrmse": float(np.sqrt(noise))}
+                       "noise_nrmse": float(np.sqrt(noise)), "time_sd_s": sd["time_s"]}
     return floor
 
 
 def score_fit(strokes: StrokeSet, predictor, hand_arm: HandArm | None,
-              options: ValidationOptions | None = None) -> ValidationResult:
+              options: ValidationOptions | None = None, *,
+              onset_alignment: tuple = (0.0, 0.0)) -> ValidationResult:
     """No fitting: a given fitted predictor (and its hand-arm models) scores every used
-    stroke of ``strokes``, e.g. a new session of the player it was fitted on."""
+    stroke of ``strokes``, e.g. a new session of the player it was fitted on; the strokes are
+    cut at their onsets moved by the fit's ``onset_alignment`` (offset, scatter; s)."""
     options = options or ValidationOptions()
     work = reject_uncovered(strokes, predictor)
-    used = work.select(work.used)
+    placement = FoldFit(predictor, hand_arm, *onset_alignment)
+    used = placement.place(work.select(work.used))
     if used.n_used < 1:
         raise FitError(f"{strokes.path}: no usable stroke to score "
                        f"(rejected: {work.rejected_by_reason()})")
@@ -241,5 +357,6 @@ def score_fit(strokes: StrokeSet, predictor, hand_arm: HandArm | None,
     scores.insert(1, "fold", -1)
     return ValidationResult(racket=strokes.racket, source=strokes.path, options=options,
                             folds=0, n_strokes_used=used.n_used, methods={method: summary(scores)},
-                            floor=annotation_floor(used, predictor, hand_arm, options),
+                            floor=annotation_floor(used, predictor, hand_arm, options,
+                                                   time_sd_s=placement.onset_sd_s or None),
                             scores=scores, default_method=method)

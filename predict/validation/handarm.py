@@ -14,6 +14,8 @@ the poles grows with the samples. The model is continuous-time, so it applies at
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from predict import handarm as _model
@@ -32,6 +34,9 @@ N_POLES = {"wrist": 4, "elbow": 4, "grip": 4}
 BAND_HZ = {"wrist": (5.0, 600.0), "elbow": (5.0, 600.0), "grip": (5.0, 1200.0)}
 #: the rate the signals are identified at, per signal (Hz)
 RATE_HZ = {"wrist": 1600.0, "elbow": 1600.0, "grip": 3200.0}
+#: below this median multiple coherence in the band the inputs explain too little of a signal
+#: for its model to be trusted (the sample sessions: 0.9 and above)
+MIN_COHERENCE = 0.5
 
 
 def excitation(strokes: StrokeSet, predictor) -> dict:
@@ -76,4 +81,18 @@ def fit_hand_arm(strokes: StrokeSet, predictor, *,
         u_d = {k: _decimated(v[ok], used.fs_hz, RATE_HZ[name])[0] for k, v in inputs.items()}
         models[name] = identify_transmission(u_d, y_d, fs_d, output_name=f"{name}_m_s2",
                                              n_poles=N_POLES[name], band_hz=BAND_HZ[name])
+        check_coherence(models[name], name, strokes.path)
     return HandArm(models)
+
+
+def check_coherence(model, name: str, path: str) -> None:
+    """A ``UserWarning`` naming the file and the signal when the model's median multiple
+    coherence in its band is below ``MIN_COHERENCE``: the predicted excitation explains little
+    of what was measured (a loose sensor, another player, strokes the annotation misplaces)."""
+    coherence = float(model.quality.get("coherence_median", 1.0))
+    if coherence < MIN_COHERENCE:
+        warnings.warn(
+            f"{path}: the hand-arm model of the {name} has a median multiple coherence of "
+            f"{coherence:.2f} in {model.band_hz[0]:g}-{model.band_hz[1]:g} Hz (below "
+            f"{MIN_COHERENCE}): the predicted excitation explains little of the measured "
+            f"{name}; do not trust its predictions", UserWarning, stacklevel=3)

@@ -32,6 +32,22 @@ KNOB_OF = {"hand_held_multiplier": "hand_multiplier", "wrist_multiplier": "wrist
            "frequency_scale": "frequency_scale", "wrist_phase_deg": "wrist_phase_deg"}
 
 
+def onset_alignment(strokes: pd.DataFrame) -> tuple[float, float]:
+    """The fitted alignment about the grip's onset over the used strokes of a stroke table
+    (``t_impact_s`` - ``t_onset_s``, s): its median (the lag a held-out stroke cut at its onset
+    is moved by) and its scatter (1.4826 times the median absolute deviation); (0, 0) when the
+    table has no onsets (strokes cut at their annotations)."""
+    if not {"t_impact_s", "t_onset_s"} <= set(strokes.columns):
+        return 0.0, 0.0
+    rows = strokes if "used" not in strokes.columns else strokes[strokes["used"].astype(bool)]
+    lag = (rows["t_impact_s"].to_numpy(float) - rows["t_onset_s"].to_numpy(float))
+    lag = lag[np.isfinite(lag)]
+    if lag.size == 0:
+        return 0.0, 0.0
+    offset = float(np.median(lag))
+    return offset, float(1.4826 * np.median(np.abs(lag - offset)))
+
+
 @dataclass(frozen=True)
 class Estimate:
     """A fitted (or fixed) quantity: its value, its 95 % interval (None when not available:
@@ -126,6 +142,10 @@ class FitResult:
     def rejected_by_reason(self) -> dict:
         reasons = self.strokes.loc[~self.strokes["used"].astype(bool), "drop_reason"]
         return {str(k): int(v) for k, v in reasons.value_counts().sort_index().items()}
+
+    def onset_alignment(self) -> tuple[float, float]:
+        """``onset_alignment`` of the fit's strokes: (offset, scatter) in s."""
+        return onset_alignment(self.strokes)
 
     def estimates(self) -> dict:
         """FIT.json key -> Estimate."""

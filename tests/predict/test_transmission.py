@@ -101,3 +101,20 @@ def test_bad_requests_are_refused():
         Transmission(inputs=("force_n",), output="wrist_m_s2", poles_rad_s=np.array([1.0]),
                      residues=np.array([[1.0]]), direct=np.zeros(1), band_hz=(1, 2), quality={})
     assert pole_responses(np.zeros((1, 1, 8)), POLES, FS_HZ).shape == (1, 2, 1, 8)
+
+
+def test_a_hand_arm_model_of_low_coherence_is_warned_about():
+    """A signal the inputs do not explain: an output of pure noise has a multiple coherence
+    near n_inputs / n_strokes, and the fit says so, naming the file and the signal."""
+    from predict.validation.handarm import MIN_COHERENCE, check_coherence
+
+    rng = np.random.default_rng(5)
+    u = {"force_n": rng.normal(size=(30, 400)), "moment_n_m": rng.normal(size=(30, 400))}
+    y = rng.normal(size=(30, 400))
+    model = identify_transmission(u, y, 1600.0, output_name="wrist_m_s2", n_poles=2,
+                                  band_hz=(5.0, 600.0), refine=False)
+    coherence = model.quality["coherence_median"]
+    assert coherence < MIN_COHERENCE, coherence
+    with pytest.warns(UserWarning, match=r"S\.mcap: the hand-arm model of the wrist has a "
+                                         r"median multiple coherence of 0\.\d\d"):
+        check_coherence(model, "wrist", "S.mcap")
