@@ -57,12 +57,14 @@ SIGNALS = ("grip", "wrist", "elbow")
 #: the ablation's steps, each one change on the step before it (``ablation_scores``), scored
 #: held out with the same folds as the methods
 ABLATION = (
-    ("paper", "the paper's method as published: equation 2, default multipliers"),
-    ("paper_fitted", "equation 2 with the multipliers, frequency scale, wrist gain and phase "
-                     "fitted on the training folds"),
-    ("convolution", "each mode driven by the force pulse exactly instead of equation 2"),
-    ("timing", "held-out windows moved by the training folds' lag between the onset picker "
-               "and the predictor's time zero"),
+    ("paper", "the paper's method as published: equation 2 at the default multipliers, each "
+              "window cut at the grip's onset"),
+    ("timing", "the windows moved by the training folds' lag between the onset picker and the "
+               "predictor's time zero"),
+    ("convolution", "each mode driven by the force pulse exactly instead of equation 2 (still "
+                    "the default multipliers: the method without a fit)"),
+    ("fitted", "the multipliers, frequency scale, wrist gain and phase fitted on the training "
+               "folds"),
     ("arm_mass", "the rigid-body term with the lab's effective arm mass at the impact's "
                  "frequencies (0.01 kg) instead of 1 kg, other knobs as fitted"),
     ("handarm", "the grip, wrist and elbow through the hand-arm transmissions identified on "
@@ -192,15 +194,16 @@ def ablation_scores(test: StrokeSet, predictor, fitted: dict, fold: int) -> pd.D
     its hand-arm models): one row a step, stroke and signal."""
     paper = fitted["kawazoe"]
     conv = fitted["convolution"]
-    at_onset = replace(conv, onset_offset_s=0.0, hand_arm=None)
-    timed = replace(conv, hand_arm=None)
+    defaults_of = {"kawazoe": predictor.with_hand_arm(None, "kawazoe"),
+                   "convolution": predictor.with_hand_arm(None, "convolution")}
+    fitted_conv = replace(conv, hand_arm=None)
     steps = {
-        "paper": replace(paper, predictor=predictor.with_hand_arm(None, "kawazoe"),
-                         onset_offset_s=0.0),
-        "paper_fitted": replace(paper, onset_offset_s=0.0, hand_arm=None),
-        "convolution": at_onset,
-        "timing": timed,
-        "arm_mass": replace(timed, predictor=timed.predictor.with_knobs(
+        "paper": replace(paper, predictor=defaults_of["kawazoe"], onset_offset_s=0.0,
+                         hand_arm=None),
+        "timing": replace(paper, predictor=defaults_of["kawazoe"], hand_arm=None),
+        "convolution": replace(fitted_conv, predictor=defaults_of["convolution"]),
+        "fitted": fitted_conv,
+        "arm_mass": replace(fitted_conv, predictor=fitted_conv.predictor.with_knobs(
             arm_mass_kg=ABLATION_ARM_MASS_KG)),
         "handarm": conv,
     }

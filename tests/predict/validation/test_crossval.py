@@ -46,6 +46,21 @@ def test_the_method_that_made_the_strokes_validates_best(validation):
 
 
 @pytest.mark.slow
+def test_the_ablation_walks_from_the_paper_to_the_fitted_model(validation):
+    """Each step one change on the same folds: the fitted convolution is the truth's own
+    model, so its grip comes back within the noise, far closer than the paper's."""
+    from predict.validation.crossval import ABLATION
+
+    rows = {row["step"]: row for row in validation.ablation}
+    assert list(rows) == [name for name, _ in ABLATION], list(rows)
+    assert rows["fitted"]["grip"] < 0.1, rows["fitted"]
+    assert rows["paper"]["grip"] > 3 * rows["fitted"]["grip"], rows
+    # the fitted step is the convolution method's held-out figure
+    np.testing.assert_allclose(rows["fitted"]["grip"],
+                               validation.methods["convolution"]["grip"]["nrmse"], rtol=1e-12)
+
+
+@pytest.mark.slow
 def test_validation_json_follows_the_contract(validation, tsl_session, tsl_model):
     data = json.loads(json.dumps(validation.to_dict(), allow_nan=False))
     assert data["format"] == FORMAT and data["folds"] == 3 and data["racket"] == "TSL"

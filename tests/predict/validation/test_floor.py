@@ -25,7 +25,6 @@ from predict.validation.crossval import ValidationOptions, annotation_floor, fit
 
 SAMPLES = Path(__file__).resolve().parents[3] / "recordings" / "samples"
 RACKET = "IS-10"
-N_STROKES = 14  # enough for the medians, few enough for the hand-arm fit to be quick
 
 
 @pytest.mark.slow
@@ -34,9 +33,10 @@ def test_the_floor_estimate_meets_the_labs_true_floor():
     rec = recordings.read(path)
     predictor = predict.Predictor(RACKET, ident.identify(SAMPLES / f"{RACKET}_hammer.mcap"),
                                   method="convolution")
+    # the whole session, as the validation uses it: on half of it the medians of either
+    # floor move by a third (14 strokes: elbow 0.054 against 0.084)
     strokes = reject_uncovered(extract_strokes(rec), predictor)
-    keep = np.flatnonzero(strokes.used)[:N_STROKES]
-    strokes = strokes.select(np.isin(np.arange(strokes.n_strokes), keep))
+    strokes = strokes.select(strokes.used)
     fitted = fit_method(strokes, predictor, "handarm", 20)
     placed = fitted.place(strokes)
     estimate = annotation_floor(placed, fitted.predictor, fitted.hand_arm,
