@@ -242,8 +242,10 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
     work = reject_uncovered(strokes, predictor)
     used = work.select(work.used)
     if used.n_used < 3 * options.folds:
+        rejected = work.rejected_by_reason()
+        why = f" (rejected: {rejected})" if rejected else ""
         raise FitError(f"{strokes.path}: {used.n_used} usable strokes for {options.folds} "
-                       f"folds; each fold's fit needs at least 3 strokes of its own and "
+                       f"folds{why}; each fold's fit needs at least 3 strokes of its own and "
                        f"{options.folds - 1} folds to learn from: use fewer folds")
     fold = fold_of(used.n_used, options.folds, options.seed)
     held_out, in_sample, full, ablated = [], {}, {}, []

@@ -78,6 +78,20 @@ def test_validation_json_follows_the_contract(validation, tsl_session, tsl_model
     assert given.methods["convolution"]["grip"]["nrmse"] < 0.1, given.methods
 
 
+def test_a_recording_without_a_wrist_channel_is_refused_with_the_reason(tsl_session, tsl_model):
+    """Every stroke is rejected as missing_channel: the error names the file and says so."""
+    import dataclasses
+
+    strokes = extract_strokes(recordings.read(tsl_session.path))
+    table = strokes.table.assign(used=False, drop_reason="missing_channel",
+                                 drop_detail="no channel /daq/wrist in the recording")
+    base = predict.Predictor("TSL", tsl_model, method="convolution")
+    with pytest.raises(FitError, match=r"0 usable strokes for 5 folds \(rejected: "
+                                       r"\{'missing_channel': \d+\}\)") as caught:
+        cross_validate(dataclasses.replace(strokes, table=table), base)
+    assert str(tsl_session.path) in str(caught.value), caught.value
+
+
 def test_too_few_strokes_for_the_folds_is_refused(tsl_session, tsl_model):
     strokes = extract_strokes(recordings.read(tsl_session.path))
     base = predict.Predictor("TSL", tsl_model, method="convolution")
