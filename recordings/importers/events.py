@@ -111,8 +111,9 @@ def _rows(path: Path, delimiter: str | None) -> tuple[list[str], list[tuple[int,
     try:
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
-        raise EventsFileError(path, "not a text file (not UTF-8); an events file is CSV text "
-                                    "with a header row such as t_s,relative_speed_m_s,...") from None
+        raise EventsFileError(path, "not a text file (not UTF-8); an events file is CSV "
+                                    "text with a header row such as t_s,relative_speed_m_s,..."
+                              ) from None
     delimiter = delimiter or _sniff(path, text)
     header, rows = None, []
     for line_no, cells in enumerate(_stdlib_csv.reader(text.splitlines(), delimiter=delimiter),

@@ -44,8 +44,8 @@ def test_the_catalogue_is_possible_and_its_centre_of_percussion_on_the_face(rack
     for arm_mass_kg in (0.0, 1.0, 5.0):
         with_arm = racket_arm(racket, arm_mass_kg).centre_of_percussion_m(0.070) * 1e3
         np.testing.assert_allclose(with_arm, cop_mm, rtol=1e-12, err_msg=f"arm {arm_mass_kg} kg")
-    assert racket.cg_from_butt_mm < cop_mm < racket.face_centre_mm + racket.face_semi_axes_m[0] * 1e3, \
-        (racket_id, cop_mm)
+    face_end_mm = racket.face_centre_mm + racket.face_semi_axes_m[0] * 1e3
+    assert racket.cg_from_butt_mm < cop_mm < face_end_mm, (racket_id, cop_mm, face_end_mm)
 
 
 def test_centre_of_mass_beyond_the_face_centre_is_refused_with_its_centre_of_percussion(tmp_path):
@@ -99,13 +99,14 @@ def test_an_inconsistent_i_gr_is_warned_with_the_parallel_axis_numbers(tmp_path)
     """IS-10's row of Table 1, as a file: I_GY + M d^2 = 11.2 + 241 g x (312 mm)^2 = 34.66 g m^2,
     stated 36.7 (+5.9 %)."""
     racket = Racket.from_catalog("IS-10")
-    lines = [f"racket_id = \"IS-10-COPY\""] + [
+    lines = ['racket_id = "IS-10-COPY"'] + [
         f"{k} = {v!r}" for k, v in racket.recording_properties().items()]
     path = _toml(tmp_path, "\n".join(lines) + "\n")
-    with pytest.warns(RacketWarning, match=r"is-10-copy|IS-10-COPY") as caught:
+    with pytest.warns(RacketWarning, match=r"racket 'IS-10-COPY' is inconsistent") as caught:
         loaded = Racket.from_toml(path)
     message = str(caught[0].message)
-    assert message.startswith(f"{path}: racket 'IS-10-COPY' is inconsistent: parallel-axis rule"), message
+    assert message.startswith(f"{path}: racket 'IS-10-COPY' is inconsistent: parallel-axis "
+                              "rule"), message
     assert "expected 34.66 g m^2, found 36.7 g m^2 (+5.9 %)" in message, message
     np.testing.assert_allclose(loaded.I_GR_parallel_axis_g_m2, 11.2 + 241 * 0.312**2, rtol=1e-12)
 
@@ -136,7 +137,8 @@ def test_the_racket_of_a_pair_comes_from_either_recording(tmp_path):
     racket = racket_of_recordings("MY-FRAME", [hammer, strokes])
     assert racket.racket_id == "MY-FRAME" and racket.mass_g == 300.0
     assert racket.source == "s.mcap, metadata 'racket'"
-    assert racket_of_recordings("MY-FRAME", [_rec("h.mcap", props), None]).source.startswith("h.mcap")
+    from_hammer = racket_of_recordings("MY-FRAME", [_rec("h.mcap", props), None])
+    assert from_hammer.source.startswith("h.mcap"), from_hammer.source
     # the catalogue's id wins over a recording's record
     assert racket_of_recordings("tsl", [strokes]) is CATALOG["TSL"]
     with pytest.raises(RacketError, match=r"racket 'MY-FRAME' is not in the catalogue .*, and "

@@ -9,6 +9,7 @@ import re
 import numpy as np
 import pytest
 
+from ident import ModalModel
 from predict import Racket, beam_model, first_mode_node_mm
 from wristshock import cli
 
@@ -52,9 +53,9 @@ def test_racket_check_prints_what_follows(tmp_path, capsys):
     np.testing.assert_allclose(
         _number(r"centre of percussion for the grip axis \(arm 1 kg at 70 mm\): ([\d.]+) mm", out),
         (0.320 + 0.015 / (0.300 * 0.250)) * 1e3, atol=0.05)
-    model = __import__("ident").ModalModel.load(model_path)
-    np.testing.assert_allclose(_number(r"first-mode node on the face \(150\.0 Hz\): ([\d.]+) mm", out),
-                               first_mode_node_mm(racket, model), atol=0.05)
+    model = ModalModel.load(model_path)
+    node_mm = _number(r"first-mode node on the face \(150\.0 Hz\): ([\d.]+) mm", out)
+    np.testing.assert_allclose(node_mm, first_mode_node_mm(racket, model), atol=0.05)
     assert out.rstrip().endswith(f"{path}: possible; consistent"), out
 
 
