@@ -144,7 +144,9 @@ def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None
 
 def _default_band(frfs: FRFSet, from_recording: bool) -> tuple[float, float]:
     if not from_recording:
-        return float(frfs.freq_hz[0]), float(frfs.freq_hz[-1])
+        # a file written by ident.uff.write_frfs names the band it was identified in
+        band = (frfs.meta or {}).get("band_hz")
+        return tuple(band) if band else (float(frfs.freq_hz[0]), float(frfs.freq_hz[-1]))
     fs_hz = float(frfs.meta.get("fs_hz", 2 * frfs.freq_hz[-1]))
     return 80.0, float(min(1200.0, 0.4 * fs_hz))
 

@@ -8,7 +8,10 @@ millimetres, x and y of the racket frame) goes first; the id lines carry the poi
 (``point=G``). On reading, a dataset 58 node becomes the point id ``str(node)`` unless the id
 line names a point. The ordinate type of dataset 58 decides the FRF kind: 12 (acceleration)
 accelerance, 11 (velocity) mobility, 8 (displacement) receptance; other or missing types are
-read as accelerance with a warning.
+read as accelerance with a warning. The id lines carry plain numbers, ``key=value``:
+``kind``, ``exp_window_decay_1_s`` (the exponential window's decay rate), ``averages`` and,
+when the FRFs come from an identification, ``band_hz=lo:hi``, its band, which ``ident`` then
+takes as its default (so ``ident`` -> UFF 58 -> ``ident`` gives the same modes).
 """
 
 from __future__ import annotations
@@ -56,8 +59,17 @@ def _nodes_dataset(points: dict, numbers: dict[str, int]) -> dict:
     )
 
 
-def write_frfs(path, frfs: FRFSet, *, points: dict | None = None) -> Path:
-    """Write every FRF of ``frfs`` as a UFF dataset 58 (func_type 4), atomically."""
+def write_frfs(path, frfs: FRFSet, *, points: dict | None = None, band_hz=None) -> Path:
+    """Write every FRF of ``frfs`` as a UFF dataset 58 (func_type 4), atomically.
+
+    ``band_hz`` (lo, hi), the band the modes were identified in, goes into the id lines
+    (``band_hz=lo:hi``): :func:`read_frfs` returns it in ``meta["band_hz"]`` and
+    ``ident.identify`` takes it as the default band, so the file identifies as its source did.
+    """
+    band = ""
+    if band_hz is not None:
+        lo, hi = (float(v) for v in band_hz)
+        band = f" band_hz={lo!r}:{hi!r}"
     names = list(dict.fromkeys(list(frfs.responses) + list(frfs.points)))
     numbers = _node_numbers(names)
     datasets = [_nodes_dataset(points or {}, numbers)]
@@ -67,8 +79,9 @@ def write_frfs(path, frfs: FRFSet, *, points: dict | None = None) -> Path:
         datasets.append(pyuff.prepare_58(
             binary=0, func_type=4,
             id1=f"FRF {r}/{p}", id2=f"response={r} point={p}",
-            id3=f"kind={frfs.kind} exp_window_decay_1_s={frfs.decay_rate_1_s!r}",
-            id4=f"averages={frfs.n_averages[i]}", id5="wristshock ident",
+            # float() first: the repr of a numpy scalar is 'np.float64(5.9)', not a number
+            id3=f"kind={frfs.kind} exp_window_decay_1_s={float(frfs.decay_rate_1_s)!r}",
+            id4=f"averages={int(frfs.n_averages[i])}{band}", id5="wristshock ident",
             rsp_node=numbers[r], rsp_dir=3, ref_node=numbers[p], ref_dir=3,
             rsp_ent_name=r, ref_ent_name=p,
             ord_data_type=6, num_pts=frfs.freq_hz.size,
@@ -110,6 +123,36 @@ def _tag_offsets(data: bytes) -> list[int]:
             offsets.append(ind)
         ind = data.find(_TAG, ind + 1)
     return offsets
+
+
+# wristshock's own export once wrote numpy scalars by their repr ('np.float64(5.9)'): read them too
+_NUMPY_REPR = re.compile(r"^np\.(?:float|int)\d*\((.*)\)$")
+
+
+def _id_number(path: Path, where: str, text: str, key: str, kind, default):
+    """The number ``key=...`` of a dataset's id lines (``default`` when absent)."""
+    value = _field(text, key)
+    if value is None:
+        return default
+    match = _NUMPY_REPR.match(value)
+    try:
+        return kind(match.group(1) if match else value)
+    except ValueError:
+        raise UFFError(f"{path}: {where}: its id line's {key}={value} is not a number "
+                       f"({kind.__name__}); write it as {key}=<number> or leave it out") from None
+
+
+def _id_band(path: Path, where: str, text: str) -> tuple[float, float] | None:
+    """The ``band_hz=lo:hi`` of a dataset's id lines (written by :func:`write_frfs`)."""
+    value = _field(text, "band_hz")
+    if value is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in value.split(":"))
+    except ValueError:
+        raise UFFError(f"{path}: {where}: its id line's band_hz={value} is not two numbers "
+                       "lo:hi in Hz; write it as band_hz=80:1200 or leave it out") from None
+    return lo, hi
 
 
 def _ordinal(k: int) -> str:
@@ -335,13 +378,14 @@ def read_frfs(path) -> tuple[FRFSet, dict]:
         if s.get("type") == 15:
             for node, x, y in zip(s["node_nums"], s["x"], s["y"]):
                 coords[int(node)] = (float(x), float(y))
-    checked = []
+    checked, wheres = [], []
     for k, s in enumerate(sets, start=1):
         if _is_frf(s):
-            checked.append(_check_frf(path, _where(k, s, len(checked) + 1), s))
+            wheres.append(_where(k, s, len(checked) + 1))
+            checked.append(_check_frf(path, wheres[-1], s))
     freq = checked[0][0]
-    frf, rsp, pts, kinds, decay, n_avg = [], [], [], set(), set(), []
-    for s, (x, values) in zip(frf_sets, checked):
+    frf, rsp, pts, kinds, decay, n_avg, bands = [], [], [], set(), set(), [], set()
+    for s, where, (x, values) in zip(frf_sets, wheres, checked):
         if x.shape != freq.shape or not np.allclose(x, freq, rtol=1e-9, atol=1e-9):
             raise UFFError(f"{path}: the FRFs do not share one frequency axis "
                            f"(node {s.get('rsp_node')}/{s.get('ref_node')})")
@@ -351,10 +395,9 @@ def read_frfs(path) -> tuple[FRFSet, dict]:
         rsp.append(r)
         pts.append(p)
         kinds.add(_KIND_BY_ORDINATE.get(int(s.get("ordinate_spec_data_type", 0) or 0)))
-        d = _field(ident_text, "exp_window_decay_1_s")
-        decay.add(float(d) if d is not None else 0.0)
-        a = _field(ident_text, "averages")
-        n_avg.append(int(a) if a is not None else 0)
+        decay.add(_id_number(path, where, ident_text, "exp_window_decay_1_s", float, 0.0))
+        n_avg.append(_id_number(path, where, ident_text, "averages", int, 0))
+        bands.add(_id_band(path, where, ident_text))
     if len(kinds) > 1:
         raise UFFError(f"{path}: FRFs of different kinds {sorted(map(str, kinds))}")
     kind = kinds.pop()
@@ -377,9 +420,12 @@ def read_frfs(path) -> tuple[FRFSet, dict]:
         else:
             points[name] = {"x_mm": 0.0, "y_mm": 0.0,
                             "label": f"node {node} (no coordinates in file)"}
+    meta = {"source": str(path), "format": "UFF 58"}
+    if len(bands) == 1 and None not in bands:
+        meta["band_hz"] = bands.pop()  # the band of the identification that wrote the file
     frfs = FRFSet(freq_hz=freq[keep], frf=np.asarray(frf)[:, keep], responses=tuple(rsp),
                   points=tuple(pts), kind=kind, decay_rate_1_s=decay.pop(),
-                  n_averages=tuple(n_avg), meta={"source": str(path), "format": "UFF 58"})
+                  n_averages=tuple(n_avg), meta=meta)
     return frfs, points
 
 

@@ -85,7 +85,7 @@ def run_ident(args: argparse.Namespace) -> int:
         prefix = Path(args.uff)
         if result.model.n_modes:
             print(f"wrote {write_modes(prefix.with_name(prefix.name + '_modes.uff'), result.model)}")
-        print(f"wrote {write_frfs(prefix.with_name(prefix.name + '_frfs.uff'), result.frfs, points=result.model.points)}")
+        print(f"wrote {write_frfs(prefix.with_name(prefix.name + '_frfs.uff'), result.frfs, points=result.model.points, band_hz=result.band_hz)}")
     if args.plots:
         from ident import plot
 
