@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from wristshock import options
+from wristshock.outputs import check_output_dir, check_output_file
 
 
 def register(subparsers) -> None:
@@ -66,9 +67,22 @@ def _summary(model) -> str:
     return "\n".join(lines)
 
 
+def _uff_paths(prefix: str) -> tuple[Path, Path]:
+    """``PREFIX_modes.uff`` (UFF 55) and ``PREFIX_frfs.uff`` (UFF 58)."""
+    prefix = Path(prefix)
+    return (prefix.with_name(prefix.name + "_modes.uff"),
+            prefix.with_name(prefix.name + "_frfs.uff"))
+
+
 def run_ident(args: argparse.Namespace) -> int:
     from ident.identify import identify_detailed
 
+    # every output checked before the identification (minutes on a real hammer test)
+    check_output_file(args.output, "-o")
+    for path in _uff_paths(args.uff) if args.uff else ():
+        check_output_file(path, "--uff")
+    if args.plots:
+        check_output_dir(args.plots, "--plots")
     result = identify_detailed(args.recording, band_hz=args.band, max_order=args.max_order,
                                progress=not args.no_progress)
     if result.model.n_modes == 0:
@@ -82,10 +96,10 @@ def run_ident(args: argparse.Namespace) -> int:
     if args.uff:
         from ident.uff import write_frfs, write_modes
 
-        prefix = Path(args.uff)
+        modes_path, frfs_path = _uff_paths(args.uff)
         if result.model.n_modes:
-            print(f"wrote {write_modes(prefix.with_name(prefix.name + '_modes.uff'), result.model)}")
-        print(f"wrote {write_frfs(prefix.with_name(prefix.name + '_frfs.uff'), result.frfs, points=result.model.points, band_hz=result.band_hz)}")
+            print(f"wrote {write_modes(modes_path, result.model)}")
+        print(f"wrote {write_frfs(frfs_path, result.frfs, points=result.model.points, band_hz=result.band_hz)}")
     if args.plots:
         from ident import plot
 

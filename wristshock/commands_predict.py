@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from wristshock import options
-from wristshock.outputs import write_csv
+from wristshock.outputs import check_output_dir, check_output_file, write_csv
 
 G0 = 9.80665
 
@@ -151,6 +151,7 @@ def register(subparsers) -> None:
 
 
 def run_predict(args) -> int:
+    check_output_file(args.output, "-o")
     racket, model = _racket(args), _model(args)
     predictor = _predictor(args, racket, model)
     t_s, fs_hz = _clock(args, predictor)
@@ -175,6 +176,10 @@ def run_sweep(args) -> int:
     from tqdm import tqdm
 
     from predict import centreline_sweep_of, grid_sweep_of, sweet_spots
+    # every output checked before the sweep: a --plots that is a file would fail after the CSV
+    check_output_file(args.output, "-o")
+    if args.plots is not None:
+        check_output_dir(args.plots, "--plots")
     racket, model = _racket(args), _model(args)
     predictor = _predictor(args, racket, model)
     t_s, fs_hz = _clock(args, predictor)

@@ -106,7 +106,9 @@ def run_salvage(args) -> int:
     """``wristshock recordings salvage FILE -o OUT``."""
     import recordings
     from recordings.salvage import write_recording
+    from wristshock.outputs import check_output_file
 
+    check_output_file(args.output, "-o")
     rec = recordings.read(args.file, salvage=True)
     write_recording(rec, args.output, compression=args.compression)
     for line in rec.salvage_report.describe():

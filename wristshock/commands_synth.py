@@ -5,11 +5,13 @@ simulates one session and writes OUT.mcap with OUT.truth.json beside it (``--noi
 multiplies the sensors' noise RMS, for hard cases; the truth records it); ``synth --all -o
 DIR`` makes the six sample recordings (one hammer test and one stroke session per catalogue
 racket, fixed seeds, noise scale 1) with ``DIR/MANIFEST.json`` (file, command, seed, sha256
-of each). Both print how long they took.
+of each). Both print how long they took. An existing OUT.mcap (or its truth) is refused
+unless ``--overwrite`` is given; ``--all`` remakes the samples in DIR, which is its purpose.
 """
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -18,6 +20,7 @@ import time
 from pathlib import Path
 
 from recordings.files import sha256_file, write_text_atomic
+from wristshock.outputs import check_output_dir, check_output_file
 
 #: The fixed seeds of the sample recordings: (racket, kind) -> seed.
 SAMPLE_SEEDS = {
@@ -64,8 +67,31 @@ def register(subparsers) -> None:
                    help="make all sample recordings (fixed seeds) into the directory OUT")
     p.add_argument("--only", choices=("hammer_test", "strokes"), default=None,
                    help="with --all: make only this kind (the manifest keeps the others)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing OUT.mcap and its OUT.truth.json (without it, an "
+                   "existing recording is refused; --all always remakes the samples in DIR)")
     p.set_defaults(func=run_synth)
 
+
+def _truth_path(out: Path) -> Path:
+    """``OUT.truth.json`` beside ``OUT.mcap`` (the name ``lab.session.write_session`` uses)."""
+    return out.with_name(out.name[:-5] + ".truth.json")
+
+
+def _check_single_output(out: Path, overwrite: bool) -> None:
+    """Before the simulation: ``-o`` is a writable ``.mcap`` name, and neither it nor its
+    truth file exists unless ``--overwrite`` says to replace them."""
+    if out.suffix != ".mcap":
+        raise ValueError(f"-o must name a .mcap file, got {str(out)!r}")
+    for path in (out, _truth_path(out)):
+        check_output_file(path, "-o")
+    if not overwrite:
+        existing = [str(p) for p in (out, _truth_path(out)) if p.exists()]
+        if existing:
+            raise FileExistsError(errno.EEXIST, f"{' and '.join(existing)} already exist"
+                                  f"{'s' if len(existing) == 1 else ''}; give --overwrite to "
+                                  "replace the recording and its truth, or another -o; nothing "
+                                  "was written", str(out))
 
 
 def _one(racket: str, kind: str, out: Path, seed: int, command: str,
@@ -87,7 +113,7 @@ def run_synth(args) -> int:
         raise ValueError(f"--noise-scale {args.noise_scale:g} makes one recording; --all "
                          "makes the samples, whose noise scale is 1")
     if args.all:
-        out_dir = Path(args.output)
+        out_dir = check_output_dir(args.output, "-o")
         out_dir.mkdir(parents=True, exist_ok=True)
         manifest_path = out_dir / "MANIFEST.json"
         old = {}
@@ -130,6 +156,7 @@ def run_synth(args) -> int:
     if args.racket is None or args.kind is None:
         raise ValueError("synth needs --racket and --kind (or --all)")
     out = Path(args.output)
+    _check_single_output(out, args.overwrite)
     notes = _one(args.racket, args.kind, out, args.seed,
                  single_command(args.racket, args.kind, args.output, args.seed,
                                 args.noise_scale), args.noise_scale)

@@ -126,7 +126,7 @@ def test_an_output_that_is_a_directory_leaves_nothing_behind(tmp_path, capsys):
     (tmp_path / "outdir").mkdir()
     assert main(["recordings", "salvage", str(source), "-o", str(tmp_path / "outdir")]) == 2
     err = capsys.readouterr().err
-    assert "outdir is a directory; give the name of the file to write" in err
+    assert "outdir: -o names an existing directory; give the name of the file to write" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.mcap", "outdir"]
 
 
