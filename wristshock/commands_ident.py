@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from wristshock import options
 from wristshock.outputs import check_output_dir, check_output_file
 
@@ -32,7 +34,9 @@ def register(subparsers) -> None:
     p.set_defaults(func=run_ident)
 
 
-def _summary(model) -> str:
+def _summary(model, n_fit_lines: int | None = None) -> str:
+    """The table of modes and the identification's figures; ``n_fit_lines``: the frequency
+    lines of the fitted band (for the note on a capped ``--max-order``)."""
     lines = []
     header = f"{'mode':>4} {'f_hz':>10} {'95% CI f_hz':>23} {'zeta_%':>8} {'95% CI zeta_%':>17}"
     mpc_cols = [c for c in model.modes.columns if c.startswith("mpc_")]
@@ -64,7 +68,24 @@ def _summary(model) -> str:
     prov = model.provenance
     lines.append(f"band {prov['band_hz'][0]:g}-{prov['band_hz'][1]:g} Hz, max order "
                  f"{prov['max_order']}, {model.n_modes} modes")
+    if n_fit_lines is not None:
+        note = _order_cap_note(prov, n_fit_lines)
+        if note:
+            lines.append(note)
     return "\n".join(lines)
+
+
+def _order_cap_note(prov: dict, n_lines: int) -> str | None:
+    """The line that says ``--max-order`` was capped, at what and why (None if it was not)."""
+    asked = prov.get("requested_max_order")
+    used = prov.get("max_order")
+    if asked is None or used is None or int(asked) <= int(used):
+        return None
+    lo, hi = prov.get("fit_band_hz", prov["band_hz"])
+    return (f"note: --max-order {asked} was capped at {used}: the fitted band {lo:g}-{hi:g} Hz "
+            f"holds {n_lines} frequency lines, and an order above half of them would have more "
+            "unknowns than equations; orders far above twice the modes in the band only add "
+            "spurious poles (default 60)")
 
 
 def _uff_paths(prefix: str) -> tuple[Path, Path]:
@@ -91,7 +112,9 @@ def run_ident(args: argparse.Namespace) -> int:
                          f"orders up to {result.model.provenance.get('max_order')}; nothing "
                          "written (try a wider --band or a higher --max-order)")
     out = result.model.save(args.output)
-    print(_summary(result.model))
+    lo, hi = result.model.provenance.get("fit_band_hz", result.band_hz)
+    freq_hz = result.frfs.freq_hz
+    print(_summary(result.model, int(np.count_nonzero((freq_hz >= lo) & (freq_hz <= hi)))))
     print(f"wrote {out}")
     if args.uff:
         from ident.uff import write_frfs, write_modes
