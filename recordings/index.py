@@ -16,6 +16,7 @@ of the data section, reading only their headers.
 
 from __future__ import annotations
 
+import mmap
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -155,10 +156,16 @@ def open_container(path) -> Container:
         if size < len(MAGIC) + tail_len:
             raise con.error("end of file", "the file is truncated: no footer", size, hint)
         tail = read_at(f, size - tail_len, tail_len)
-        if tail[-len(MAGIC):] != MAGIC or tail[0] != OP_FOOTER or \
-                int.from_bytes(tail[1:9], "little") != FOOTER_RECORD_SIZE - 9:
-            raise con.error("end of file", "the file is truncated or unfinished: no footer "
-                            "record and closing magic", hint=hint)
+        stray = 0
+        if not _is_footer_and_magic(tail):
+            end = _closing_magic_end(f, size)
+            if end is None:
+                raise con.error("end of file", "the file is truncated or unfinished: no "
+                                "footer record and closing magic", hint=hint)
+            # A finished recording with bytes appended: read it up to its own end, checked
+            # as any file, and then say what follows it (not 'truncated': nothing is missing).
+            stray, size = size - end, end
+            tail = read_at(f, size - tail_len, tail_len)
         fc = Cursor(tail, 9)
         summary_start, _summary_offset_start, summary_crc = fc.u64(), fc.u64(), fc.u32()
         footer_pos = size - tail_len
@@ -190,7 +197,34 @@ def open_container(path) -> Container:
                 _find_chunks(con, f, summary_start - DATA_END_RECORD_SIZE)
         except Malformed as exc:
             raise con.error("summary section", f"malformed record: {exc}", hint=hint) from None
+    if stray:
+        raise con.error(
+            "end of file", f"{stray} stray byte{'s' if stray != 1 else ''} follow the "
+            f"recording's closing magic at byte {size}: the recording itself is complete "
+            "(footer, summary and CRCs check), something was appended after it",
+            hint=f"remove them with `truncate -s {size} {path}` (or copy the first {size} "
+                 f"bytes), or rewrite it with `wristshock recordings salvage {path} -o OUT`")
     return con
+
+
+def _is_footer_and_magic(tail: bytes) -> bool:
+    """``tail`` (a footer record's size plus the magic's) is a footer record and the magic."""
+    return tail[-len(MAGIC):] == MAGIC and tail[0] == OP_FOOTER and \
+        int.from_bytes(tail[1:9], "little") == FOOTER_RECORD_SIZE - 9
+
+
+def _closing_magic_end(f, size: int) -> int | None:
+    """The offset just after the last footer record and closing magic in the file (None when
+    there is none): where a finished recording ends when other bytes follow it."""
+    tail_len = FOOTER_RECORD_SIZE + len(MAGIC)
+    with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as view:
+        pos = view.rfind(MAGIC)
+        while pos >= len(MAGIC) + FOOTER_RECORD_SIZE:
+            end = pos + len(MAGIC)
+            if _is_footer_and_magic(view[end - tail_len:end]):
+                return end
+            pos = view.rfind(MAGIC, 0, pos)
+    return None
 
 
 def _read_summary(con: Container, buf: bytes, end: int) -> None:

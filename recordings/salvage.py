@@ -317,8 +317,13 @@ class _Scan:
                 elif opcode == OP_DATA_END:
                     self.data_end(pos, body)
                 elif opcode == OP_FOOTER:
-                    self.had_summary = pos + 9 + length + len(MAGIC) == size and \
-                        bytes(buf[size - len(MAGIC):]) == MAGIC
+                    end = pos + 9 + length + len(MAGIC)
+                    self.had_summary = end <= size and bytes(buf[end - len(MAGIC):end]) == MAGIC
+                    if self.had_summary and end < size:
+                        self.notes.append(
+                            f"{size - end} stray byte{'s' if size - end != 1 else ''} after "
+                            f"the closing magic at byte {end} were not read: the recording "
+                            "itself was complete, something was appended after it")
                     return
             except Malformed as exc:
                 self.lose(pos, pos + 9 + length, f"record (opcode {opcode:#04x}) does not "
