@@ -76,6 +76,50 @@ def _auto_tau_s(resp: np.ndarray, fs_hz: float, target: float = 0.001) -> float 
     return record_s / np.log(ratio / target)
 
 
+def _common_span(rec, topics: list[str], where: str) -> tuple[dict, float]:
+    """Each channel's samples over the span that every one of them covers, and its start (s).
+
+    A salvaged recording may have lost the end of some channels and not of others (its
+    chunks interleave them): the hammer test is then reduced over the span they share, with
+    a warning that says the spans and what was left out. A gap inside a channel (a chunk lost
+    in the middle) or a channel with no sample cannot be bridged: an error says which and
+    where.
+    """
+    fs_hz = float(rec.fs_hz)
+    pieces = {}
+    for topic in topics:
+        t_s, x = rec.samples(topic)
+        if x.size == 0:
+            raise IdentError(f"{where}: channel {topic} holds no sample (lost when the file was "
+                             "cut?); ident needs the force and every response; record the "
+                             "test again, or import the channels that hold data without it")
+        gaps = np.flatnonzero(np.diff(t_s) > 1.5 / fs_hz)
+        if gaps.size:
+            g = int(gaps[0])
+            raise IdentError(f"{where}: channel {topic} has {gaps.size} gap(s), the first from "
+                             f"{t_s[g]:.6f} s to {t_s[g + 1]:.6f} s (a chunk lost in the "
+                             "middle?); ident needs gap-free channels: cut the recording "
+                             "before or after the gap (recordings import of the part) and "
+                             "identify that part")
+        pieces[topic] = (int(round(t_s[0] * fs_hz)), x)
+    start = max(first for first, _ in pieces.values())
+    stop = min(first + x.size for first, x in pieces.values())
+    if stop <= start:
+        raise IdentError(f"{where}: the channels share no common span ("
+                         + ", ".join(f"{t} {first / fs_hz:g}-{(first + x.size) / fs_hz:g} s"
+                                     for t, (first, x) in pieces.items())
+                         + "); ident needs the force and the responses at the same time")
+    if any(first != start or first + x.size != stop for first, x in pieces.values()):
+        spans = ", ".join(f"{t} {first / fs_hz:g}-{(first + x.size) / fs_hz:g} s"
+                          for t, (first, x) in pieces.items())
+        warnings.warn(f"{where}: the channels cover different spans ({spans}; a salvaged "
+                      f"recording?): identified on the span all of them cover, "
+                      f"{start / fs_hz:g} to {stop / fs_hz:g} s; hits outside it are left out",
+                      stacklevel=3)
+    return ({t: x[start - first:stop - first] for t, (first, x) in pieces.items()},
+            start / fs_hz)
+
+
 def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None):
     """Hits, checks and H1 FRFs of a ``hammer_test`` recording: ``(frfs, hit_table, points,
     responses)``."""
@@ -96,20 +140,18 @@ def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None
     if not resp_topics:
         raise IdentError(f"{where}: a hammer test needs an acceleration channel, found none")
     fs_hz = float(rec.fs_hz)
-    _, force = rec.samples(force_topic)
+    span, t0_s = _common_span(rec, [force_topic, *resp_topics], where)
+    force = span[force_topic]
     responses, full_scale, names = {}, {"hammer": rec.full_scale(force_topic)}, []
     for topic in resp_topics:
         point = rec.channels[topic].get("point", topic.rsplit("/", 1)[-1])
         if point in responses:
             raise IdentError(f"{where}: two response channels at point {point!r}")
-        _, x = rec.samples(topic)
-        if x.size != force.size:
-            raise IdentError(f"{where}: channel {topic} has {x.size} samples, the force "
-                             f"{force.size}; ident needs gap-free channels of equal length")
-        responses[point] = x
+        responses[point] = span[topic]
         full_scale[point] = rec.full_scale(topic)
         names.append(point)
-    events = [(t, e.get("point")) for t, e in rec.events("/events/point")]
+    # the hits are found on the common span's samples: its clock starts at t0_s
+    events = [(t - t0_s, e.get("point")) for t, e in rec.events("/events/point")]
     if not events:
         raise IdentError(f"{where}: no /events/point events: the hits cannot be attributed to points")
     table = hits_mod.find_hits(force, fs_hz, responses=responses, full_scale=full_scale,
@@ -125,6 +167,8 @@ def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None
         why = ", ".join(f"{k} {v}" for k, v in rows["drop_reason"].value_counts().items())
         warnings.warn(f"{where}: point {point} has no accepted hit ({why or 'no hit'}); it is "
                       "left out of the model", stacklevel=3)
+    if t0_s:
+        table = table.assign(t_s=table["t_s"] + t0_s)  # back on the recording's clock
     force_rec, resp_rec, used = hits_mod.cut_records(table, force, responses)
     if used.empty:
         raise IdentError(f"{where}: no accepted hit")
