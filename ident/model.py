@@ -35,6 +35,35 @@ class ModelError(ValueError):
     """A modal model that breaks the MODEL.json contract, or a request it cannot answer."""
 
 
+def _check_shapes(data: dict, source: str) -> None:
+    """The JSON types of MODEL.json's required keys (format wristshock-modal/1), checked before
+    pandas sees them: a wrong type is named by file and key, not by a pandas message."""
+    def kind(value) -> str:
+        names = {dict: "an object", list: "a list", str: "a text"}
+        return names.get(type(value), type(value).__name__)
+
+    if not isinstance(data["modes"], list) or not all(isinstance(m, dict) for m in data["modes"]):
+        got = kind(data["modes"]) if not isinstance(data["modes"], list) else "a list of " + \
+            ", ".join(sorted({kind(m) for m in data["modes"] if not isinstance(m, dict)}))
+        raise ModelError(f"{source}: key 'modes' must be a list of objects (one a mode, with "
+                         f"f_hz and zeta), got {got}")
+    for key in ("points", "modal_constants"):
+        if not isinstance(data[key], dict):
+            raise ModelError(f"{source}: key {key!r} must be an object, got {kind(data[key])}")
+    for point, value in data["points"].items():
+        if not isinstance(value, dict) or "x_mm" not in value:
+            raise ModelError(f"{source}: points[{point!r}] must be an object with x_mm (and "
+                             f"y_mm, label), got {value!r}")
+    for response, per_point in data["modal_constants"].items():
+        if not isinstance(per_point, dict) or not all(isinstance(v, list)
+                                                       for v in per_point.values()):
+            raise ModelError(f"{source}: modal_constants[{response!r}] must be an object of "
+                             "point -> list of one number a mode")
+    if not isinstance(data["responses"], list):
+        raise ModelError(f"{source}: key 'responses' must be a list of point ids, got "
+                         f"{kind(data['responses'])}")
+
+
 @dataclass(frozen=True)
 class ModalModel:
     """Modal parameters of one racket, with the modal constants of each response point.
@@ -179,6 +208,7 @@ class ModalModel:
         for key in ("racket", "points", "responses", "modes", "modal_constants"):
             if key not in data:
                 raise ModelError(f"{source}: required key {key!r} is missing")
+        _check_shapes(data, source)
         modes = pd.DataFrame(data["modes"])
         if modes.empty:
             modes = pd.DataFrame({"f_hz": pd.Series(dtype=float), "zeta": pd.Series(dtype=float)})

@@ -7,6 +7,7 @@ names the option, the file and the rule, and that nothing was written or overwri
 from __future__ import annotations
 
 import importlib
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -153,3 +154,27 @@ def test_synth_overwrite_replaces_the_recording(tmp_path, monkeypatch, capsys):
     assert main(["recordings", "synth", "--racket", "TSL", "--kind", "strokes",
                  "-o", str(out), "--overwrite"]) == 0
     assert calls == [out] and out.read_bytes() == b"new"
+
+
+# ------------------------------------------------------------------ inputs refused by name
+@pytest.mark.parametrize("key, value, rule", [
+    ("modes", {"f_hz": 205.0, "zeta": 0.01}, "key 'modes' must be a list of objects (one a "
+     "mode, with f_hz and zeta), got an object"),
+    ("modes", [205.0], "key 'modes' must be a list of objects (one a mode, with f_hz and "
+     "zeta), got a list of float"),
+    ("points", ["G"], "key 'points' must be an object, got a list"),
+    ("modal_constants", {"G": 1.0}, "modal_constants['G'] must be an object of point -> list"),
+    ("responses", "G", "key 'responses' must be a list of point ids, got a text"),
+])
+def test_model_json_of_the_wrong_shape_names_file_and_key(model_path, tmp_path, capsys,
+                                                          key, value, rule):
+    data = json.loads(model_path.read_text())
+    data[key] = value
+    bad = tmp_path / "bad_model.json"
+    bad.write_text(json.dumps(data))
+    assert main(["predict", "--racket", "IS-10", "--model", str(bad), "--speed", "30",
+                 "--x-mm", "500", "-o", str(tmp_path / "w.csv")]) == 2
+    line = _one_error_line(capsys)
+    assert f"{bad}: {rule}" in line, line
+    assert not (tmp_path / "w.csv").exists()
+
