@@ -30,7 +30,7 @@ import io
 import math
 import os
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -92,19 +92,28 @@ class Table:
     """A table from a DataFrame, rendered with ``DataFrame.to_html``.
 
     Floats are shown with ``significant`` significant digits (NaN as an empty cell, so a
-    missing interval reads as missing, not as zero). ``index`` shows the DataFrame's index.
+    missing interval reads as missing, not as zero), or with ``digits[column]`` in the
+    columns it names (an estimate and its interval need as many as tell them apart:
+    :func:`separating_digits`). ``index`` shows the DataFrame's index.
     """
 
     frame: pd.DataFrame
     caption: str = ""
     significant: int = 4
     index: bool = False
+    digits: Mapping[str, int] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.frame, pd.DataFrame):
             raise ReportError(f"Table frame must be a pandas DataFrame, got {type(self.frame).__name__}")
         if not isinstance(self.significant, int) or not 1 <= self.significant <= 15:
             raise ReportError(f"Table significant must be an int 1..15, got {self.significant!r}")
+        for column, n in (self.digits or {}).items():
+            if column not in self.frame.columns:
+                raise ReportError(f"Table digits names column {column!r}, which the frame "
+                                  f"lacks (columns {list(self.frame.columns)})")
+            if not isinstance(n, (int, np.integer)) or not 1 <= n <= 15:
+                raise ReportError(f"Table digits[{column!r}] must be an int 1..15, got {n!r}")
 
 
 @dataclass(frozen=True)
@@ -219,16 +228,35 @@ table{border-collapse:collapse;margin:.5rem 0 .2rem;font-size:.86rem;font-varian
 tabular-nums}th,td{border:1px solid #d0d7de;padding:.2rem .5rem;text-align:left}
 th{background:#f6f8fa}.num{text-align:right}
 .tablewrap{overflow-x:auto;max-width:100%}td{max-width:30rem;min-width:2.5rem}
+td:not(.num){overflow-wrap:anywhere}
 figure{margin:1rem 0}figure img,figure svg{max-width:100%;height:auto}
 figcaption,.caption{color:#57606a;font-size:.88rem;margin-top:.2rem}
 pre{background:#f6f8fa;border:1px solid #d0d7de;border-radius:6px;padding:.6rem;
-overflow-x:auto;font-size:.82rem}
+overflow-x:auto;font-size:.82rem;white-space:pre-wrap;overflow-wrap:anywhere}
 .note{background:#f6f8fa;border-left:4px solid #8c959f;padding:.4rem .8rem}
 .verdict{background:#ddf4ff;border-left:4px solid #0969da;padding:.4rem .8rem;font-weight:500}
 .warning{background:#fff8c5;border-left:4px solid #bf8700;padding:.4rem .8rem}
 footer{color:#57606a;font-size:.8rem;margin-top:3rem;border-top:1px solid #d0d7de;
 padding-top:.5rem}
 """
+
+
+def separating_digits(estimate, *bounds, minimum: int = 3, maximum: int = 12) -> int:
+    """The fewest significant digits (at least ``minimum``) that show every estimate apart
+    from each of its bounds, row by row (``205.002 [204.999, 205.004]``, not ``205 [205,
+    205]``): an interval printed equal to its estimate claims a precision it does not have.
+
+    ``estimate`` and each of ``bounds`` are numbers or arrays of one shape; pairs that are
+    equal in value, or not finite, need no digits. At most ``maximum``.
+    """
+    est = np.atleast_1d(np.asarray(estimate, float))
+    pairs = [(e, b) for bound in bounds
+             for e, b in zip(est, np.broadcast_to(np.asarray(bound, float), est.shape))
+             if np.isfinite(e) and np.isfinite(b) and e != b]
+    for n in range(minimum, maximum + 1):
+        if all(f"{e:.{n}g}" != f"{b:.{n}g}" for e, b in pairs):
+            return n
+    return maximum
 
 
 def format_number(value: Any, digits: int = 3) -> str:
@@ -267,17 +295,24 @@ def _render_table(block: Table) -> str:
     frame = block.frame.reset_index() if block.index else block.frame
     numeric = [pd.api.types.is_numeric_dtype(frame[c]) and not pd.api.types.is_bool_dtype(frame[c])
                for c in frame.columns]
-    head = "".join(f'<th{" class=num" if n else ""}>{html.escape(str(c))}</th>'
+    head = "".join(f'<th{" class=num" if n else ""}>{_header_text(c)}</th>'
                    for c, n in zip(frame.columns, numeric))
+    digits = [(block.digits or {}).get(c, block.significant) for c in frame.columns]
     rows = []
     for values in frame.itertuples(index=False, name=None):
         cells = "".join(
-            f'<td{" class=num" if n else ""}>{html.escape(_format_cell(v, block.significant))}</td>'
-            for v, n in zip(values, numeric))
+            f'<td{" class=num" if n else ""}>{html.escape(_format_cell(v, d))}</td>'
+            for v, n, d in zip(values, numeric, digits))
         rows.append(f"<tr>{cells}</tr>")
     caption = f'<div class="caption">{html.escape(block.caption)}</div>' if block.caption else ""
     return (f'<div class="tablewrap"><table><thead><tr>{head}</tr></thead>'
             f'<tbody>{"".join(rows)}</tbody></table></div>{caption}')
+
+
+def _header_text(column: Any) -> str:
+    """A column name, escaped, that may break after its underscores (``f_ci95_lo_hz``): a
+    wide table then narrows its headers to its numbers' width before it has to scroll."""
+    return html.escape(str(column)).replace("_", "_<wbr>")
 
 
 def _render_paragraph(block: Paragraph) -> str:
@@ -363,4 +398,4 @@ def write_html(report: Report, path: str | os.PathLike, *, generated: str | None
 
 
 __all__ = ["Block", "Code", "Figure", "Heading", "Paragraph", "Report", "ReportError", "Table",
-           "format_number", "render_html", "write_html"]
+           "format_number", "render_html", "separating_digits", "write_html"]

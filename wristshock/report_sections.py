@@ -22,6 +22,7 @@ import pandas as pd
 from wristshock import __version__, comparison, figures
 from wristshock.report import Block, Code, Figure, Heading, Paragraph, Report, Table
 from wristshock.report import format_number as _fmt
+from wristshock.report import separating_digits
 from wristshock.results import (
     FIT_PARAMETERS,
     RacketResult,
@@ -32,11 +33,24 @@ from wristshock.results import (
 
 
 def _ci_text(estimate) -> str:
-    """An estimate as ``v [lo, hi]`` (``n/a`` when there is none)."""
+    """An estimate as ``v [lo, hi]`` (``n/a`` when there is none), with the digits that tell
+    the three apart."""
     if estimate is None:
         return "n/a"
     lo, hi = ci95_or_nan(estimate)
-    return f"{_fmt(estimate.value)} [{_fmt(lo)}, {_fmt(hi)}]"
+    n = separating_digits(estimate.value, lo, hi)
+    return f"{_fmt(estimate.value, n)} [{_fmt(lo, n)}, {_fmt(hi, n)}]"
+
+
+def _interval_digits(frame: pd.DataFrame, groups, minimum: int) -> dict[str, int]:
+    """Table ``digits`` for each group ``(estimate, lo, hi)`` of columns present in ``frame``:
+    as many significant digits as tell every estimate from its bounds."""
+    out = {}
+    for est, lo, hi in groups:
+        if {est, lo, hi} <= set(frame.columns) and len(frame):
+            n = separating_digits(frame[est], frame[lo], frame[hi], minimum=minimum)
+            out.update({est: n, lo: n, hi: n})
+    return out
 
 
 def _count_text(frame: pd.DataFrame | None) -> str:
@@ -259,10 +273,24 @@ def modal_section(r: RacketResult, ident_figures: Sequence[Figure] = ()) -> list
     paper = comparison.match_paper_modes(r.racket, modes["f_hz"].to_numpy(float))
     if paper is not None:
         modes["paper_f_hz"], modes["paper_zeta"] = paper
-    blocks.append(Table(modes, caption=(
+    # What a reader compares (estimate, interval, the paper's value) in one table narrow
+    # enough for the page; how the selection saw each mode in a second one.
+    main = [c for c in MODAL_COLUMNS if c in modes.columns] + \
+        [c for c in modes.columns if c.startswith("mpc_")]
+    diagnostics = ["mode", "f_hz"] + [c for c in modes.columns if c not in main]
+    table = modes[main]
+    blocks.append(Table(table, caption=(
         f"{r.racket}: identified modes (free-free, elastic cords), 95 % intervals where the "
-        "identification gives them; beside them the paper's mode of Tables 2 and 3 nearest in "
-        "frequency (within 10 %; matched by frequency, not by shape)."), significant=4))
+        "identification gives them (empty: not available), with the digits that tell them "
+        "from the estimate; beside them the paper's mode of Tables 2 and 3 nearest in "
+        "frequency (within 10 %; matched by frequency, not by shape); mpc: the modal phase "
+        "collinearity of each response row (1: a real, classically damped shape)."),
+        significant=4, digits=_interval_digits(table, MODAL_INTERVALS, minimum=4)))
+    if len(diagnostics) > 2:
+        blocks.append(Table(modes[diagnostics], caption=(
+            f"{r.racket}: how the automatic selection saw each mode: the spread of f and zeta "
+            "over the stable orders of the stabilization diagram, the number of those orders "
+            "and the selection's verdict."), significant=4))
     check = (r.model.quality or {}).get("missing_mode_check", {})
     if check.get("advice"):
         blocks.append(Paragraph(f"{r.racket}, missing-mode check: {check['advice']}.",
@@ -277,6 +305,13 @@ def modal_section(r: RacketResult, ident_figures: Sequence[Figure] = ()) -> list
     if not ident_figures and r.model.n_modes:
         blocks.append(figures.mode_shapes(r.model, r.racket))
     return blocks
+
+
+#: the modal table's columns in reading order (those present), then the mpc_ of each row
+MODAL_COLUMNS = ("mode", "f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz", "paper_f_hz", "zeta",
+                 "zeta_ci95_lo", "zeta_ci95_hi", "paper_zeta")
+MODAL_INTERVALS = (("f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz"),
+                   ("zeta", "zeta_ci95_lo", "zeta_ci95_hi"))
 
 
 def _fit_table(r: RacketResult) -> pd.DataFrame:
@@ -326,7 +361,9 @@ def fit_section(r: RacketResult) -> list[Block]:
             f"{_fmt(fitted.get('grip'))} fitted against {_fmt(default.get('grip'))} with the "
             f"defaults, wrist {_fmt(fitted.get('wrist'))} against {_fmt(default.get('wrist'))}."))
     primary = r.fit
-    blocks.append(Table(_fit_table(r), caption=(
+    fit_table = _fit_table(r)
+    blocks.append(Table(fit_table, digits=_interval_digits(
+        fit_table, [("value", "ci95_lo", "ci95_hi")], minimum=4), caption=(
         f"{r.racket}: fitted multipliers with 95 % intervals "
         f"({primary.ci95_method or 'as reported by the fit'}); 'held' marks a knob kept "
         "at its value. zeta' = hand_held_multiplier x zeta at the grip, zeta'' = "
@@ -337,7 +374,9 @@ def fit_section(r: RacketResult) -> list[Block]:
     if zeta_hh is not None:
         blocks.append(Table(zeta_hh, caption=(
             f"{r.racket}: the hand-held damping ratio the fit ({primary.method}) implies, "
-            "zeta' = alpha_hh zeta, with the interval of the multiplier."), significant=3))
+            "zeta' = alpha_hh zeta, with the interval of the multiplier."), significant=3,
+            digits=_interval_digits(zeta_hh, [("zeta_hand_held", "ci95_lo", "ci95_hi")],
+                                    minimum=3)))
     for figure in (figures.fit_profile(r), figures.nrmse_boxes(r)):
         if figure is not None:
             blocks.append(figure)

@@ -499,3 +499,101 @@ def test_report_refuses_an_unknown_racket_before_any_work(tmp_path, capsys):
     assert code == 2
     assert "--racket 'NOPE' is not in the catalogue" in capsys.readouterr().err
     assert not (tmp_path / "r.html").exists()
+
+
+# ------------------------------------------------------------------ the report, for a reader
+def _wide_model_result(stand_in_results) -> res.RacketResult:
+    """IS-10's stand-in with the columns ident writes (spreads, orders, selection, two mpc
+    rows) and narrow intervals, like the demo's: 205.002 [204.999, 205.004]."""
+    r = stand_in_results[0]
+    m = r.model.modes
+    f = m["f_hz"].to_numpy(float) + 0.0021
+    modes = m.assign(f_hz=f, f_ci95_lo_hz=f - 0.003, f_ci95_hi_hz=f + 0.002,
+                     zeta_ci95_lo=m["zeta"] * 0.9993, zeta_ci95_hi=m["zeta"] * 1.0008,
+                     f_spread_hz=0.0025, zeta_spread=1.3e-5, n_stable_orders=21,
+                     selection="stable", mpc_G=0.9999, mpc_T=0.9995)
+    return dataclasses.replace(r, model=dataclasses.replace(r.model, modes=modes))
+
+
+def _cells(html_text: str, row: int) -> list[str]:
+    body = html_text.split("<tbody>", 1)[1]
+    tr = re.findall(r"<tr>(.*?)</tr>", body)[row]
+    return re.findall(r"<td[^>]*>(.*?)</td>", tr)
+
+
+def test_intervals_have_the_digits_that_tell_them_from_the_estimate(stand_in_results):
+    r = _wide_model_result(stand_in_results)
+    table = next(b for b in rs.modal_section(r) if isinstance(b, rp.Table))
+    html_text = rp.render_html(rp.Report("t").add(table))
+    head = re.findall(r"<th[^>]*>(.*?)</th>", html_text)
+    cells = dict(zip([h.replace("<wbr>", "") for h in head], _cells(html_text, 0)))
+    f, lo, hi = cells["f_hz"], cells["f_ci95_lo_hz"], cells["f_ci95_hi_hz"]
+    assert len({f, lo, hi}) == 3, (f, lo, hi)
+    assert (lo, f, hi) == ("204.999", "205.002", "205.004"), (lo, f, hi)
+    z, zlo, zhi = cells["zeta"], cells["zeta_ci95_lo"], cells["zeta_ci95_hi"]
+    assert len({z, zlo, zhi}) == 3, (z, zlo, zhi)
+    # the paper's values sit beside the identified ones, the selection's figures elsewhere
+    columns = list(table.frame.columns)
+    assert columns.index("paper_f_hz") < columns.index("mpc_G"), columns
+    assert "f_spread_hz" not in columns and "selection" not in columns, columns
+
+
+def test_ci_text_separates_estimate_and_bounds():
+    from predict.validation.result import Estimate
+
+    estimate = Estimate(2.6034, (2.6012, 2.6051), True)
+    assert rs._ci_text(estimate) == "2.603 [2.601, 2.605]", rs._ci_text(estimate)
+
+
+@pytest.mark.parametrize("values, expected", [
+    ((205.0021, 204.999, 205.004), 6), ((0.014006, 0.013992, 0.014019), 4),
+    ((2.6, 2.3, 2.9), 3), ((1.0, np.nan, 1.0), 3)])
+def test_separating_digits(values, expected):
+    assert rp.separating_digits(*values) == expected, values
+
+
+def test_headers_may_break_after_underscores_and_checksums_wrap():
+    table = rp.Table(pd.DataFrame({"f_ci95_lo_hz": [1.0], "sha256": ["ab" * 32]}))
+    html_text = rp.render_html(rp.Report("t").add(table, rp.Code("sha256: " + "cd" * 32)))
+    assert "f_<wbr>ci95_<wbr>lo_<wbr>hz" in html_text
+    css = html_text.split("<style>", 1)[1].split("</style>", 1)[0]
+    assert "td:not(.num){overflow-wrap:anywhere}" in css, css
+    assert "white-space:pre-wrap;overflow-wrap:anywhere" in css, css
+
+
+def boxes_that_overflow(executable: str, page: Path, width_px: int = 1280) -> list[dict]:
+    """Every table wrapper and preformatted block of ``page`` whose content is wider than its
+    box (it would have to scroll), at a window ``width_px`` wide, and the columns of the
+    modal tables that start beyond the box's right edge."""
+    with tempfile.TemporaryDirectory(prefix="wristshock-chromium-") as profile:
+        browser = PipeBrowser(executable, profile)
+        try:
+            target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]
+            session = browser.send("Target.attachToTarget", {"targetId": target,
+                                                             "flatten": True})["sessionId"]
+            browser.send("Page.enable", session=session)
+            browser.send("Emulation.setDeviceMetricsOverride", {
+                "width": width_px, "height": 900, "deviceScaleFactor": 1, "mobile": False},
+                session=session)
+            browser.send("Page.navigate", {"url": page.resolve().as_uri()}, session=session)
+            browser.wait_for("Page.loadEventFired")
+            result = browser.send("Runtime.evaluate", {"expression": (
+                "JSON.stringify(Array.from(document.querySelectorAll('.tablewrap, pre'))"
+                ".filter(e => e.scrollWidth > e.clientWidth + 1)"
+                ".map(e => ({tag: e.tagName, scroll: e.scrollWidth, client: e.clientWidth,"
+                " text: e.textContent.slice(0, 60)})))"), "returnByValue": True},
+                session=session)
+        finally:
+            browser.close()
+    return json.loads(result["result"]["value"])
+
+
+@pytest.mark.browser
+def test_browser_wide_tables_and_checksums_fit_their_boxes(chromium, stand_in_results, tmp_path):
+    results = [_wide_model_result(stand_in_results), *stand_in_results[1:]]
+    report = rs.build_report(results, settings={"speed_m_s": 30.0},
+                             inputs={"IS-10_hammer.mcap": {"bytes": 10, "sha256": "ab" * 32}},
+                             command="wristshock report ...")
+    page = rp.write_html(report, tmp_path / "report.html")
+    overflowing = boxes_that_overflow(chromium, page)
+    assert overflowing == [], overflowing
