@@ -63,10 +63,39 @@ def ident_figures(ident_result) -> list[Figure]:
             "with the coherence (right axis).")))
     if model.n_modes:
         figures.append(mode_shapes(model, racket))
-        figures.append(block(ident_plot.plot_mac(model), (
-            f"{racket}: auto-MAC of the identified mode shapes (row G); small off-diagonal "
-            "values say the modes are distinct.")))
+        figures.append(block(ident_plot.plot_mac(model), mac_caption(model, racket)))
     return figures
+
+
+#: an off-diagonal auto-MAC above this is flagged in the caption
+MAC_FLAG = 0.5
+
+
+def mac_caption(model, racket: str) -> str:
+    """The auto-MAC figure's caption: what it shows, and each off-diagonal value above
+    ``MAC_FLAG`` with the pair of modes and what such a value means."""
+    from ident.stabilization import mac_matrix
+
+    response = model.responses[0]
+    shapes = np.nan_to_num(model.constants(response).to_numpy(float).T)
+    mac = mac_matrix(shapes, shapes)
+    i, j = np.triu_indices(len(mac), k=1)
+    high = [(mac[a, b], model.f_hz[a], model.f_hz[b]) for a, b in zip(i, j)
+            if mac[a, b] > MAC_FLAG]
+    text = (f"{racket}: auto-MAC of the identified mode shapes (row {response}): 1 on the "
+            "diagonal; an off-diagonal value near 0 says two modes' shapes are distinct on the "
+            "measured points.")
+    if not high:
+        return text + f" No off-diagonal value exceeds {MAC_FLAG:g}."
+    pairs = "; ".join(f"{value:.2f} between {fa:.0f} and {fb:.0f} Hz"
+                      for value, fa, fb in sorted(high, reverse=True))
+    return (f"{text} Off-diagonal values above {MAC_FLAG:g}: {pairs}. Such a pair has nearly "
+            "the same shape on these points: the points do not tell the two modes apart (too "
+            "few, or where both move alike, as a bending and a torsion mode do on the "
+            "centreline), or one is a spurious copy of the other; the frequencies and "
+            "damping may still be right, but the modal constants of the pair, and the "
+            "predicted response between the points, are less certain than the FRF fit "
+            "suggests.")
 
 
 def mode_shapes(model, racket: str) -> Figure:

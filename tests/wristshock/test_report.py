@@ -597,3 +597,24 @@ def test_browser_wide_tables_and_checksums_fit_their_boxes(chromium, stand_in_re
     page = rp.write_html(report, tmp_path / "report.html")
     overflowing = boxes_that_overflow(chromium, page)
     assert overflowing == [], overflowing
+
+
+def test_mac_caption_flags_off_diagonal_values_above_one_half():
+    from wristshock import figures
+
+    model = _stand_in_model("IS-10")
+    distinct = figures.mac_caption(model, "IS-10")
+    assert "No off-diagonal value exceeds 0.5" in distinct, distinct
+    # mode 3 (493 Hz) given mode 1's shape (205 Hz) plus some of its own: a MAC above 0.5
+    c = model.modal_constants.copy()
+    g = c["response"] == "G"
+    own = c.loc[g & (c["mode"] == 2), "A_per_kg"].to_numpy()
+    other = c.loc[g & (c["mode"] == 0), "A_per_kg"].to_numpy()
+    c.loc[g & (c["mode"] == 2), "A_per_kg"] = other + 0.6 * own * np.abs(other).max() / np.abs(own).max()
+    mixed = dataclasses.replace(model, modal_constants=c)
+    shapes = np.nan_to_num(mixed.constants("G").to_numpy(float).T)  # unmeasured: 0
+    mac = np.abs(shapes[2] @ shapes[0]) ** 2 / ((shapes[2] @ shapes[2]) * (shapes[0] @ shapes[0]))
+    caption = figures.mac_caption(mixed, "IS-10")
+    expected = f"Off-diagonal values above 0.5: {mac:.2f} between 205 and 493 Hz."
+    assert mac > 0.5 and expected in caption, (mac, caption)
+    assert "do not tell the two modes apart" in caption, caption
