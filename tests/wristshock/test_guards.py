@@ -178,3 +178,12 @@ def test_model_json_of_the_wrong_shape_names_file_and_key(model_path, tmp_path, 
     assert f"{bad}: {rule}" in line, line
     assert not (tmp_path / "w.csv").exists()
 
+
+
+def test_a_recording_given_as_racket_file_is_not_a_toml_file(model_path, hammer, tmp_path,
+                                                               capsys):
+    assert main(["predict", "--racket-file", str(hammer), "--model", str(model_path),
+                 "--speed", "30", "--x-mm", "500", "-o", str(tmp_path / "w.csv")]) == 2
+    line = _one_error_line(capsys)
+    assert f"{hammer}: not a TOML file" in line, line
+    assert "codec can't decode" not in line, line  # not the raw decoding error
