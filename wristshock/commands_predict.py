@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,13 @@ import pandas as pd
 
 from wristshock import options
 from wristshock.outputs import check_output_dir, check_output_file, write_csv
+from wristshock.predict_guards import (
+    check_model_racket,
+    check_speeds,
+    contact_time_s,
+    check_window,
+    model_racket_option,
+)
 
 G0 = 9.80665
 
@@ -44,9 +52,21 @@ def _racket(args):
     return Racket.from_catalog(args.racket)
 
 
-def _model(args):
+def _model(args, racket):
+    """MODEL.json, refused when it is another racket's (unless --other-racket-model)."""
     from ident import ModalModel
-    return ModalModel.load(args.model)
+    model = ModalModel.load(args.model)
+    check_model_racket(model, racket, args.model, allowed=args.other_racket_model)
+    return model
+
+
+def _checked_predictor(args, racket, model):
+    """``_predictor`` after the speed check, without the library's own warning of a model of
+    another racket (the command has refused it, or said it once: predict_guards)."""
+    check_speeds(args.speed)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="the modal model is of racket")
+        return _predictor(args, racket, model)
 
 
 def _predictor(args, racket, model):
@@ -111,7 +131,7 @@ def _knobs() -> list[argparse.ArgumentParser]:
     """The options of both commands: the racket, its model and the predictor's knobs."""
     from predict import defaults
 
-    return [options.racket(), options.model_file(), options.fitted(),
+    return [options.racket(), options.model_file(), model_racket_option(), options.fitted(),
             options.arm_mass("0 = free racket"),
             options.method(default=None, what=f"the predictor's method (default: "
                            f"{defaults.PREDICT_METHOD} with a --fit that has hand-arm models, else "
@@ -152,9 +172,12 @@ def register(subparsers) -> None:
 
 def run_predict(args) -> int:
     check_output_file(args.output, "-o")
-    racket, model = _racket(args), _model(args)
-    predictor = _predictor(args, racket, model)
+    racket = _racket(args)
+    model = _model(args, racket)
+    predictor = _checked_predictor(args, racket, model)
     t_s, fs_hz = _clock(args, predictor)
+    check_window(t_s, contact_time_s(racket, predictor.knobs.arm_mass_kg, args.speed,
+                                     args.x_mm, args.y_mm), fs_hz=fs_hz)
     batch = predictor.batch(args.speed, args.x_mm, args.y_mm, t_s)
     signals = predictor.signals_of(batch, fs_hz)
     stroke = batch.stroke(0)
@@ -180,9 +203,14 @@ def run_sweep(args) -> int:
     check_output_file(args.output, "-o")
     if args.plots is not None:
         check_output_dir(args.plots, "--plots")
-    racket, model = _racket(args), _model(args)
-    predictor = _predictor(args, racket, model)
+    racket = _racket(args)
+    model = _model(args, racket)
+    predictor = _checked_predictor(args, racket, model)
     t_s, fs_hz = _clock(args, predictor)
+    # the slowest speed at the face centre first (its contact is about the longest), the
+    # sweep's own contacts after it
+    check_window(t_s, contact_time_s(racket, predictor.knobs.arm_mass_kg, min(args.speed),
+                                     racket.face_centre_mm), fs_hz=fs_hz)
     held = predictor.held_model
     parts, spots = [], {}
     for speed in tqdm(args.speed, desc="sweep", unit="speed", file=sys.stderr,
@@ -191,6 +219,7 @@ def run_sweep(args) -> int:
         parts.append(frame)
         spots[speed] = sweet_spots(racket, held, frame, arm_mass_kg=predictor.knobs.arm_mass_kg)
     sweep = pd.concat(parts, ignore_index=True)
+    check_window(t_s, sweep["contact_time_s"], fs_hz=fs_hz)
     path = _write_csv(sweep, args.output)
     for speed, s in spots.items():
         node = f"{s.node_x_mm:.0f} mm" if s.node_x_mm == s.node_x_mm else "none on the face"
