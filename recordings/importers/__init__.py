@@ -131,6 +131,12 @@ def read_source(path, *, format: str | None = None, rate_hz: float | None = None
 
 # -- parsing the small option values (shared with the command line) ------------------------
 
+#: the largest racket the ITF's Rules of Tennis (Appendix II) allow: 29.0 in long, 12.5 in
+#: wide; a measurement point beyond it is a typing error, not a point of a racket
+MAX_RACKET_LENGTH_MM = 29.0 * 25.4
+MAX_RACKET_WIDTH_MM = 12.5 * 25.4
+
+
 def parse_point(text: str) -> tuple[str, dict]:
     """``P01=120,0`` or ``G=70,0,grip`` -> (id, {"x_mm", "y_mm", "label"})."""
     pid, sep, rest = str(text).partition("=")
@@ -143,6 +149,11 @@ def parse_point(text: str) -> tuple[str, dict]:
         raise ValueError(f"--point {text!r}: X_MM and Y_MM must be numbers") from None
     if not (math.isfinite(x_mm) and math.isfinite(y_mm)):
         raise ValueError(f"--point {text!r}: X_MM and Y_MM must be finite")
+    if not (0.0 <= x_mm <= MAX_RACKET_LENGTH_MM and abs(y_mm) <= MAX_RACKET_WIDTH_MM / 2):
+        raise ValueError(f"--point {text!r}: ({x_mm:g}, {y_mm:g}) mm lies outside any racket: "
+                         f"x_mm is from the butt, 0 to {MAX_RACKET_LENGTH_MM:g} mm, and |y_mm| "
+                         f"at most {MAX_RACKET_WIDTH_MM / 2:g} mm across the axis (the ITF's "
+                         "largest racket: 29 in long, 12.5 in wide)")
     return pid.strip(), {"x_mm": x_mm, "y_mm": y_mm,
                          "label": fields[2] if len(fields) == 3 else ""}
 
@@ -330,7 +341,8 @@ def import_file(path, out_path, *, kind: str | None = None, racket: str = "unkno
         raise ImportFileError(path, "no sample rate", hint="give it with --rate HZ")
     notes: list[Note] = []
     if source.rate_note:
-        notes.append(Note(source.rate_note, warn=rate_hz is None))
+        # said on the command line too: a rate that replaces the file's changes every time
+        notes.append(Note(source.rate_note, warn=True))
     notes += [Note(text, warn=True) for text in source.notes]
     plans, mapping_notes = plan_channels(source, channels=channels, units=units,
                                          scales=scales, full_scales=full_scales,

@@ -56,6 +56,17 @@ def _sniff_delimiter(path: Path) -> str:
         return ","
 
 
+def _check_one_column(path: Path, delimiter: str, header: str) -> None:
+    """A given delimiter that leaves the header one column, where the file's own separator
+    (sniffed) gives several: the delimiter is wrong, say so (a one-column file is fine)."""
+    sniffed = _sniff_delimiter(path)
+    if sniffed != delimiter and len(header.split(sniffed)) > 1:
+        raise ImportFileError(path, f"--delimiter {delimiter!r} gives one column, the whole "
+                                    f"header {header!r}",
+                              hint=f"the rows look separated by {sniffed!r}: give --delimiter "
+                                   f"{sniffed!r}, or leave it out to have it recognized")
+
+
 def _to_numbers(path, name: str, cells: pd.Series, delimiter: str
                 ) -> tuple[np.ndarray, bool]:
     """The column as float64, and whether it was read with a decimal comma."""
@@ -107,8 +118,11 @@ def read_csv(path, *, time_column: str | None = None, rate_hz: float | None = No
     path = check_readable(path)
     if rate_hz is not None and not (math.isfinite(float(rate_hz)) and float(rate_hz) > 0):
         raise ImportFileError(path, f"--rate must be a positive number of Hz, got {rate_hz!r}")
+    given = delimiter
     delimiter = delimiter or _sniff_delimiter(path)
     table, headers = _read_table(path, delimiter)
+    if given is not None and len(headers) == 1:
+        _check_one_column(path, given, headers[0])
     split = {h: split_header(h) for h in headers}
     notes = []
     time_header = _time_header(path, headers, split, time_column)
