@@ -48,6 +48,9 @@ def check_model_racket(model, racket, model_path, *, allowed: bool) -> None:
 def check_speeds(speeds_m_s, option: str = "--speed") -> None:
     """Warn for each speed outside :data:`MODEL_SPEED_RANGE_M_S` (the library refuses
     speeds that are not positive or above 80 m/s)."""
+    from predict.impact import check_speed
+
+    check_speed(speeds_m_s)  # what the library refuses, it refuses first, by its own words
     lo, hi = MODEL_SPEED_RANGE_M_S
     outside = [float(v) for v in np.atleast_1d(speeds_m_s) if not lo <= float(v) <= hi]
     if outside:
