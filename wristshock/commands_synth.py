@@ -19,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+from tqdm import tqdm
+
 from recordings.files import sha256_file, write_text_atomic
 from wristshock.outputs import check_output_dir, check_output_file
 
@@ -49,8 +51,11 @@ def register(subparsers) -> None:
     """Add ``synth`` to the ``wristshock recordings`` subcommands."""
     from lab.catalogue import RACKETS
 
+    from wristshock import options
+
     p = subparsers.add_parser(
         "synth", help="simulate a hammer test or a stroke session (the virtual lab)",
+        parents=[options.progress()],
         description="Simulate a roving-hammer test or a session of strokes of a catalogue "
         "racket and write it as a recording, with the ground truth in OUT.truth.json beside "
         "it (only tests read the truth). --all makes the six sample recordings and their "
@@ -121,15 +126,20 @@ def run_synth(args) -> int:
             old = {e["file"]: e for e in json.loads(manifest_path.read_text())["recordings"]}
         entries = []
         notes: list[str] = []
+        todo = [k for k in SAMPLE_SEEDS if args.only is None or k[1] == args.only]
+        bar = tqdm(total=len(todo), desc="synth", unit="recording", file=sys.stderr,
+                   disable=args.no_progress)
         for (racket, kind), seed in SAMPLE_SEEDS.items():
             name = sample_name(racket, kind)
             path = out_dir / name
-            if args.only is None or kind == args.only:
+            if (racket, kind) in todo:
                 t1 = time.perf_counter()
+                bar.set_postfix_str(name)
                 cmd = single_command(racket, kind, name, seed)
                 notes += _one(racket, kind, path, seed, cmd)
-                print(f"{name}: {os.path.getsize(path) / 1e6:.2f} MB in "
-                      f"{time.perf_counter() - t1:.1f} s")
+                bar.update()
+                tqdm.write(f"{name}: {os.path.getsize(path) / 1e6:.2f} MB in "
+                           f"{time.perf_counter() - t1:.1f} s", file=sys.stdout)
             if path.exists():
                 truth = path.with_name(name[:-5] + ".truth.json")
                 entries.append({"file": name, "truth": truth.name, "racket": racket,
@@ -143,6 +153,7 @@ def run_synth(args) -> int:
                     "run the command in this directory to remake a file",
                     "all_command": f"wristshock recordings synth --all -o {args.output}",
                     "recordings": entries}
+        bar.close()
         write_text_atomic(manifest_path, json.dumps(manifest, indent=1) + "\n")
         total = sum(e["bytes"] for e in entries)
         for n in dict.fromkeys(notes):
@@ -157,9 +168,12 @@ def run_synth(args) -> int:
         raise ValueError("synth needs --racket and --kind (or --all)")
     out = Path(args.output)
     _check_single_output(out, args.overwrite)
-    notes = _one(args.racket, args.kind, out, args.seed,
-                 single_command(args.racket, args.kind, args.output, args.seed,
-                                args.noise_scale), args.noise_scale)
+    # one step with no count to show: a line that says it is working, and for how long
+    with tqdm(desc=f"synth {args.racket} {args.kind}", bar_format="{desc} [{elapsed}]",
+              file=sys.stderr, disable=args.no_progress, leave=False):
+        notes = _one(args.racket, args.kind, out, args.seed,
+                     single_command(args.racket, args.kind, args.output, args.seed,
+                                    args.noise_scale), args.noise_scale)
     for n in notes:
         print(f"note: {n}")
     print(f"wrote {out} ({os.path.getsize(out) / 1e6:.2f} MB) and "

@@ -187,3 +187,13 @@ def test_a_recording_given_as_racket_file_is_not_a_toml_file(model_path, hammer,
     line = _one_error_line(capsys)
     assert f"{hammer}: not a TOML file" in line, line
     assert "codec can't decode" not in line, line  # not the raw decoding error
+
+
+# ------------------------------------------------------------------ progress on long commands
+@pytest.mark.parametrize("command", [["ident"], ["sweep"], ["fit-damping"], ["validate"],
+                                     ["report"], ["demo"], ["recordings", "synth"]])
+def test_every_long_command_takes_no_progress(command, capsys):
+    with pytest.raises(SystemExit) as info:
+        main([*command, "--help"])
+    assert info.value.code == 0
+    assert "--no-progress" in capsys.readouterr().out, command
