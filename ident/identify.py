@@ -26,7 +26,7 @@ from ident.frf import FRFSet, frfs_from_hits
 from ident.missing import MissingModeCheck, second_look
 from ident.model import ModalModel
 from ident.rfp import RFP, check_band
-from ident.uncertainty import INTERVAL_METHOD, bootstrap_intervals
+from ident.uncertainty import INTERVAL_METHOD, bootstrap_intervals, intervals_unavailable
 from recordings.files import sha256_file
 
 try:  # the tool version for the provenance
@@ -246,7 +246,10 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
         fit = fit_constants(data, selection.poles) if selection is not None else None
         bar.update(1)
         step()
-        if keep.size and n_boot > 0:
+        no_ci = intervals_unavailable(data) if keep.size else None
+        if no_ci is not None:
+            warnings.warn(f"{where}: {no_ci}", stacklevel=2)
+        if keep.size and n_boot > 0 and no_ci is None:
             first = int(modes["first_order"].iloc[keep].min())
             ci = bootstrap_intervals(
                 data, orders=[o for o in est.orders_ if o >= first],
@@ -263,7 +266,7 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
         bar.update(1)
         step()
         model = _build_model(frfs, est, modes, selection, fit, ci, table, points, responses,
-                             rec_racket, where, sha, band, order, keep, fit_band)
+                             rec_racket, where, sha, band, order, keep, fit_band, no_ci)
         bar.update(1)
     finally:
         bar.close()
@@ -319,7 +322,7 @@ def _fit_band(frfs: FRFSet, band, from_recording: bool) -> tuple[float, float]:
 
 
 def _build_model(frfs, est, all_modes, selection, fit, ci, table, points, responses, racket,
-                 where, sha, band, order, keep, fit_band):
+                 where, sha, band, order, keep, fit_band, no_ci=None):
     modes = all_modes.iloc[keep]
     table_modes = pd.DataFrame({
         "f_hz": modes["f_hz"].to_numpy(float),
@@ -353,7 +356,10 @@ def _build_model(frfs, est, all_modes, selection, fit, ci, table, points, respon
     used_points = sorted(set(frfs.points) | set(responses))
     model_points = {p: {"x_mm": float(points[p]["x_mm"]), "y_mm": float(points[p].get("y_mm", 0.0)),
                         "label": str(points[p].get("label", ""))} for p in used_points}
-    quality = {"frf_correlation": correlation}
+    quality = {"frf_correlation": correlation,
+               "intervals": {"available": no_ci is None and bool(np.isfinite(
+                   table_modes[["f_ci95_lo_hz", "zeta_ci95_lo"]].to_numpy(float)).any()),
+                             **({"note": no_ci} if no_ci is not None else {})}}
     if selection is not None:
         quality["missing_mode_check"] = missing_mode_quality(selection)
     if table is not None:

@@ -29,6 +29,16 @@ from recordings.files import jsonable, write_text_atomic
 
 FORMAT = "wristshock-modal/1"
 _CONSTANT_COLUMNS = ("response", "point", "mode", "A_per_kg")
+# (estimate, interval's low end, high end): an interval is null (NaN) at both ends or holds
+# its estimate
+INTERVALS = (("f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz"), ("zeta", "zeta_ci95_lo", "zeta_ci95_hi"))
+
+
+def interval_text(lo: float, hi: float, fmt: str = ".3f", scale: float = 1.0) -> str:
+    """``lo-hi`` in ``fmt`` (after multiplying by ``scale``), or ``n/a`` for a null interval."""
+    if lo is None or hi is None or not (np.isfinite(lo) and np.isfinite(hi)):
+        return "n/a"
+    return f"{scale * lo:{fmt}}-{scale * hi:{fmt}}"
 
 
 class ModelError(ValueError):
@@ -106,6 +116,7 @@ class ModalModel:
             raise ModelError(f"modes f_hz must be finite and > 0, got {f_hz.tolist()}")
         if np.any(~np.isfinite(zeta)) or np.any((zeta < 0) | (zeta >= 1)):
             raise ModelError(f"modes zeta must satisfy 0 <= zeta < 1, got {zeta.tolist()}")
+        self._check_intervals()
         missing = set(_CONSTANT_COLUMNS) - set(self.modal_constants.columns)
         if missing:
             raise ModelError(f"modal_constants lacks the columns {sorted(missing)}")
@@ -125,6 +136,24 @@ class ModalModel:
                 f"modal_constants use responses {sorted(unknown_responses)} not listed in "
                 f"responses {self.responses}"
             )
+
+    def _check_intervals(self) -> None:
+        for value_col, lo_col, hi_col in INTERVALS:
+            if lo_col not in self.modes.columns and hi_col not in self.modes.columns:
+                continue
+            if lo_col not in self.modes.columns or hi_col not in self.modes.columns:
+                raise ModelError(f"modes have {lo_col if lo_col in self.modes else hi_col!r} "
+                                 f"but not its other end")
+            value = self.modes[value_col].to_numpy(float)
+            lo = self.modes[lo_col].to_numpy(float)
+            hi = self.modes[hi_col].to_numpy(float)
+            for k in np.flatnonzero(np.isfinite(lo) != np.isfinite(hi)):
+                raise ModelError(f"mode {k + 1}: the 95 % interval of {value_col} must be known "
+                                 f"at both ends or at neither, got {lo[k]:g} to {hi[k]:g}")
+            bad = np.isfinite(lo) & ~((lo <= value) & (value <= hi))
+            for k in np.flatnonzero(bad):
+                raise ModelError(f"mode {k + 1}: the 95 % interval of {value_col} must hold its "
+                                 f"estimate, got {value[k]:g} outside {lo[k]:g} to {hi[k]:g}")
 
     # ----------------------------------------------------------------- derived values
     @property
@@ -213,7 +242,9 @@ class ModalModel:
         if modes.empty:
             modes = pd.DataFrame({"f_hz": pd.Series(dtype=float), "zeta": pd.Series(dtype=float)})
         try:
-            modes = modes.astype({"f_hz": float, "zeta": float})
+            # null intervals (not available) come back as NaN
+            modes = modes.astype({c: float for c in ("f_hz", "zeta", *(
+                c for _, lo, hi in INTERVALS for c in (lo, hi))) if c in modes.columns})
         except (KeyError, ValueError, TypeError) as exc:
             raise ModelError(f"{source}: modes need numbers in f_hz and zeta ({exc})") from None
         rows = []

@@ -20,6 +20,10 @@ The interval is ``estimate +- 1.96 sqrt((c s_boot)^2 + (w s_orders)^2)``:
   orders cannot see; it also carries what the exponential window and the residual terms
   move with the order), with the weight ``w = SPREAD_WEIGHT``.
 
+No interval is given (NaN, null in MODEL.json, ``n/a`` in tables) from fewer than
+``MIN_HITS_PER_POINT`` usable hits a point (:func:`intervals_unavailable` says why): every
+replicate would be the same FRF. An interval is centred on its estimate, so it always holds it.
+
 Over virtual-lab hammer tests (25 seeds of each sample racket, sensor noise x1 and x10) the
 percentile interval of the replicates alone covered the truth in 38 to 72 % of the tests (the
 errors are mostly the fit's, the same from seed to seed); with both terms and ``w = 0.5`` it
@@ -40,6 +44,7 @@ import pandas as pd
 from ident.frf import FRFSet, correct_poles, frf_estimates, poles_to_f_zeta
 from ident.rfp import RFPSystem, build_system
 
+MIN_HITS_PER_POINT = 2  # fewer, and a bootstrap over hits cannot see the noise at all
 Z95 = 1.959963984540054  # the normal distribution's 97.5 % point
 SPREAD_WEIGHT = 0.5  # the weight of the spread across orders (the fit's bias); see the notes
 INTERVAL_METHOD = ("estimate +- 1.96 sqrt((sqrt(n/(n-1)) s_boot)^2 + (0.5 s_orders)^2): s_boot "
@@ -145,6 +150,11 @@ def bootstrap_intervals(
     ``zeta_ci95_lo``, ``zeta_ci95_hi``, ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates'
     standard deviation, small-sample corrected), ``n_boot`` (replicates that found the mode).
     """
+    if intervals_unavailable(frfs) is not None:
+        nan = np.full(np.asarray(ref_poles).size, np.nan)
+        return pd.DataFrame({"f_ci95_lo_hz": nan, "f_ci95_hi_hz": nan, "zeta_ci95_lo": nan,
+                             "zeta_ci95_hi": nan, "f_sd_boot_hz": nan, "zeta_sd_boot": nan,
+                             "n_boot": np.zeros(nan.size, int)})
     f_rep, z_rep = bootstrap_replicates(
         frfs, orders=orders, ref_poles=ref_poles, system=system, synthesized=synthesized,
         components=components, n_boot=n_boot, seed=seed, tol=tol)
@@ -166,10 +176,37 @@ def bootstrap_intervals(
     few = ok.sum(axis=0) < 2
     half_f[few] = np.nan
     half_z[few] = np.nan
+    # centred on the reported estimate with a half-width >= 0: the interval holds it (a
+    # damping interval clipped at 0 still does, the estimate being >= 0)
     return pd.DataFrame({"f_ci95_lo_hz": centre_f - half_f, "f_ci95_hi_hz": centre_f + half_f,
-                         "zeta_ci95_lo": np.maximum(centre_z - half_z, 0.0),
+                         "zeta_ci95_lo": np.minimum(np.maximum(centre_z - half_z, 0.0), centre_z),
                          "zeta_ci95_hi": centre_z + half_z, "f_sd_boot_hz": sd_f,
                          "zeta_sd_boot": sd_z, "n_boot": ok.sum(axis=0)})
+
+
+def hits_per_point(frfs: FRFSet) -> float | None:
+    """The median number of hits a point behind ``frfs`` (None without hits, e.g. UFF FRFs)."""
+    if frfs.hit_spectra is None:
+        return None
+    points = np.asarray(frfs.hit_spectra[2])
+    counts = np.array([np.sum(points == p) for p in dict.fromkeys(points)])
+    return float(np.median(counts)) if counts.size else 0.0
+
+
+def intervals_unavailable(frfs: FRFSet) -> str | None:
+    """Why ``frfs`` cannot have 95 % intervals, or None when it can.
+
+    A bootstrap over hits needs at least ``MIN_HITS_PER_POINT`` usable hits a point (the
+    median over the points): from one hit a point every replicate is the same FRF, and the
+    interval would be the spread across orders alone, which says nothing about the noise.
+    FRFs without hits (a UFF file) are bootstrapped over their residual instead.
+    """
+    n = hits_per_point(frfs)
+    if n is None or n >= MIN_HITS_PER_POINT:
+        return None
+    return (f"95 % intervals not available: {n:g} usable hit a point (median over the points), "
+            f"a bootstrap over hits needs at least {MIN_HITS_PER_POINT}; hit each point "
+            "again to have them")
 
 
 def small_sample_inflation(frfs: FRFSet) -> float:
@@ -179,9 +216,5 @@ def small_sample_inflation(frfs: FRFSet) -> float:
     (n - 1)/n of its sampling variance (the bootstrap's plug-in variance); at three hits a
     point that is a third too little.
     """
-    if frfs.hit_spectra is None:
-        return 1.0
-    points = np.asarray(frfs.hit_spectra[2])
-    counts = np.array([np.sum(points == p) for p in dict.fromkeys(points)])
-    n = float(np.median(counts)) if counts.size else 0.0
-    return float(np.sqrt(n / (n - 1))) if n > 1 else 1.0
+    n = hits_per_point(frfs)
+    return float(np.sqrt(n / (n - 1))) if n is not None and n > 1 else 1.0

@@ -37,16 +37,19 @@ def register(subparsers) -> None:
 def _summary(model, n_fit_lines: int | None = None) -> str:
     """The table of modes and the identification's figures; ``n_fit_lines``: the frequency
     lines of the fitted band (for the note on a capped ``--max-order``)."""
+    from ident.model import interval_text
+
     lines = []
     header = f"{'mode':>4} {'f_hz':>10} {'95% CI f_hz':>23} {'zeta_%':>8} {'95% CI zeta_%':>17}"
     mpc_cols = [c for c in model.modes.columns if c.startswith("mpc_")]
     header += "".join(f" {c:>8}" for c in mpc_cols)
     lines.append(header)
     for k, row in model.modes.iterrows():
-        line = (f"{k + 1:>4} {row['f_hz']:>10.3f} "
-                f"{row['f_ci95_lo_hz']:>11.3f}-{row['f_ci95_hi_hz']:<11.3f} "
-                f"{100 * row['zeta']:>8.4f} "
-                f"{100 * row['zeta_ci95_lo']:>8.4f}-{100 * row['zeta_ci95_hi']:<8.4f}")
+        # a null interval (fewer than two hits a point) prints as n/a (ident.model)
+        f_ci = interval_text(row['f_ci95_lo_hz'], row['f_ci95_hi_hz'], ".3f")
+        z_ci = interval_text(row['zeta_ci95_lo'], row['zeta_ci95_hi'], ".4f", scale=100)
+        line = (f"{k + 1:>4} {row['f_hz']:>10.3f} {f_ci:>23} "
+                f"{100 * row['zeta']:>8.4f} {z_ci:>17}")
         line += "".join(f" {row[c]:>8.4f}" for c in mpc_cols)
         lines.append(line)
     hits = model.quality.get("hits")
@@ -63,6 +66,8 @@ def _summary(model, n_fit_lines: int | None = None) -> str:
         lines.append("modes kept by the residual check (stable in frequency and damping, not "
                      "in vector): " + ", ".join(
                          f"{f:.1f} Hz" for f in check["modes_rescued_by_residual_hz"]))
+    if model.quality.get("intervals", {}).get("note"):
+        lines.append(model.quality["intervals"]["note"])
     if check.get("advice"):
         lines.append(f"missing-mode check: {check['advice']}")
     prov = model.provenance

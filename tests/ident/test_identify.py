@@ -100,8 +100,12 @@ def test_no_driving_point_is_an_error(make_recording, tmp_path):
 def test_point_without_accepted_hit_warns(make_recording, tmp_path):
     path = tmp_path / "onehit.mcap"
     make_recording(path, hits_per_point=1)  # P04's only hit is a double hit
-    with pytest.warns(UserWarning, match="point P04 has no accepted hit .double_hit 1."):
+    with pytest.warns(UserWarning) as caught:
         model = identify(path, max_order=30)
+    texts = [str(w.message) for w in caught]
+    assert any("point P04 has no accepted hit (double_hit 1)" in t for t in texts), texts
+    # one hit a point: no intervals, and the note says so
+    assert any("95 % intervals not available" in t for t in texts), texts
     assert "P04" not in model.constants("G").index
 
 
