@@ -331,6 +331,8 @@ def _build_model(frfs, est, all_modes, selection, fit, ci, table, points, respon
         "f_ci95_hi_hz": ci["f_ci95_hi_hz"].to_numpy(float),
         "zeta_ci95_lo": ci["zeta_ci95_lo"].to_numpy(float),
         "zeta_ci95_hi": ci["zeta_ci95_hi"].to_numpy(float),
+        # the fit's bias (local refit minus estimate) that f's interval carries (uncertainty)
+        "f_bias_hz": ci["f_bias_hz"].to_numpy(float) if "f_bias_hz" in ci else np.nan,
         "f_spread_hz": modes["f_spread_hz"].to_numpy(float),
         "zeta_spread": modes["zeta_spread"].to_numpy(float),
         "n_stable_orders": modes["n_stable"].to_numpy(int),

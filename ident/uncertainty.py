@@ -10,27 +10,35 @@ that has one. Without hits (FRFs read from a UFF file) the replicate adds to the
 the measured residual with every line's phase drawn at random (a wild bootstrap over
 frequency lines).
 
-The interval is ``estimate +- 1.96 sqrt((c s_boot)^2 + (w s_orders)^2)``:
+The interval is ``estimate +- 1.96 sqrt((c s_boot)^2 + (w s_orders)^2)``, and for the
+frequency ``estimate +- sqrt((1.96 sqrt((c s_boot)^2 + (w s_orders)^2))^2 + b^2)``:
 
 - ``s_boot``, the replicates' standard deviation, times ``c = sqrt(n / (n - 1))`` for the
   median number n of hits a point (:func:`small_sample_inflation`): resampling three hits
   spreads a mean by only 2/3 of its variance;
-- ``s_orders``, the standard deviation of the mode's poles across the diagram's orders (the
-  fit's bias: how much the answer depends on the model order, which a bootstrap at fixed
-  orders cannot see; it also carries what the exponential window and the residual terms
-  move with the order), with the weight ``w = SPREAD_WEIGHT``.
+- ``s_orders``, the standard deviation of the mode's poles across the diagram's orders (how
+  much the answer depends on the model order, which a bootstrap at fixed orders cannot see),
+  with the weight ``w = SPREAD_WEIGHT``;
+- ``b``, the global fit's bias in frequency, estimated from the data as the difference
+  between :func:`local_refit` (the same estimator on the lines from f/1.15 to 1.15 f alone)
+  and the estimate. One denominator over the whole wide band has to carry, with its
+  numerators, every mode and residual term of the band and beyond; what it cannot carry
+  shifts the poles slightly, the same in every test of a racket. On the virtual lab's tests
+  this shows at the lowest bending mode (about 1e-5 of its frequency, more with a stronger
+  exponential window, and the same at noise x0.001), while the narrow band's refit is within
+  about 1e-6. A bootstrap does not see a shift that every replicate shares, and the spread
+  across orders sees only part of it. ``b``
+  also carries the refit's own noise, so it is combined in quadrature, not added. The
+  damping's interval takes no ``b``: the refit's damping differs from the estimate by about
+  its noise alone, which ``s_boot`` already holds.
 
 No interval is given (NaN, null in MODEL.json, ``n/a`` in tables) from fewer than
 ``MIN_HITS_PER_POINT`` usable hits a point (:func:`intervals_unavailable` says why): every
 replicate would be the same FRF. An interval is centred on its estimate, so it always holds it.
 
-Over virtual-lab hammer tests (25 seeds of each sample racket, sensor noise x1 and x10) the
-percentile interval of the replicates alone covered the truth in 38 to 72 % of the tests (the
-errors are mostly the fit's, the same from seed to seed); with both terms and ``w = 0.5`` it
-covers it in 95 to 99 %, and in 92 to 100 % (97 % for f, 98 % for zeta overall) on 20 other
-seeds (``benchmarks/bench_ident.py --coverage 20``). The exception is the first bending
-mode's frequency at x10 (covered in 45 to 70 %): its error is a bias of about 1e-5 of the
-frequency, the same in every test, larger than the spread across orders shows.
+``w = 0.5`` was set on 25 virtual-lab hammer tests of each sample racket (sensor noise x1 and
+x10); ``benchmarks/bench_ident.py --coverage 20`` measures each mode's coverage on 20 other
+seeds.
 """
 
 from __future__ import annotations
@@ -42,14 +50,18 @@ import numpy as np
 import pandas as pd
 
 from ident.frf import FRFSet, correct_poles, frf_estimates, poles_to_f_zeta
-from ident.rfp import RFPSystem, build_system
+from ident.rfp import RFPSystem, build_system, build_system_sk, compress, max_order_for
 
 MIN_HITS_PER_POINT = 2  # fewer, and a bootstrap over hits cannot see the noise at all
 Z95 = 1.959963984540054  # the normal distribution's 97.5 % point
 SPREAD_WEIGHT = 0.5  # the weight of the spread across orders (the fit's bias); see the notes
-INTERVAL_METHOD = ("estimate +- 1.96 sqrt((sqrt(n/(n-1)) s_boot)^2 + (0.5 s_orders)^2): s_boot "
-                   "over bootstrap replicates of the hits (n hits a point), s_orders the "
-                   "mode's spread across the diagram's orders")
+LOCAL_BAND_RATIO = 1.15  # the local refit's band: f / 1.15 to 1.15 f around each mode
+LOCAL_ORDERS = (4, 6, 8)  # its orders (2 to 4 modes in the band); the highest that has the mode
+INTERVAL_METHOD = ("estimate +- 1.96 sqrt((sqrt(n/(n-1)) s_boot)^2 + (0.5 s_orders)^2), "
+                   "and for f_hz combined in quadrature with |b|: s_boot over bootstrap "
+                   "replicates of the hits (n hits a point), s_orders the mode's spread across "
+                   "the diagram's orders, b the fit's bias, the difference to a refit of the "
+                   "mode on f/1.15..1.15 f alone")
 
 
 def _estimate(system: RFPSystem, orders, ref_poles: np.ndarray, decay: float, tol: float):
@@ -70,6 +82,42 @@ def _estimate(system: RFPSystem, orders, ref_poles: np.ndarray, decay: float, to
         ok = rel[j, np.arange(todo.size)] <= tol
         found[todo[ok]] = poles[j[ok]]
     return poles_to_f_zeta(found)
+
+
+def local_refit(frfs: FRFSet, ref_poles: np.ndarray, *, ratio: float = LOCAL_BAND_RATIO,
+                orders=LOCAL_ORDERS, tol: float = 0.005) -> tuple[np.ndarray, np.ndarray]:
+    """Each mode refitted on its own narrow band: (f_hz, zeta), NaN where it cannot be.
+
+    For the mode at pole ``ref_poles[k]`` (structure's, rad/s), the same estimator as the
+    global fit (principal FRFs, one Sanathanan-Koerner weighting, window-corrected poles) on
+    the lines of ``frfs`` from f/ratio to ratio f, at ``orders``; the pole nearest the mode
+    (within ``tol``) at the highest order that has one. A narrow band holds few modes and
+    little of what lies outside it, so this estimate is nearly free of the global fit's
+    bias from the modes and residual terms across the wide band, at the cost of more noise.
+    """
+    ref_poles = np.asarray(ref_poles, complex)
+    bare = replace(frfs, coherence=None, h2=None, hit_spectra=None)
+    f_out = np.full(ref_poles.size, np.nan)
+    z_out = np.full(ref_poles.size, np.nan)
+    for k, pole in enumerate(ref_poles):
+        f0 = abs(pole) / (2 * np.pi)
+        sub = bare.band((f0 / ratio, f0 * ratio))
+        top = min(max(orders), max_order_for(sub)) if sub.freq_hz.size >= 4 else 0
+        usable = [o for o in orders if o <= top]
+        if not usable:
+            continue
+        fitted, _ = compress(sub, 1e-7) if sub.n_frf > 1 else (sub, None)
+        system = build_system_sk(fitted, top)
+        for order in sorted(usable, reverse=True):
+            poles = correct_poles(system.solve(int(order))[0], frfs.decay_rate_1_s)
+            poles = poles[(poles.imag > 0) & (poles.real < 0)]
+            if poles.size == 0:
+                continue
+            j = int(np.argmin(np.abs(np.abs(poles) - abs(pole))))
+            if abs(abs(poles[j]) / abs(pole) - 1) <= tol:
+                f_out[k], z_out[k] = (v[0] for v in poles_to_f_zeta(poles[j:j + 1]))
+                break
+    return f_out, z_out
 
 
 def bootstrap_replicates(
@@ -138,6 +186,7 @@ def bootstrap_intervals(
     estimate_zeta: np.ndarray | None = None,
     f_spread_hz: np.ndarray | None = None,
     zeta_spread: np.ndarray | None = None,
+    local_bias: bool = True,
 ) -> pd.DataFrame:
     """95 % intervals for the modes at ``ref_poles`` (structure's, rad/s).
 
@@ -146,14 +195,18 @@ def bootstrap_intervals(
     model on the band (needed when ``frfs`` has no hits). ``estimate_*`` are the reported
     values (the interval's centre; default the replicates' median) and ``*_spread`` their
     standard deviation across the diagram's orders (the fit's bias term; default 0); see the
-    module notes. Returns one row a mode: ``f_ci95_lo_hz``, ``f_ci95_hi_hz``,
-    ``zeta_ci95_lo``, ``zeta_ci95_hi``, ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates'
-    standard deviation, small-sample corrected), ``n_boot`` (replicates that found the mode).
+    module notes. ``local_bias``: widen the frequency's interval by the fit's bias, the
+    difference between the estimate and :func:`local_refit` (0 where the refit does not find
+    the mode). Returns one row a mode: ``f_ci95_lo_hz``, ``f_ci95_hi_hz``, ``zeta_ci95_lo``,
+    ``zeta_ci95_hi``, ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates' standard deviation,
+    small-sample corrected), ``f_bias_hz`` (local refit minus estimate), ``n_boot``
+    (replicates that found the mode).
     """
     if intervals_unavailable(frfs) is not None:
         nan = np.full(np.asarray(ref_poles).size, np.nan)
         return pd.DataFrame({"f_ci95_lo_hz": nan, "f_ci95_hi_hz": nan, "zeta_ci95_lo": nan,
                              "zeta_ci95_hi": nan, "f_sd_boot_hz": nan, "zeta_sd_boot": nan,
+                             "f_bias_hz": nan,
                              "n_boot": np.zeros(nan.size, int)})
     f_rep, z_rep = bootstrap_replicates(
         frfs, orders=orders, ref_poles=ref_poles, system=system, synthesized=synthesized,
@@ -171,7 +224,11 @@ def bootstrap_intervals(
             else np.asarray(estimate_zeta, float)
     spread_f = np.zeros(n_modes) if f_spread_hz is None else np.asarray(f_spread_hz, float)
     spread_z = np.zeros(n_modes) if zeta_spread is None else np.asarray(zeta_spread, float)
-    half_f = Z95 * np.sqrt(sd_f**2 + (SPREAD_WEIGHT * spread_f) ** 2)
+    bias_f = np.full(n_modes, np.nan)
+    if local_bias:
+        bias_f = local_refit(frfs, ref_poles, tol=tol)[0] - centre_f
+    half_f = np.hypot(Z95 * np.sqrt(sd_f**2 + (SPREAD_WEIGHT * spread_f) ** 2),
+                      np.nan_to_num(bias_f))
     half_z = Z95 * np.sqrt(sd_z**2 + (SPREAD_WEIGHT * spread_z) ** 2)
     few = ok.sum(axis=0) < 2
     half_f[few] = np.nan
@@ -181,7 +238,8 @@ def bootstrap_intervals(
     return pd.DataFrame({"f_ci95_lo_hz": centre_f - half_f, "f_ci95_hi_hz": centre_f + half_f,
                          "zeta_ci95_lo": np.minimum(np.maximum(centre_z - half_z, 0.0), centre_z),
                          "zeta_ci95_hi": centre_z + half_z, "f_sd_boot_hz": sd_f,
-                         "zeta_sd_boot": sd_z, "n_boot": ok.sum(axis=0)})
+                         "zeta_sd_boot": sd_z, "f_bias_hz": bias_f,
+                         "n_boot": ok.sum(axis=0)})
 
 
 def hits_per_point(frfs: FRFSet) -> float | None:
