@@ -330,12 +330,15 @@ def coverage_runs(rackets, levels, n_seeds: int, folder: Path) -> list[dict]:
             by_label: dict[str, list] = {}
             for m in (m for r in here for m in r["modes"]):
                 by_label.setdefault(m["label"], []).append(m)
-            per = " ".join(f"{lab} {np.mean([m['covers_f'] for m in ms]):.0%}/"
-                           f"{np.mean([m['covers_zeta'] for m in ms]):.0%}"
+            # counts, not only shares: with 20 tests a mode, a 95 % interval covers 18 to 20
+            # of them in 92 % of such runs (binomial), 17 or fewer in 8 %
+            per = " ".join(f"{lab} {sum(m['covers_f'] for m in ms)}/"
+                           f"{sum(m['covers_zeta'] for m in ms)} of {len(ms)}"
                            for lab, ms in by_label.items())
             missed = sum(len(r["missed"]) for r in here)
             print(f"  {racket:8} noise x{level:<4g} f {cov_f:.1%} zeta {cov_z:.1%} over {n} "
-                  f"mode intervals ({missed} modes missed); per mode f/zeta: {per}", flush=True)
+                  f"mode intervals ({missed} modes missed); per mode, intervals covering "
+                  f"f/zeta: {per}", flush=True)
     cov_f, cov_z, n = _coverage(rows)
     print(f"coverage_f: {cov_f:.3f}  coverage_zeta: {cov_z:.3f}  (over {n} intervals)")
     return rows
