@@ -116,7 +116,6 @@ class ModalModel:
             raise ModelError(f"modes f_hz must be finite and > 0, got {f_hz.tolist()}")
         if np.any(~np.isfinite(zeta)) or np.any((zeta < 0) | (zeta >= 1)):
             raise ModelError(f"modes zeta must satisfy 0 <= zeta < 1, got {zeta.tolist()}")
-        self._check_intervals()
         missing = set(_CONSTANT_COLUMNS) - set(self.modal_constants.columns)
         if missing:
             raise ModelError(f"modal_constants lacks the columns {sorted(missing)}")
@@ -137,7 +136,10 @@ class ModalModel:
                 f"responses {self.responses}"
             )
 
-    def _check_intervals(self) -> None:
+    def check_intervals(self) -> None:
+        """Refuse (ModelError) an interval that is known at one end only or that does not hold
+        its estimate. MODEL.json is checked on writing and on reading; a model derived in
+        memory (``predict.predictor.scaled_model`` scales ``f_hz`` alone) is not."""
         for value_col, lo_col, hi_col in INTERVALS:
             if lo_col not in self.modes.columns and hi_col not in self.modes.columns:
                 continue
@@ -207,6 +209,7 @@ class ModalModel:
 
     # ----------------------------------------------------------------- file form
     def to_dict(self) -> dict:
+        self.check_intervals()
         # JSON has no NaN: missing intervals are written as null (recordings.files.jsonable)
         modes = jsonable(self.modes.to_dict(orient="records"))
         constants: dict[str, dict[str, list]] = {}
@@ -265,7 +268,7 @@ class ModalModel:
             for k, v in data["points"].items()
         }
         try:
-            return cls(
+            model = cls(
                 racket=str(data["racket"]),
                 points=points,
                 responses=list(data["responses"]),
@@ -274,8 +277,10 @@ class ModalModel:
                 provenance=dict(data.get("provenance", {})),
                 quality=dict(data.get("quality", {})),
             )
+            model.check_intervals()
         except ModelError as exc:
             raise ModelError(f"{source}: {exc}") from None
+        return model
 
     def save(self, path: str | os.PathLike) -> Path:
         """Write MODEL.json atomically (temporary file in the same folder, then rename)."""

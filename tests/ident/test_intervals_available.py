@@ -104,14 +104,21 @@ def _model_with(modes):
     return ModalModel("X", points, ["G"], modes, constants)
 
 
-def test_an_interval_that_excludes_its_estimate_is_refused():
+def test_an_interval_that_excludes_its_estimate_is_refused(tmp_path):
     # the LabVIEW test's mode 4 before: 444.969-444.969 Hz around an estimate of 444.905 Hz
-    modes = _modes(f_ci95_lo_hz=[149.0, 444.969], f_ci95_hi_hz=[151.0, 444.969])
-    with pytest.raises(ModelError, match=r"mode 2: the 95 % interval of f_hz must hold its "
-                                         r"estimate, got 400 outside 444.969 to 444.969"):
-        _model_with(modes)
+    model = _model_with(_modes(f_ci95_lo_hz=[149.0, 444.969], f_ci95_hi_hz=[151.0, 444.969]))
+    rule = (r"mode 2: the 95 % interval of f_hz must hold its estimate, got 400 outside "
+            r"444.969 to 444.969")
+    with pytest.raises(ModelError, match=rule):
+        model.save(tmp_path / "bad.json")
+    assert not (tmp_path / "bad.json").exists()
+    data = _model_with(_modes()).to_dict()
+    data["modes"][1].update(f_ci95_lo_hz=444.969, f_ci95_hi_hz=444.969)
+    data["modes"][0].update(f_ci95_lo_hz=149.0, f_ci95_hi_hz=151.0)
+    with pytest.raises(ModelError, match=r"m.json: " + rule):
+        ModalModel.from_dict(data, source="m.json")
     with pytest.raises(ModelError, match=r"mode 1: .* zeta must be known at both ends"):
-        _model_with(_modes(zeta_ci95_lo=[np.nan, 0.01], zeta_ci95_hi=[0.02, 0.03]))
+        _model_with(_modes(zeta_ci95_lo=[np.nan, 0.01], zeta_ci95_hi=[0.02, 0.03])).to_dict()
 
 
 def test_interval_text():
