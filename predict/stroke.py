@@ -106,6 +106,9 @@ class StrokeBatch:
     method: str
     hand_multiplier: float
     wrist_multiplier: float
+    #: where the vibration energy reached the energy available and was capped (COR 0 there;
+    #: ``predict.impact``); None from callers that do not say
+    energy_capped: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.speed_m_s)
@@ -251,8 +254,11 @@ def predict_strokes(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm=0.0
     scalars = (v, x, y, result.contact_time_s, result.reduced_mass_kg, result.impulse_n_s,
                result.peak_force_n, result.vibration_energy_j, result.cor, result.rebound_power)
     _readonly(t, force, grip, wrist, *scalars)
+    capped = np.asarray(result.energy_capped, bool)
+    _readonly(capped)
     return StrokeBatch(t, force, grip, wrist, *scalars, method=method,
-                       hand_multiplier=float(hand_multiplier), wrist_multiplier=float(wrist_multiplier))
+                       hand_multiplier=float(hand_multiplier), wrist_multiplier=float(wrist_multiplier),
+                       energy_capped=capped)
 
 
 def predict_stroke(racket: Racket, model: ModalModel, speed_m_s: float, x_mm: float,

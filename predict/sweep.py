@@ -6,7 +6,9 @@ the figures of SWEEP.csv, one row a point: ``x_mm``, ``y_mm``, ``speed_m_s``,
 ``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2``, and with a ``handarm`` predictor whose hand-arm
 model has an elbow, ``elbow_pp_m_s2``. ``sweep_points``/``centreline_sweep``/``grid_sweep``
 take a racket, a model and the modal knobs; ``..._of(predictor, ...)`` take a
-``predict.Predictor`` (any method, its knobs and hand-arm models).
+``predict.Predictor`` (any method, its knobs and hand-arm models) and add, last,
+``energy_capped``: True where the vibration energy reached the energy available and was capped
+(``predict.impact``: COR 0 there, the modal constants implausibly large for that point).
 
 Sweet spots (PHYSICS.md section 2):
 
@@ -80,7 +82,7 @@ def predictor_points(predictor, speed_m_s, x_mm, y_mm, *, t_s=None,
     t_s = np.asarray(t_s, float)
     fs_hz = uniform_fs_hz(t_s) if fs_hz is None else float(fs_hz)
     columns = list(SWEEP_COLUMNS) + (["elbow_pp_m_s2"] if "elbow" in predictor.signal_names
-                                     else [])
+                                     else []) + ["energy_capped"]
     parts = []
     for s0 in range(0, len(v), _BLOCK):
         sl = slice(s0, s0 + _BLOCK)
@@ -96,6 +98,7 @@ def predictor_points(predictor, speed_m_s, x_mm, y_mm, *, t_s=None,
         }
         if "elbow" in signals:
             part["elbow_pp_m_s2"] = np.ptp(signals["elbow"], axis=1)
+        part["energy_capped"] = np.asarray(batch.energy_capped, bool)
         parts.append(pd.DataFrame(part))
     if not parts:
         return pd.DataFrame({c: pd.Series(dtype=float) for c in columns})

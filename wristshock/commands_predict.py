@@ -3,7 +3,8 @@
 WAVE.csv columns: t_s, force_n, grip_m_s2, wrist_m_s2 (and elbow_m_s2 where the fit's
 hand-arm model has an elbow). SWEEP.csv columns: x_mm, y_mm, speed_m_s, reduced_mass_kg,
 contact_time_s, cor, rebound_power, grip_pp_m_s2, wrist_pp_m_s2, wrist_wh_rms_m_s2 (and
-elbow_pp_m_s2 likewise) (DESIGN.md).
+elbow_pp_m_s2 likewise), energy_capped (DESIGN.md; True where the vibration energy was capped
+at the energy available: COR 0 there).
 
 The method: with ``--fit FIT.json`` (from ``wristshock fit-damping``) the fitted knobs, and the
 hand-arm models when the fit has them (the ``handarm`` method, the one that validates best);
@@ -229,6 +230,11 @@ def run_sweep(args) -> int:
               f"{s.feel_region_unit}); first-mode node {node}; centre of percussion "
               f"{s.cop_x_mm:.0f} mm; largest COR {s.max_cor:.3f} at x = {s.max_cor_x_mm:.0f} mm, "
               f"y = {s.max_cor_y_mm:.0f} mm")
+    n_capped = int(sweep["energy_capped"].sum())
+    if n_capped:
+        print(f"{n_capped} of {len(sweep)} points have their vibration energy capped at the "
+              "energy available (COR 0 there; column energy_capped): the modal constants are "
+              "implausibly large for them, so their COR and rebound power mean nothing")
     print(f"wrote {path} ({len(sweep)} points)")
     if args.plots is not None:
         from predict import plot

@@ -75,8 +75,14 @@ def test_sweep_with_a_fit_writes_the_elbow(tmp_path, files, capsys):
     assert cli.main(["sweep", "--racket", "IS-10", "--model", str(model), "--fit", str(fit),
                      "--speed", "30", "--nx", "9", "--ny", "5", "-o", str(out)]) == 0
     sweep = pd.read_csv(out)
-    assert sweep.columns[-1] == "elbow_pp_m_s2" and (sweep["elbow_pp_m_s2"] > 0).all(), sweep
-    assert "(handarm)" in capsys.readouterr().out
+    assert list(sweep.columns[-2:]) == ["elbow_pp_m_s2", "energy_capped"], sweep.columns
+    assert (sweep["elbow_pp_m_s2"] > 0).all(), sweep
+    # the beam model's tip is implausible: the capped points are marked and counted
+    capped = int(sweep["energy_capped"].sum())
+    assert capped > 0 and (sweep.loc[sweep["energy_capped"], "cor"] == 0).all(), sweep
+    text = capsys.readouterr().out
+    assert "(handarm)" in text and f"{capped} of {len(sweep)} points have their vibration " \
+        "energy capped" in text, text
 
 
 def test_handarm_needs_a_fit_and_the_fit_wins_over_knobs(tmp_path, files, capsys):

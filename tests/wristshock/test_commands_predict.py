@@ -38,7 +38,7 @@ def test_sweep_writes_sweep_csv_and_plots(tmp_path, model_path, capsys):
                        "--nx", "15", "--ny", "7", "-o", str(out), "--plots", str(tmp_path / "p")])
     assert status == 0
     sweep = pd.read_csv(out)
-    assert list(sweep.columns) == SWEEP_COLUMNS and len(sweep) > 40
+    assert list(sweep.columns) == [*SWEEP_COLUMNS, "energy_capped"] and len(sweep) > 40
     for name in ("figure4.png", "figure5.png", "face_map.png"):
         assert (tmp_path / "p" / name).stat().st_size > 1000, name
     text = capsys.readouterr().out
