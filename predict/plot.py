@@ -45,9 +45,11 @@ def figure4(racket: Racket, model, x_mm=None, *, speed_m_s: float = 30.0, path=N
     fig, axes = plt.subplots(len(x_mm), 1, sharex=True, figsize=(7, 1.6 * len(x_mm) + 1),
                              squeeze=False)
     for ax, i in zip(axes[:, 0], range(len(x_mm))):
-        ax.plot(batch.t_s[keep] * 1e3, batch.wrist_m_s2[i, keep] / 9.80665, lw=1.0)
-        ax.set_ylabel("g")
-        ax.text(0.99, 0.85, f"x = {x_mm[i]:.0f} mm, p-p {batch.wrist_pp_m_s2[i] / 9.80665:.0f} g",
+        ax.plot(batch.t_s[keep] * 1e3, batch.wrist_m_s2[i, keep], lw=1.0)
+        ax.set_ylabel("m/s$^2$")
+        _g_axis(ax)
+        pp = batch.wrist_pp_m_s2[i]
+        ax.text(0.99, 0.85, f"x = {x_mm[i]:.0f} mm, p-p {pp:.0f} m/s$^2$ ({pp / G0:.0f} g)",
                 transform=ax.transAxes, ha="right", fontsize=8)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time from contact start (ms)")
@@ -56,6 +58,21 @@ def figure4(racket: Racket, model, x_mm=None, *, speed_m_s: float = 30.0, path=N
     fig.tight_layout()
     _save(fig, path)
     return fig
+
+
+#: standard gravity, m/s^2: the paper's figures are in g, so the figures show g beside m/s^2
+G0 = 9.80665
+
+
+def _label(column: str) -> str:
+    if column.endswith("_pp_m_s2"):
+        return f"{column[:-len('_pp_m_s2')]} peak-to-peak (m/s$^2$)"
+    return column
+
+
+def _g_axis(ax) -> None:
+    """A secondary axis on the right in g (the paper's unit) beside the m/s^2 on the left."""
+    ax.secondary_yaxis("right", functions=(lambda a: a / G0, lambda g: g * G0)).set_ylabel("g")
 
 
 def figure5(sweeps: dict[str, pd.DataFrame], *, path=None, column: str = "wrist_pp_m_s2"):
@@ -69,9 +86,11 @@ def figure5(sweeps: dict[str, pd.DataFrame], *, path=None, column: str = "wrist_
         line = sweep[sweep["y_mm"] == 0].sort_values("x_mm")
         for speed, rows in line.groupby("speed_m_s"):
             name = label if line["speed_m_s"].nunique() == 1 else f"{label} {speed:g} m/s"
-            ax.plot(rows["x_mm"], rows[column] / 9.80665, marker=".", ms=3, label=name)
+            ax.plot(rows["x_mm"], rows[column], marker=".", ms=3, label=name)
     ax.set_xlabel("impact location from the butt (mm)")
-    ax.set_ylabel("wrist peak-to-peak (g)" if column == "wrist_pp_m_s2" else column)
+    ax.set_ylabel(_label(column))
+    if column.endswith("_m_s2"):
+        _g_axis(ax)
     ax.grid(alpha=0.3)
     ax.legend()
     ax.set_title("Predicted wrist shock along the face centreline")
@@ -86,10 +105,11 @@ def face_map(racket: Racket, sweep: pd.DataFrame, spots: SweetSpots | None = Non
     marked: feel (and its 20 % region), first-mode node, centre of percussion, largest COR."""
     # constrained layout keeps the colour bar beside the face and the legend below both
     fig, ax = plt.subplots(figsize=(5.2, 7.0), layout="constrained")
-    values = sweep[column].to_numpy(float) / (9.80665 if column.endswith("m_s2") else 1.0)
+    values = sweep[column].to_numpy(float)
     art = ax.tricontourf(sweep["y_mm"], sweep["x_mm"], values, levels=20, cmap="viridis")
-    fig.colorbar(art, ax=ax, shrink=0.8,
-                 label="wrist peak-to-peak (g)" if column == "wrist_pp_m_s2" else column)
+    bar = fig.colorbar(art, ax=ax, shrink=0.8, label=_label(column))
+    if column.endswith("_m_s2"):
+        _g_axis(bar.ax)
     xo, yo = racket.face_outline_mm()
     ax.plot(yo, xo, color="k", lw=1)
     if spots is not None:
