@@ -207,6 +207,66 @@ class RecordingInfo:
                    created=str(session.get("created", "")))
 
 
+# ------------------------------------------------------------------------------ validation
+@dataclass(frozen=True)
+class AxisPeaks:
+    """Predicted peak-to-peak along the face's long axis (y = 0), per signal and method.
+
+    ``pp[signal][label]``: one value (m/s^2) per impact location of ``x_mm``, at
+    ``speed_m_s``; the label names the method (``"handarm"``, ``"kawazoe"``), each with the
+    knobs (and hand-arm models) fitted on all the strokes.
+    """
+
+    speed_m_s: float
+    x_mm: np.ndarray
+    pp: Mapping[str, Mapping[str, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class ValidationSummary:
+    """The held-out validation of one racket as the report reads it.
+
+    ``data``: the VALIDATION.json form (``wristshock-validation/1``: ``methods`` -> signal ->
+    ``nrmse``, ``corr``, ``pp_ratio``, ``pp_spearman``, ``nrmse_in_sample``; ``floor``;
+    ``default_method``), built from a ``ValidationResult`` or read from a file, so that the
+    report reads one form. ``strokes``: the held-out scores, one row a method, stroke and
+    signal (``method``, ``fold``, ``stroke``, ``signal``, ``nrmse``, ``corr``,
+    ``pp_predicted_m_s2``, ``pp_measured_m_s2``) with the stroke's ``x_mm``, ``y_mm`` and
+    ``speed_m_s``; None when only the file was given (it holds no per-stroke rows).
+    ``axis``: the fitted methods' peak-to-peak along the long axis; ``sweep``: the face sweep
+    (SWEEP.csv columns) with ``wrist_pp_m_s2`` (and ``elbow_pp_m_s2``) of the default
+    method, for the rackets' comparison; ``source``: where ``data`` came from.
+    """
+
+    data: Mapping
+    strokes: pd.DataFrame | None = None
+    axis: AxisPeaks | None = None
+    sweep: pd.DataFrame | None = None
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        missing = [k for k in ("methods", "floor", "default_method") if k not in self.data]
+        if missing:
+            raise ValueError(f"ValidationSummary.data ({self.source or 'VALIDATION.json'}) "
+                             f"lacks {missing}; a wristshock-validation/1 file has them")
+
+    @property
+    def default_method(self) -> str:
+        return str(self.data["default_method"])
+
+    @property
+    def methods(self) -> Mapping[str, Mapping[str, Mapping[str, float]]]:
+        return self.data["methods"]
+
+    @property
+    def floor(self) -> Mapping[str, Mapping[str, float]]:
+        return self.data["floor"]
+
+    @property
+    def folds(self) -> int:
+        return int(self.data.get("folds") or 0)
+
+
 # ------------------------------------------------------------------------------ one racket
 @dataclass(frozen=True)
 class RacketResult:
@@ -222,7 +282,8 @@ class RacketResult:
     (written to fit.json). ``metrics``: one row a stroke and a predictor variant (``method``,
     ``multipliers`` = default or fitted) with ``nrmse_grip``, ``nrmse_wrist``, ``corr_wrist``,
     ``pp_err_wrist``, ``t_peak_err_wrist_s``... ``sweep``: the SWEEP.csv table; ``spots`` the
-    sweet spots on it. ``notes``: the warnings of the run. ``timings_s``: step -> seconds.
+    sweet spots on it. ``validation``: the held-out validation (:class:`ValidationSummary`),
+    None when it was not run. ``notes``: the warnings of the run. ``timings_s``: step -> seconds.
     """
 
     racket: str
@@ -239,6 +300,7 @@ class RacketResult:
     profile: Profile | None = None
     sweep: pd.DataFrame | None = None
     spots: SweetSpots | None = None
+    validation: ValidationSummary | None = None
     notes: tuple[str, ...] = ()
     timings_s: Mapping[str, float] = field(default_factory=dict)
 
@@ -283,6 +345,6 @@ class RacketResult:
         return m
 
 
-__all__ = ["FIT_PARAMETERS", "FitSummary", "Profile", "RacketResult", "RecordingInfo",
-           "StrokeWaves", "ci95_or_nan", "estimate", "is_rejected", "reason_counts",
+__all__ = ["FIT_PARAMETERS", "AxisPeaks", "FitSummary", "Profile", "RacketResult",
+           "RecordingInfo", "StrokeWaves", "ValidationSummary", "ci95_or_nan", "estimate", "is_rejected", "reason_counts",
            "rejected_mask"]
