@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from predict import defaults
@@ -163,7 +164,8 @@ def register_report(subparsers) -> argparse.ArgumentParser:
         parents=[options.output("REPORT.html", "where to write the report"),
                  *_pipeline_options()],
         description=(
-            "Identify each hammer test, fit the damping multipliers to its strokes, sweep the "
+            "Identify each hammer test, fit the damping multipliers to its strokes, validate "
+            "every method on held-out strokes (as wristshock validate does), sweep the "
             "face, and write one self-contained HTML validation report (figures embedded, "
             "nothing fetched from elsewhere). Give --hammer and --strokes once per racket, in "
             "the same order; --racket names each pair when the recordings do not."
@@ -181,7 +183,13 @@ def register_report(subparsers) -> argparse.ArgumentParser:
                              "default: the catalogue, else the hammer test's or the strokes' "
                              "racket record)")
     parser.add_argument("--outputs", metavar="DIR", default=None,
-                        help="also write DIR/<racket>/model.json, fit.json and sweep.csv")
+                        help="also write DIR/<racket>/model.json, fit.json, validation.json "
+                             "and sweep.csv")
+    parser.add_argument("--validation", action="append", default=[], metavar="VALIDATION.json",
+                        help="the held-out validation of each --strokes (wristshock validate's "
+                             "output, same order) to report instead of running it")
+    parser.add_argument("--no-validation", action="store_true",
+                        help="skip the held-out validation (every figure is then in-sample)")
     parser.set_defaults(func=run_report)
     return parser
 
@@ -199,9 +207,18 @@ def run_report(args) -> int:
     if args.racket and len(args.racket) != len(hammers):
         raise ValueError(f"give one --racket per --hammer (or none): got {len(hammers)} "
                          f"--hammer and {len(args.racket)} --racket")
+    given = [Path(p) for p in args.validation]
+    if given and len(given) != len(strokes):
+        raise ValueError(f"give one --validation per --strokes (or none): got {len(strokes)} "
+                         f"--strokes and {len(given)} --validation")
+    if given and args.no_validation:
+        raise ValueError("--validation and --no-validation exclude each other")
     for path in hammers + strokes:
         if not path.is_file():
             raise FileNotFoundError(f"recording {path} does not exist")
+    for path in given:
+        if not path.is_file():
+            raise FileNotFoundError(f"--validation {path} does not exist")
     output = Path(args.output)
     if output.is_dir():
         raise ValueError(f"-o {output} is a directory; give a file name such as report.html")
@@ -213,7 +230,7 @@ def run_report(args) -> int:
                          "--racket-file")
     import predict
 
-    settings = _settings(args)
+    settings = replace(_settings(args), validate=not args.no_validation)
     racket_ids = args.racket or [None] * len(hammers)
     # every pair's racket now (the recordings' index only), not after an identification; a
     # catalogue racket goes by its id, a described one with its properties
@@ -224,6 +241,9 @@ def run_report(args) -> int:
                               args.racket_file[i] if args.racket_file else None)
         in_catalogue = predict.CATALOG.get(racket.racket_id) is racket
         jobs.append((racket_ids[i], h, s) if in_catalogue else (racket.racket_id, h, s, racket))
+    if given:
+        # the VALIDATION.json of each pair after its (optional) racket
+        jobs = [(*job, *([None] * (4 - len(job))), v) for job, v in zip(jobs, given)]
     analyses = pipeline.analyse_many(jobs, settings, progress=not args.no_progress)
     if args.outputs:
         for analysis in analyses:

@@ -5,6 +5,7 @@
     out/report.html                 the validation report of the three sample rackets
     out/<racket>/model.json         the modal model identified from the hammer test
     out/<racket>/fit.json           the damping multipliers fitted to the strokes
+    out/<racket>/validation.json    every method validated on held-out strokes (5-fold)
     out/<racket>/sweep.csv          the face swept at 30 m/s with the fitted multipliers
 
 Progress goes to stderr; the caller prints where the report is.
@@ -27,7 +28,7 @@ class DemoResult:
     """Where the demo wrote its files, and how long each part took (seconds)."""
 
     report: Path
-    outputs: dict            # racket -> {"model": Path, "fit": Path, "sweep": Path}
+    outputs: dict            # racket -> {"model", "fit", "validation", "sweep"}: Path
     timings_s: dict = field(default_factory=dict)
     analyses: tuple = ()     # the pipeline.Analysis of each racket, for scripts and notebooks
 

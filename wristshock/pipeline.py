@@ -5,7 +5,7 @@ returns an :class:`Analysis`: the modal model, the fit, the sweep, the
 :class:`~wristshock.results.RacketResult` that the report lays out and the racket's report
 sections, rendered. :func:`analyse_many` runs several rackets, in parallel processes when
 there are cores for it; :func:`write_outputs` writes ``model.json``, ``fit.json`` and
-``sweep.csv``; :func:`build_report` makes the report. ``wristshock report`` and
+``sweep.csv`` (and ``validation.json``); :func:`build_report` makes the report. ``wristshock report`` and
 ``wristshock demo`` are thin wrappers around these.
 
 Steps, each a call into the package that owns it:
@@ -17,7 +17,12 @@ Steps, each a call into the package that owns it:
    strokes as aligned by the primary fit (``Settings.fit_method``), choose strokes to draw;
 4. sweep the face with the primary fitted predictor (``predict.grid_sweep``, sweet spots)
    and predict the long axis with each method's (the Figure 5 analogue);
-5. assemble the result (its tables: :mod:`wristshock.tables`) and render the racket's report
+5. with strokes (and ``Settings.validate``): the held-out validation of every method
+   (``predict.validation.crossval.cross_validate``, K-fold over the strokes, the options of
+   ``Settings.validation_options``), and with the validated (default) method, fitted on all
+   the strokes, the peak-to-peak along the long axis and over the swept face (the rackets'
+   comparison);
+6. assemble the result (its tables: :mod:`wristshock.tables`) and render the racket's report
    sections (in the worker process).
 
 Nothing numerical is done here; this module chooses what to show (which strokes to draw,
@@ -37,23 +42,33 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
 import pandas as pd
 
 from predict import defaults
-from predict.validation.options import FitOptions
-from recordings.files import sha256_file, write_text_atomic
-from wristshock import tables
+from predict.validation.options import FitOptions, ValidationOptions
+from recordings.files import sha256_file, write_json_atomic, write_text_atomic
+from wristshock import __version__, tables
 from wristshock.outputs import write_csv
-from wristshock.results import FitSummary, Profile, RacketResult, RecordingInfo
+from wristshock.results import (
+    AxisPeaks,
+    FitSummary,
+    Profile,
+    RacketResult,
+    RecordingInfo,
+    ValidationSummary,
+)
 
 if TYPE_CHECKING:
     from ident import ModalModel
     from predict import Racket
-    from predict.validation import FitResult
+    from predict.validation import FitResult, StrokeSet
+    from predict.validation.crossval import ValidationResult
     from wristshock.report_sections import RacketSections
 
 RACKETS = ("IS-10", "TSL", "EOS120A")
 _FIT = FitOptions()  # the multiplier fit's defaults, read from their one home
+_VALIDATION = ValidationOptions()  # and the cross-validation's
 
 
 class PipelineError(ValueError):
@@ -73,6 +88,14 @@ class Settings:
     the speed of the sweep and of the Figure 4/5 analogues (the paper's 30 m/s);
     ``n_waveforms`` strokes are drawn against their predictions. ``jobs``: worker processes
     of :func:`analyse_many` (None: one a racket, at most one a core).
+
+    ``validate``: run the held-out validation when there are strokes (``wristshock
+    validate``'s K-fold, written to ``validation.json``); ``validation_folds``,
+    ``validation_n_boot`` (the bootstrap replicates of each fold's multiplier fit: its
+    intervals are not scored, so the minimum the fit accepts does) and
+    ``validation_floor_draws`` (perturbed draws a stroke for the annotation floor) are
+    ``ValidationOptions``' ``folds``, ``n_boot`` and ``floor_draws``, with its defaults, and
+    ``seed`` is its seed too: the pipeline's validation.json is ``wristshock validate``'s.
     """
 
     band_hz: tuple | None = None
@@ -93,6 +116,10 @@ class Settings:
     profile_step_mm: float = 20.0
     n_waveforms: int = 3
     jobs: int | None = None
+    validate: bool = True
+    validation_folds: int = _VALIDATION.folds
+    validation_n_boot: int = _VALIDATION.n_boot
+    validation_floor_draws: int = _VALIDATION.floor_draws
 
     def to_dict(self) -> dict:
         data = asdict(self)
@@ -100,6 +127,12 @@ class Settings:
         data["methods"] = list(self.methods)
         data["predictor_defaults"] = _predictor_defaults()
         return data
+
+    def validation_options(self) -> ValidationOptions:
+        """The cross-validation's options (``predict.validation.ValidationOptions``)."""
+        return ValidationOptions(folds=self.validation_folds, seed=self.seed,
+                                 n_boot=self.validation_n_boot,
+                                 floor_draws=self.validation_floor_draws)
 
     @property
     def default_knobs(self):
@@ -122,7 +155,8 @@ def _predictor_defaults() -> dict:
 class Analysis:
     """The outputs of one racket: what is written to disk and what the report shows.
 
-    ``fit`` is the primary method's fit (None without strokes); ``inputs``: file name ->
+    ``fit`` is the primary method's fit (None without strokes); ``validation``: the held-out
+    validation (None without strokes or with ``Settings.validate`` off); ``inputs``: file name ->
     ``path``, ``bytes``, ``sha256``, ``generator``; ``sections``: the racket's report
     sections, rendered where the racket was analysed.
     """
@@ -134,6 +168,7 @@ class Analysis:
     result: RacketResult
     inputs: dict = field(default_factory=dict)
     sections: RacketSections | None = None
+    validation: ValidationResult | None = None
 
 
 # ------------------------------------------------------------------------------ inputs
@@ -297,6 +332,139 @@ def _profile(racket, model, fits: dict | None, settings: Settings) -> Profile:
     return Profile(speed_m_s=settings.speed_m_s, x_mm=x_mm, pp=pp, gains=gains)
 
 
+# ------------------------------------------------------------------------------ validation
+#: impact points predicted at once by the hand-arm models (their regressors take
+#: inputs x poles x points x samples complex numbers)
+_CHUNK = 128
+#: points along the long axis for the Figure 5 analogue of the validated methods
+_AXIS_POINTS = 49
+
+
+def read_validation(path: str | os.PathLike, racket_id: str) -> dict:
+    """A VALIDATION.json file (``wristshock-validation/1``) of racket ``racket_id``."""
+    import json
+
+    from predict.validation.crossval import FORMAT
+
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise PipelineError(f"{path}: cannot read a VALIDATION.json: {exc}") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        found = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise PipelineError(f"{path}: format must be {FORMAT!r}, got {found!r}")
+    missing = [k for k in ("methods", "floor", "default_method") if k not in data]
+    if missing:
+        raise PipelineError(f"{path}: a {FORMAT} file needs {missing}")
+    if str(data.get("racket", racket_id)).upper() != racket_id.upper():
+        raise PipelineError(f"{path}: the validation is of racket {data.get('racket')!r}, "
+                            f"the report's recordings of {racket_id!r}")
+    return data
+
+
+def _validate(stroke_set: StrokeSet, fits: dict, racket, model, sweep: pd.DataFrame,
+              profile: Profile, settings: Settings, source: Path, progress: bool,
+              given: Path | None = None) -> tuple[ValidationResult | None, ValidationSummary]:
+    """The held-out validation (``cross_validate``, as ``wristshock validate`` runs it; or
+    the VALIDATION.json ``given``, with no per-stroke rows), and with its default (validated)
+    method and the paper's, each fitted on all the strokes, the peak-to-peak along the long
+    axis at the strokes' median speed and, for the default method, over the swept face at
+    the sweep's speed."""
+    import predict
+    from predict.validation.compare import reject_uncovered
+    from predict.validation.crossval import cross_validate
+
+    base = predict.Predictor(racket, model, method=defaults.FIT_METHOD)
+    if given is None:
+        result = cross_validate(stroke_set, base, settings.validation_options(),
+                                progress=progress)
+        result = replace(result, provenance={"tool": f"wristshock {__version__}",
+                                             "command": "pipeline",
+                                             "strokes": file_info(source),
+                                             "model": dict(getattr(model, "provenance", None)
+                                                           or {})})
+        data = result.to_dict()
+        table = stroke_set.table[["x_mm", "y_mm", "speed_m_s"]]
+        scores = result.scores.join(table, on="stroke")
+    else:
+        result, scores = None, None
+        data = read_validation(given, racket.racket_id)
+    default = str(data["default_method"])
+    work = reject_uncovered(stroke_set, base)
+    used = work.select(work.used)
+    shown = [m for m in dict.fromkeys((default, "kawazoe")) if m in data["methods"]]
+    fitted = {m: _validated_predictor(m, fits, used, base, settings) for m in shown}
+    x_mm = np.linspace(float(np.min(profile.x_mm)), float(np.max(profile.x_mm)), _AXIS_POINTS)
+    speed = float(np.median(used.table["speed_m_s"].to_numpy(float)))
+    pp: dict = {}
+    for method, (predictor, hand_arm) in fitted.items():
+        line = _peaks(used, predictor, hand_arm, x_mm, np.zeros_like(x_mm),
+                      np.full_like(x_mm, speed))
+        for signal, values in line.items():
+            pp.setdefault(signal, {})[method] = values
+    validated = sweep.copy()
+    for signal, values in _peaks(used, *fitted[default], sweep["x_mm"].to_numpy(float),
+                                 sweep["y_mm"].to_numpy(float),
+                                 sweep["speed_m_s"].to_numpy(float)).items():
+        validated[f"{signal}_pp_m_s2"] = values
+    summary = ValidationSummary(data=data, strokes=scores,
+                                axis=AxisPeaks(speed_m_s=speed, x_mm=x_mm, pp=pp),
+                                sweep=validated, source=str(given or source))
+    return result, summary
+
+
+def _validated_predictor(method: str, fits: dict, used: StrokeSet, base, settings: Settings):
+    """``(predictor, hand_arm)`` of ``method`` fitted on all the used strokes: the pipeline's
+    own fit where it has one (``handarm``: a fit with hand-arm models), else the
+    cross-validation's in-sample fit (``crossval.fit_method``)."""
+    from predict.validation.crossval import fit_method
+
+    if method == "handarm":
+        fit = next((f for f in fits.values() if getattr(f, "hand_arm", None) is not None), None)
+        if fit is not None:
+            return fit.predictor(), fit.hand_arm
+    elif method in fits:
+        return fits[method].predictor(), None
+    return fit_method(used, base, method, settings.validation_n_boot)
+
+
+def _peaks(strokes: StrokeSet, predictor, hand_arm, x_mm, y_mm, speed_m_s) -> dict:
+    """Signal -> predicted peak-to-peak (m/s^2) at each impact point, on the strokes' clock
+    and window (as the held-out scores measure it); NaN where the predictor does not cover
+    the point."""
+    from predict.validation.crossval import predictions
+
+    x_mm, y_mm, speed_m_s = (np.asarray(v, float) for v in (x_mm, y_mm, speed_m_s))
+    covered = np.asarray(predictor.covers(x_mm, y_mm), bool)
+    out: dict = {}
+    where = np.flatnonzero(covered)
+    for start in range(0, where.size, _CHUNK):
+        rows = where[start:start + _CHUNK]
+        points = _impacts(strokes, x_mm[rows], y_mm[rows], speed_m_s[rows])
+        for signal, wave in predictions(points, predictor, hand_arm).items():
+            wave = np.asarray(wave, float)
+            out.setdefault(signal, np.full(x_mm.size, np.nan))[rows] = (
+                wave.max(axis=1) - wave.min(axis=1))
+    return out
+
+
+def _impacts(strokes: StrokeSet, x_mm, y_mm, speed_m_s) -> StrokeSet:
+    """Impact points as a StrokeSet without measurements (NaN windows) on the clock of
+    ``strokes``: what the hand-arm models predict for (they take the stroke table's speed and
+    place and the session's clock)."""
+    n = len(x_mm)
+    template = strokes.table.iloc[[0] * n].reset_index(drop=True)
+    table = template.assign(x_mm=x_mm, y_mm=y_mm, speed_m_s=speed_m_s, used=True,
+                            drop_reason="")
+    blank = np.full((n, strokes.t_s.size), np.nan)
+    raw = np.full((n, strokes.raw_t_s.size), np.nan)
+    has_elbow = strokes.elbow_m_s2 is not None
+    return replace(strokes, table=table, grip_m_s2=blank, wrist_m_s2=blank, raw_grip_m_s2=raw,
+                   raw_wrist_m_s2=raw, elbow_m_s2=blank if has_elbow else None,
+                   raw_elbow_m_s2=raw if has_elbow else None)
+
+
 # ------------------------------------------------------------------------------ one racket
 @dataclass(frozen=True)
 class _Compared:
@@ -325,7 +493,7 @@ class _Steps:
     """The step bar of one racket (``tqdm`` on stderr, off unless ``progress``) and the time
     of each step (from the end of the previous timed step)."""
 
-    NAMES = ("identifying", "fitting", "comparing", "sweeping", "drawing")
+    NAMES = ("identifying", "fitting", "comparing", "sweeping", "validating", "drawing")
 
     def __init__(self, racket: str, progress: bool):
         from tqdm import tqdm
@@ -352,12 +520,16 @@ class _Steps:
 
 def analyse(racket_id: str | None, hammer: str | os.PathLike, strokes: str | os.PathLike | None = None,
             *, settings: Settings | None = None, progress: bool = False,
-            racket: Racket | None = None) -> Analysis:
+            racket: Racket | None = None,
+            validation: str | os.PathLike | None = None) -> Analysis:
     """Every step for one racket (``racket_id`` None: the hammer recording's racket).
 
     ``racket`` (a ``predict.Racket``, from ``--racket-file``) gives the racket's properties
     and id; without it they come from the catalogue, else from the ``racket`` record of the
-    hammer test or of the strokes.
+    hammer test or of the strokes. ``validation``: a VALIDATION.json of these strokes to
+    report instead of running the held-out validation (it has no per-stroke rows, so the
+    Figure 5 analogue then shows the measured strokes without their held-out predictions);
+    needs ``strokes``.
 
     Warnings of the steps (a fit at the edge of its grid, an implausible modal constant...)
     are not lost and not fatal: each distinct one is kept in the result's ``notes``, which
@@ -367,7 +539,8 @@ def analyse(racket_id: str | None, hammer: str | os.PathLike, strokes: str | os.
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         analysis = _analyse(racket_id, Path(hammer), None if strokes is None else Path(strokes),
-                            settings, progress, racket)
+                            settings, progress, racket,
+                            None if validation is None else Path(validation))
     notes = tuple(dict.fromkeys(f"{analysis.racket}: {w.category.__name__}: {w.message}"
                                 for w in caught))
     if progress:
@@ -384,7 +557,8 @@ def _print_notes(notes: Sequence[str]) -> None:
 
 
 def _analyse(racket_id: str | None, hammer: Path, strokes: Path | None, settings: Settings,
-             progress: bool, racket: Racket | None = None) -> Analysis:
+             progress: bool, racket: Racket | None = None,
+             given: Path | None = None) -> Analysis:
     import predict
     from predict.validation import extract_strokes
     from wristshock import figures
@@ -392,6 +566,9 @@ def _analyse(racket_id: str | None, hammer: Path, strokes: Path | None, settings
 
     if racket is not None:
         racket_id = racket.racket_id
+    if given is not None and strokes is None:
+        raise PipelineError(f"{given}: a VALIDATION.json goes with the strokes it validated; "
+                            "give the strokes recording too")
     steps = _Steps(racket_id or hammer.stem, progress)
     try:
         inputs: dict = {}
@@ -430,6 +607,14 @@ def _analyse(racket_id: str | None, hammer: Path, strokes: Path | None, settings
         spots = predict.sweet_spots(racket, held, sweep, arm_mass_kg=knobs.get("arm_mass_kg", 1.0))
         profile = _profile(racket, model, fits, settings)
         steps.done("sweep")
+        validation, summary = None, None
+        if strokes is not None and (settings.validate or given is not None):
+            steps.start("validating")
+            validation, summary = _validate(stroke_set, fits, racket, model, sweep, profile,
+                                            settings, strokes, progress, given)
+            steps.done("validate")
+        else:
+            steps.done()
         result = RacketResult(
             racket=racket_id, model=model, predictor=predictor, hammer_path=hammer,
             strokes_path=strokes, recordings=tuple(infos),
@@ -438,7 +623,7 @@ def _analyse(racket_id: str | None, hammer: Path, strokes: Path | None, settings
             fits={m: FitSummary.from_fit(f) for m, f in (fits or {}).items()},
             metrics=compared.metrics if compared else None,
             waveforms=compared.waveforms if compared else (), profile=profile,
-            sweep=sweep, spots=spots)
+            sweep=sweep, spots=spots, validation=summary)
         steps.start("drawing")
         # the figures render here, in the worker process
         sections = racket_sections(result, figures.ident_figures(ident_result))
@@ -448,20 +633,22 @@ def _analyse(racket_id: str | None, hammer: Path, strokes: Path | None, settings
     return Analysis(racket=racket_id, model=model,
                     fit=fits[settings.fit_method] if fits else None, sweep=sweep,
                     result=replace(result, timings_s=dict(steps.timings_s)), inputs=inputs,
-                    sections=sections)
+                    sections=sections, validation=validation)
 
 
 # ------------------------------------------------------------------------------ several rackets
 def _run_one(job: tuple) -> Analysis:
-    racket_id, hammer, strokes, settings, progress, racket = job
+    racket_id, hammer, strokes, settings, progress, racket, validation = job
     return analyse(racket_id, hammer, strokes, settings=settings, progress=progress,
-                   racket=racket)
+                   racket=racket, validation=validation)
 
 
 def analyse_many(jobs: Sequence[tuple], settings: Settings | None = None,
                  progress: bool = False) -> list[Analysis]:
-    """``analyse`` for each ``(racket_id, hammer, strokes)`` or ``(racket_id, hammer, strokes,
-    racket)`` (``racket`` a ``predict.Racket`` or None), in parallel when cores allow.
+    """``analyse`` for each ``(racket_id, hammer, strokes)``, ``(racket_id, hammer, strokes,
+    racket)`` or ``(racket_id, hammer, strokes, racket, validation)`` (``racket`` a
+    ``predict.Racket`` or None; ``validation`` a VALIDATION.json to report, or None), in
+    parallel when cores allow.
 
     Results come back in the order of ``jobs``. With ``settings.jobs`` None the number of
     worker processes is min(len(jobs), cores); 1 runs in this process. ``progress``: a bar
@@ -475,7 +662,8 @@ def analyse_many(jobs: Sequence[tuple], settings: Settings | None = None,
     serial = n_workers <= 1 or len(jobs) <= 1
     # In worker processes a step bar would interleave with the others': the rackets' bar
     # (here) says how far the run is, and the notes are printed here as each racket ends.
-    work = [(r, h, s, settings, progress and serial, rest[0] if rest else None)
+    work = [(r, h, s, settings, progress and serial, rest[0] if rest else None,
+             rest[1] if len(rest) > 1 else None)
             for r, h, s, *rest in jobs]
     bar = tqdm(total=len(work), desc="rackets", unit="racket", file=sys.stderr,
                disable=not progress)
@@ -502,11 +690,17 @@ def analyse_many(jobs: Sequence[tuple], settings: Settings | None = None,
 
 # ------------------------------------------------------------------------------ outputs
 def write_outputs(analysis: Analysis, directory: str | os.PathLike) -> dict[str, Path]:
-    """``model.json``, ``fit.json`` (when strokes were fitted) and ``sweep.csv`` in ``directory``."""
+    """``model.json``, ``fit.json`` (when strokes were fitted), ``validation.json`` (when they
+    were validated: VALIDATION.json, ``wristshock-validation/1``) and ``sweep.csv`` in
+    ``directory``."""
     directory = Path(directory)
     written = {"model": analysis.model.save(directory / "model.json")}
     if analysis.fit is not None:
         written["fit"] = write_text_atomic(directory / "fit.json", analysis.fit.to_json())
+    if analysis.result.validation is not None:
+        # the VALIDATION.json form the report read: the run's, or the file it was given
+        written["validation"] = write_json_atomic(directory / "validation.json",
+                                                  analysis.result.validation.data)
     if analysis.sweep is not None:
         written["sweep"] = write_csv(analysis.sweep, directory / "sweep.csv")
     return written
@@ -535,6 +729,7 @@ __all__ = [
     "analyse_many",
     "build_report",
     "file_info",
+    "read_validation",
     "sample_recordings",
     "sha256_file",
     "write_outputs",

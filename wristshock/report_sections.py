@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from wristshock import __version__, comparison, figures
+from wristshock import __version__, comparison, figures, report_validation
 from wristshock.report import Block, Code, Figure, Heading, Paragraph, Report, Table
 from wristshock.report import format_number as _fmt
 from wristshock.report import separating_digits
@@ -182,13 +182,14 @@ def metrics_section(results: Sequence[RacketResult]) -> list[Block]:
 
 def rackets_section(results: Sequence[RacketResult]) -> list[Block]:
     """The rackets compared, and the paper's conclusion about IS-10 tested on these data."""
-    data = [comparison.RacketData.of(r) for r in results]
+    data, method = report_validation.validated_racket_data(results)
     table = comparison.comparison_table(data)
     blocks: list[Block] = [Heading("The rackets compared"), Table(table, caption=(
         "Per racket: first mode, fitted hand-held multiplier, COR, rebound power and predicted "
         "wrist peak-to-peak over the swept face (mean) and at the face centre (each racket with "
         "its own fitted multipliers, no wrist gain), and the measured wrist and grip "
-        "peak-to-peak per unit impact speed (median over the used strokes, (m/s^2)/(m/s))."),
+        "peak-to-peak per unit impact speed (median over the used strokes, (m/s^2)/(m/s)). "
+        f"Predicted wrist figures by the method: {method}."),
         significant=4)]
     along = figures.rackets_along_axis(data)
     if along is not None:
@@ -460,7 +461,8 @@ def build_report(results: Sequence[RacketResult], *, settings: Mapping, inputs: 
     """
     names = ", ".join(r.racket for r in results)
     report = Report(title, subtitle=f"Rackets: {names}. wristshock {__version__}.")
-    report = report.add(summary_section(results), recordings_section(results))
+    report = report.add(summary_section(results), report_validation.verdict_section(results),
+                        recordings_section(results))
     rendered = {r.racket: (sections or {}).get(r.racket) or racket_sections(r) for r in results}
     for heading, part in (("Modal identification", "modal"),
                           ("The damping-multiplier fit", "fit"),
