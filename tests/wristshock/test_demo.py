@@ -35,7 +35,7 @@ def test_demo_writes_every_output(demo_run):
     assert demo_run.report == out / "report.html"
     for racket in RACKETS:
         names = sorted(p.name for p in (out / racket).iterdir())
-        assert names == ["fit.json", "model.json", "sweep.csv"], (racket, names)
+        assert names == ["fit.json", "model.json", "sweep.csv", "validation.json"], (racket, names)
     leftovers = [p for p in out.rglob("*") if p.name.endswith(".partial")]
     assert leftovers == [], leftovers
 
@@ -159,4 +159,4 @@ def test_report_command_writes_the_report(demo_run, monkeypatch, tmp_path, capsy
     html = out.read_text(encoding="utf-8")
     assert "EOS120A: modal parameters" in html and "IS-10: modal parameters" not in html
     assert sorted(p.name for p in (tmp_path / "outs" / "EOS120A").iterdir()) == [
-        "fit.json", "model.json", "sweep.csv"]
+        "fit.json", "model.json", "sweep.csv", "validation.json"]
