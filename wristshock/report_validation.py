@@ -68,6 +68,7 @@ def _judge(signal: str, figures: Mapping, floor_nrmse: float) -> dict:
             near_floor = ("floor_margin" in target and math.isfinite(floor_nrmse)
                           and nrmse <= floor_nrmse + target["floor_margin"])
             out["nrmse"] = bool(nrmse <= target["nrmse"] or near_floor)
+            out["nrmse_by_floor"] = bool(nrmse > target["nrmse"] and near_floor)
     ratio = finite("pp_ratio")
     if "pp_ratio" in target:
         lo, hi = target["pp_ratio"]
@@ -95,8 +96,9 @@ def verdict_table(validations: Mapping[str, Mapping]) -> pd.DataFrame:
     ``validations``: racket -> the VALIDATION.json form. Columns: ``racket``, ``signal``,
     ``method``, ``default`` (the file's default method), ``nrmse``, ``nrmse_in_sample``,
     ``floor_nrmse``, ``corr``, ``pp_ratio``, ``pp_spearman``, ``n_strokes``, and for each
-    judged figure ``<figure>_pass`` (True, False, or None when the figure is missing), and
-    ``passed``: every judged figure passes.
+    judged figure ``<figure>_pass`` (True, False, or None when the figure is missing),
+    ``nrmse_by_floor`` (the NRMSE passes only by being near the floor), and ``passed``: every
+    judged figure passes.
     """
     rows = []
     for racket, data in validations.items():
@@ -119,8 +121,10 @@ def verdict_table(validations: Mapping[str, Mapping]) -> pd.DataFrame:
                 for key in ("corr", "pp_ratio", "pp_spearman"):
                     row[key] = _number(figures.get(key))
                 row["n_strokes"] = figures.get("n_strokes")
+                by_floor = judged.pop("nrmse_by_floor", False)
                 for key, verdict in judged.items():
                     row[f"{key}_pass"] = verdict
+                row["nrmse_by_floor"] = by_floor
                 row["passed"] = all(v is True for v in judged.values())
                 rows.append(row)
     return pd.DataFrame(rows)
@@ -137,11 +141,13 @@ def _verdict(value) -> bool | None:
     return bool(value)
 
 
-def _mark(value: float, verdict, digits: int = 3) -> str:
-    """A judged figure with its mark: ``0.274 pass``, ``0.941 FAIL`` (``n/a`` when missing)."""
+def _mark(value: float, verdict, digits: int = 3, by_floor: bool = False) -> str:
+    """A judged figure with its mark: ``0.274 pass``, ``0.941 FAIL``, ``0.46 pass (floor)``
+    (``n/a`` when missing)."""
     if verdict is None:
         return f"{_fmt(value, digits)}" if math.isfinite(value) else "n/a"
-    return f"{_fmt(value, digits)} {'pass' if verdict else 'FAIL'}"
+    mark = "pass (floor)" if verdict and by_floor else "pass" if verdict else "FAIL"
+    return f"{_fmt(value, digits)} {mark}"
 
 
 def display_table(table: pd.DataFrame) -> pd.DataFrame:
@@ -153,7 +159,8 @@ def display_table(table: pd.DataFrame) -> pd.DataFrame:
         rows.append({
             "racket": r["racket"], "signal": r["signal"],
             "method": f"{r['method']} *" if r["default"] else r["method"],
-            "NRMSE held out": _mark(r["nrmse"], _verdict(r.get("nrmse_pass"))),
+            "NRMSE held out": _mark(r["nrmse"], _verdict(r.get("nrmse_pass")),
+                                    by_floor=bool(r.get("nrmse_by_floor", False))),
             "NRMSE in-sample": _fmt(r["nrmse_in_sample"]),
             "floor": _fmt(r["floor_nrmse"]),
             "NRMSE target": targets["nrmse"],
@@ -211,6 +218,21 @@ def verdict_statements(table: pd.DataFrame) -> list[tuple[str, str]]:
         else:
             out.append(("verdict", f"{racket}, default method {method} (held out): every "
                         "target met."))
+        for _, r in default_rows[default_rows["nrmse_by_floor"].astype(bool)].iterrows():
+            out.append(("warning", f"{racket}, {method}: the {r['signal']} NRMSE "
+                        f"{_fmt(r['nrmse'])} misses its target "
+                        f"{_fmt(TARGETS[r['signal']]['nrmse'])} and passes only by lying "
+                        f"within {_fmt(TARGETS[r['signal']]['floor_margin'])} of the floor "
+                        f"{_fmt(r['floor_nrmse'])}."))
+        above = default_rows[default_rows["floor_nrmse"] > default_rows["nrmse"]]
+        if len(above):
+            out.append(("warning", f"{racket}: the floor lies above the held-out NRMSE of "
+                        f"{method} (" + ", ".join(
+                            f"{r['signal']} floor {_fmt(r['floor_nrmse'])} against "
+                            f"{_fmt(r['nrmse'])}" for _, r in above.iterrows())
+                        + "), so there it is no lower bound: the floor perturbs the annotated "
+                        "impact time and place, while the held-out strokes are scored at their "
+                        "extracted impact times; a pass by the floor says little there."))
         gap = default_rows["nrmse"] - default_rows["nrmse_in_sample"]
         over = default_rows[gap > OVERFIT_MARGIN]
         if len(over):

@@ -171,3 +171,19 @@ def test_the_verdict_section_leads_with_the_table_and_the_targets():
     blocks = rv.verdict_section([plain])
     assert "not run" in blocks[1].text and blocks[1].kind == "warning", blocks
     assert rv.verdict_section([RacketResult(racket="TSL", model=model)]) == []
+
+
+def test_a_pass_by_the_floor_is_marked_and_a_floor_above_the_error_is_said():
+    data = _validation(handarm={"grip": _figures(0.46), "wrist": _figures(0.24)})
+    data["floor"]["grip"]["nrmse"] = 0.86
+    table = rv.verdict_table({"TSL": data})
+    grip = _row(table, "TSL", "grip", "handarm")
+    assert bool(grip["nrmse_pass"]) and bool(grip["nrmse_by_floor"]), grip
+    assert not bool(_row(table, "TSL", "wrist", "handarm")["nrmse_by_floor"])
+    shown = rv.display_table(table)
+    assert shown.loc[shown["signal"] == "grip", "NRMSE held out"].iloc[0] == "0.46 pass (floor)"
+    text = " | ".join(t for _, t in rv.verdict_statements(table))
+    assert "the grip NRMSE 0.46 misses its target 0.25 and passes only by lying within 0.05 " \
+           "of the floor 0.86" in text, text
+    assert "the floor lies above the held-out NRMSE of handarm (grip floor 0.86 against " \
+           "0.46), so there it is no lower bound" in text, text
