@@ -11,8 +11,9 @@ out as the report's first section after the summary.
 
 Targets (:data:`TARGETS`, issue 12's, held out, each racket):
 
-- NRMSE: grip <= 0.25 or within 0.05 of the floor (the annotation errors and the sensor
-  noise set a floor no model can beat), wrist <= 0.35, elbow <= 0.40;
+- NRMSE: grip <= 0.25 or within 0.05 above the floor (the annotation errors and the sensor
+  noise set a floor no model can beat; a floor above the held-out NRMSE is no lower bound,
+  and excuses nothing), wrist <= 0.35, elbow <= 0.40;
 - peak-to-peak: the median predicted over measured ratio within 0.8 to 1.25, its rank
   correlation over strokes >= 0.9. The issue states these for the wrist; the report judges
   every signal by them (a designer reads a peak-to-peak at the grip and the elbow too);
@@ -65,8 +66,10 @@ def _judge(signal: str, figures: Mapping, floor_nrmse: float) -> dict:
         if nrmse is None:
             out["nrmse"] = None
         else:
+            # the floor excuses an NRMSE just above it; one below it is no lower bound there
+            # (the model beats it), and excuses nothing
             near_floor = ("floor_margin" in target and math.isfinite(floor_nrmse)
-                          and nrmse <= floor_nrmse + target["floor_margin"])
+                          and floor_nrmse <= nrmse <= floor_nrmse + target["floor_margin"])
             out["nrmse"] = bool(nrmse <= target["nrmse"] or near_floor)
             out["nrmse_by_floor"] = bool(nrmse > target["nrmse"] and near_floor)
     ratio = finite("pp_ratio")
@@ -83,7 +86,7 @@ def _target_text(signal: str) -> dict:
     target = TARGETS.get(signal, {})
     nrmse = f"<= {_fmt(target['nrmse'])}" if "nrmse" in target else ""
     if "floor_margin" in target:
-        nrmse += f" or floor + {_fmt(target['floor_margin'])}"
+        nrmse += f" or at most floor + {_fmt(target['floor_margin'])}"
     lo, hi = target.get("pp_ratio", (math.nan, math.nan))
     return {"nrmse": nrmse,
             "pp_ratio": f"{_fmt(lo)} to {_fmt(hi)}" if "pp_ratio" in target else "",
@@ -185,7 +188,9 @@ def thresholds_text() -> str:
             + f"; peak-to-peak ratio (median predicted / measured) {_fmt(lo)} to {_fmt(hi)} and "
             f"its rank correlation over strokes >= {_fmt(TARGETS['wrist']['pp_spearman'])}, "
             "stated for the wrist and applied here to every signal. The correlation has no "
-            "target. A row passes when every judged figure does.")
+            "target. 'pass (floor)': the NRMSE misses its target but lies at most 0.05 above "
+            "the floor; a floor above the NRMSE is no lower bound and excuses nothing. A row "
+            "passes when every judged figure does.")
 
 
 # ------------------------------------------------------------------------------ in words
@@ -221,8 +226,8 @@ def verdict_statements(table: pd.DataFrame) -> list[tuple[str, str]]:
         for _, r in default_rows[default_rows["nrmse_by_floor"].astype(bool)].iterrows():
             out.append(("warning", f"{racket}, {method}: the {r['signal']} NRMSE "
                         f"{_fmt(r['nrmse'])} misses its target "
-                        f"{_fmt(TARGETS[r['signal']]['nrmse'])} and passes only by lying "
-                        f"within {_fmt(TARGETS[r['signal']]['floor_margin'])} of the floor "
+                        f"{_fmt(TARGETS[r['signal']]['nrmse'])} and passes only by lying at "
+                        f"most {_fmt(TARGETS[r['signal']]['floor_margin'])} above the floor "
                         f"{_fmt(r['floor_nrmse'])}."))
         above = default_rows[default_rows["floor_nrmse"] > default_rows["nrmse"]]
         if len(above):
@@ -230,9 +235,9 @@ def verdict_statements(table: pd.DataFrame) -> list[tuple[str, str]]:
                         f"{method} (" + ", ".join(
                             f"{r['signal']} floor {_fmt(r['floor_nrmse'])} against "
                             f"{_fmt(r['nrmse'])}" for _, r in above.iterrows())
-                        + "), so there it is no lower bound: the floor perturbs the annotated "
-                        "impact time and place, while the held-out strokes are scored at their "
-                        "extracted impact times; a pass by the floor says little there."))
+                        + "), so there it is no lower bound and excuses no NRMSE: the floor "
+                        "perturbs the annotated impact time and place, while the held-out "
+                        "strokes are scored at their extracted impact times."))
         gap = default_rows["nrmse"] - default_rows["nrmse_in_sample"]
         over = default_rows[gap > OVERFIT_MARGIN]
         if len(over):
@@ -276,6 +281,8 @@ def measured_along_face(racket: str, summary: ValidationSummary,
     points when ``summary`` holds no per-stroke scores (a VALIDATION.json given as a file).
     None when there is nothing to draw.
     """
+    from matplotlib.ticker import FuncFormatter
+
     from wristshock.figures import block, new_figure
 
     scores = summary.strokes
@@ -320,6 +327,9 @@ def measured_along_face(racket: str, summary: ValidationSummary,
         if face_centre_mm:
             ax.axvline(face_centre_mm, color="0.6", lw=0.8, ls=":")
         ax.set_yscale("log")
+        # plain numbers on the log axis (6, 10, 40), not 6 x 10^0
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
         ax.set_ylabel(f"{signal} peak-to-peak (m/s^2)")
         ax.legend(fontsize=7)
     axes[-1, 0].set_xlabel("impact location x from the butt (mm)")

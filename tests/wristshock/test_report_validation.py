@@ -51,7 +51,7 @@ def test_every_target_met_passes_and_the_grip_may_lean_on_the_floor():
     assert list(table["method"][:2]) == ["handarm", "kawazoe"], table
     assert len(table) == 5, table
     grip = _row(table, "TSL", "grip", "handarm")
-    # 0.26 > 0.25, but within 0.05 of the floor 0.22: a pass
+    # 0.26 > 0.25, but at most 0.05 above the floor 0.22: a pass
     assert grip["nrmse_pass"] is True or grip["nrmse_pass"] == True, grip  # noqa: E712
     np.testing.assert_allclose(grip["floor_nrmse"], 0.22)
     assert all(bool(_row(table, "TSL", s, "handarm")["passed"]) for s in rv.SIGNALS), table
@@ -67,6 +67,7 @@ def test_every_target_met_passes_and_the_grip_may_lean_on_the_floor():
     ("wrist", _figures(0.30, ratio=1.26), "pp_ratio"),
     ("wrist", _figures(0.30, rho=0.89), "pp_spearman"),
     ("grip", _figures(0.28), "nrmse"),        # above 0.25 and 0.06 above the floor
+    ("grip", _figures(0.21), None),           # below 0.25: the floor 0.22 does not matter
     ("elbow", _figures(0.41), "nrmse"),
     ("elbow", _figures(0.30, rho=0.5), "pp_spearman"),
 ])
@@ -77,6 +78,9 @@ def test_one_figure_past_its_target_fails_that_cell_and_the_row(signal, figures,
     row = _row(table, "TSL", signal, "handarm")
     verdicts = {k: bool(row[f"{k}_pass"]) for k in ("nrmse", "pp_ratio", "pp_spearman")}
     assert verdicts == {k: k != failed for k in verdicts}, (signal, figures, verdicts)
+    if failed is None:
+        assert bool(row["passed"]) and not bool(row["nrmse_by_floor"]), row
+        return
     assert not bool(row["passed"]), row
     shown = rv.display_table(table)
     cell = {"nrmse": "NRMSE held out", "pp_ratio": "p-p ratio", "pp_spearman": "p-p rank"}[failed]
@@ -108,7 +112,7 @@ def test_statements_say_where_it_fails_overfits_and_how_the_paper_does():
     assert statements[0] == ("warning", "The default (validated) method meets every target on "
                                         "1 of 2 rackets."), statements
     assert "TSL, default method handarm (held out): the model fails 1 of its targets: grip " \
-           "NRMSE 0.4 (target <= 0.25 or floor + 0.05)." in text, text
+           "NRMSE 0.4 (target <= 0.25 or at most floor + 0.05)." in text, text
     assert "TSL, handarm: the held-out NRMSE exceeds the in-sample one by more than 0.05 " \
            "(grip 0.4 against 0.3)" in text, text
     assert "IS-10, default method handarm (held out): every target met." in text, text
@@ -118,7 +122,7 @@ def test_statements_say_where_it_fails_overfits_and_how_the_paper_does():
 
 def test_thresholds_are_stated():
     text = rv.thresholds_text()
-    for part in ("grip NRMSE <= 0.25 or floor + 0.05", "wrist NRMSE <= 0.35",
+    for part in ("grip NRMSE <= 0.25 or at most floor + 0.05", "wrist NRMSE <= 0.35",
                  "elbow NRMSE <= 0.4", "0.8 to 1.25", ">= 0.9"):
         assert part in text, (part, text)
 
@@ -173,9 +177,9 @@ def test_the_verdict_section_leads_with_the_table_and_the_targets():
     assert rv.verdict_section([RacketResult(racket="TSL", model=model)]) == []
 
 
-def test_a_pass_by_the_floor_is_marked_and_a_floor_above_the_error_is_said():
+def test_a_pass_by_the_floor_is_marked_and_a_floor_above_the_error_excuses_nothing():
     data = _validation(handarm={"grip": _figures(0.46), "wrist": _figures(0.24)})
-    data["floor"]["grip"]["nrmse"] = 0.86
+    data["floor"]["grip"]["nrmse"] = 0.43
     table = rv.verdict_table({"TSL": data})
     grip = _row(table, "TSL", "grip", "handarm")
     assert bool(grip["nrmse_pass"]) and bool(grip["nrmse_by_floor"]), grip
@@ -183,7 +187,15 @@ def test_a_pass_by_the_floor_is_marked_and_a_floor_above_the_error_is_said():
     shown = rv.display_table(table)
     assert shown.loc[shown["signal"] == "grip", "NRMSE held out"].iloc[0] == "0.46 pass (floor)"
     text = " | ".join(t for _, t in rv.verdict_statements(table))
-    assert "the grip NRMSE 0.46 misses its target 0.25 and passes only by lying within 0.05 " \
-           "of the floor 0.86" in text, text
+    assert "the grip NRMSE 0.46 misses its target 0.25 and passes only by lying at most 0.05 " \
+           "above the floor 0.43" in text, text
+    # a floor above the held-out NRMSE (the sample strokes' grip: 0.86 against 0.46) is no
+    # lower bound: the grip is judged by 0.25 alone, and fails
+    data["floor"]["grip"]["nrmse"] = 0.86
+    table = rv.verdict_table({"TSL": data})
+    grip = _row(table, "TSL", "grip", "handarm")
+    assert not bool(grip["nrmse_pass"]) and not bool(grip["nrmse_by_floor"]), grip
+    text = " | ".join(t for _, t in rv.verdict_statements(table))
     assert "the floor lies above the held-out NRMSE of handarm (grip floor 0.86 against " \
            "0.46), so there it is no lower bound" in text, text
+    assert "fails 1 of its targets: grip NRMSE 0.46" in text, text
