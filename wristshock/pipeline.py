@@ -46,9 +46,9 @@ import numpy as np
 import pandas as pd
 
 from predict import defaults
-from predict.validation.options import FitOptions, ValidationOptions
+from predict.validation.options import FitError, FitOptions, ValidationOptions
 from recordings.files import sha256_file, write_json_atomic, write_text_atomic
-from wristshock import __version__, tables
+from wristshock import __version__, report_validation, tables
 from wristshock.outputs import write_csv
 from wristshock.results import (
     AxisPeaks,
@@ -69,6 +69,8 @@ if TYPE_CHECKING:
 RACKETS = ("IS-10", "TSL", "EOS120A")
 _FIT = FitOptions()  # the multiplier fit's defaults, read from their one home
 _VALIDATION = ValidationOptions()  # and the cross-validation's
+#: the note of a run whose strokes could not be validated held out (too few for the folds)
+VALIDATION_NOT_RUN = report_validation.NOT_RUN
 
 
 class PipelineError(ValueError):
@@ -610,8 +612,12 @@ def _analyse(racket_id: str | None, hammer: Path, strokes: Path | None, settings
         validation, summary = None, None
         if strokes is not None and (settings.validate or given is not None):
             steps.start("validating")
-            validation, summary = _validate(stroke_set, fits, racket, model, sweep, profile,
-                                            settings, strokes, progress, given)
+            try:
+                validation, summary = _validate(stroke_set, fits, racket, model, sweep,
+                                                profile, settings, strokes, progress, given)
+            except FitError as exc:
+                # too few strokes for the folds: the report says so and shows the rest
+                warnings.warn(f"{VALIDATION_NOT_RUN}: {exc}", UserWarning, stacklevel=2)
             steps.done("validate")
         else:
             steps.done()
@@ -722,6 +728,7 @@ def build_report(analyses: Sequence[Analysis], settings: Settings, *, command: s
 
 __all__ = [
     "RACKETS",
+    "VALIDATION_NOT_RUN",
     "Analysis",
     "PipelineError",
     "Settings",

@@ -48,6 +48,8 @@ TARGETS = {
 PAPER_METHOD = "kawazoe"
 #: a held-out NRMSE this much above the in-sample one is reported as overfitting
 OVERFIT_MARGIN = 0.05
+#: the pipeline's note when a racket's strokes could not be validated (``pipeline``)
+NOT_RUN = "the held-out validation was not run"
 _JUDGED = {"nrmse": "NRMSE", "pp_ratio": "peak-to-peak ratio", "pp_spearman": "peak-to-peak rank"}
 
 
@@ -377,9 +379,11 @@ def verdict_section(results: Sequence[RacketResult]) -> list[Block]:
     validated = {r.racket: r for r in results if r.validation is not None}
     if not validated:
         if any(r.strokes is not None for r in results):
+            reasons = [n for r in results for n in r.notes if NOT_RUN in n]
             return [Heading("The verdict: held-out validation"), Paragraph(
                 "The held-out validation was not run: every figure of this report is in-sample "
-                "(the strokes that fitted the model score it).", "warning")]
+                "(the strokes that fitted the model score it)."
+                + (" " + " ".join(reasons) if reasons else ""), "warning")]
         return []
     table = verdict_table({k: r.validation.data for k, r in validated.items()})
     folds = sorted({r.validation.folds for r in validated.values()})

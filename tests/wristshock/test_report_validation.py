@@ -199,3 +199,15 @@ def test_a_pass_by_the_floor_is_marked_and_a_floor_above_the_error_excuses_nothi
     assert "the floor lies above the held-out NRMSE of handarm (grip floor 0.86 against " \
            "0.46), so there it is no lower bound" in text, text
     assert "fails 1 of its targets: grip NRMSE 0.46" in text, text
+
+
+def test_a_validation_that_could_not_run_says_why():
+    from ident import ModalModel
+    from wristshock import pipeline
+
+    note = (f"OWN-1: UserWarning: {pipeline.VALIDATION_NOT_RUN}: strokes.mcap: 9 usable "
+            "strokes for 5 folds")
+    r = RacketResult(racket="OWN-1", model=ModalModel.__new__(ModalModel),
+                     strokes=pd.DataFrame({"stroke": [0]}), notes=(note,))
+    blocks = rv.verdict_section([r])
+    assert blocks[1].kind == "warning" and note in blocks[1].text, blocks[1]
