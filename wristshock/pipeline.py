@@ -428,7 +428,9 @@ def _validated_predictor(method: str, fits: dict, used: StrokeSet, base, setting
             return fit.predictor(), fit.hand_arm
     elif method in fits:
         return fits[method].predictor(), None
-    return fit_method(used, base, method, settings.validation_n_boot)
+    fold = fit_method(used, base, method, settings.validation_n_boot)
+    # a (predictor, hand_arm) pair, or an object that carries them (``crossval.FoldFit``)
+    return fold if isinstance(fold, tuple) else (fold.predictor, fold.hand_arm)
 
 
 def _peaks(strokes: StrokeSet, predictor, hand_arm, x_mm, y_mm, speed_m_s) -> dict:
