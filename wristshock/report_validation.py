@@ -270,6 +270,21 @@ def verdict_statements(table: pd.DataFrame) -> list[tuple[str, str]]:
     return out
 
 
+# ------------------------------------------------------------------------------ the ablation
+def ablation_table(validations: Mapping[str, Mapping]) -> pd.DataFrame | None:
+    """VALIDATION.json's ``ablation`` of each racket, one row a racket and step: the change
+    the step makes on the one before it and the held-out median NRMSE per signal; None when
+    no racket has one."""
+    rows = []
+    for racket, data in validations.items():
+        for step in data.get("ablation") or ():
+            row = {"racket": racket, "step": step.get("step", ""),
+                   "change": step.get("change", "")}
+            row.update({s: _number(step.get(s)) for s in SIGNALS if s in step})
+            rows.append(row)
+    return pd.DataFrame(rows) if rows else None
+
+
 # ------------------------------------------------------------------------------ the figure
 def measured_along_face(racket: str, summary: ValidationSummary,
                         measured: pd.DataFrame | None = None,
@@ -366,6 +381,7 @@ def validated_racket_data(results: Sequence[RacketResult]) -> tuple[list, str]:
                           "the strokes)")
         else:
             labels.append(r.method or "")
+        data.append(d)
     distinct = list(dict.fromkeys(labels))
     label = distinct[0] if len(distinct) == 1 else ", ".join(
         f"{r.racket} {lab}" for r, lab in zip(results, labels))
@@ -407,6 +423,12 @@ def verdict_section(results: Sequence[RacketResult]) -> list[Block]:
             "nothing."), significant=3),
     ]
     blocks.extend(Paragraph(text, kind) for kind, text in verdict_statements(table))
+    ablation = ablation_table({k: r.validation.data for k, r in validated.items()})
+    if ablation is not None:
+        blocks.append(Table(ablation, caption=(
+            "Where the error goes: the ablation, held out on the same folds, each step one "
+            "change on the step before it, with the median held-out NRMSE per signal."),
+            significant=3))
     for racket, r in validated.items():
         figure = measured_along_face(racket, r.validation, r.used_strokes, r.face_centre_mm)
         if figure is not None:
@@ -414,6 +436,6 @@ def verdict_section(results: Sequence[RacketResult]) -> list[Block]:
     return blocks
 
 
-__all__ = ["PAPER_METHOD", "TARGETS", "display_table", "measured_along_face",
+__all__ = ["PAPER_METHOD", "TARGETS", "ablation_table", "display_table", "measured_along_face",
            "thresholds_text", "validated_racket_data", "verdict_section", "verdict_statements",
            "verdict_table"]

@@ -211,3 +211,34 @@ def test_a_validation_that_could_not_run_says_why():
                      strokes=pd.DataFrame({"stroke": [0]}), notes=(note,))
     blocks = rv.verdict_section([r])
     assert blocks[1].kind == "warning" and note in blocks[1].text, blocks[1]
+
+
+def test_the_ablation_is_tabled_per_racket_and_step():
+    data = dict(GOOD, ablation=[
+        {"step": "paper", "change": "equation 2", "grip": 1.4, "wrist": 1.02},
+        {"step": "handarm", "change": "hand-arm models", "grip": 0.46, "wrist": 0.23,
+         "elbow": 0.31}])
+    table = rv.ablation_table({"TSL": data, "IS-10": GOOD})
+    assert list(table["step"]) == ["paper", "handarm"], table
+    np.testing.assert_allclose(table["wrist"], [1.02, 0.23])
+    assert math.isnan(table["elbow"].iloc[0]), table
+    assert rv.ablation_table({"IS-10": GOOD}) is None
+
+
+def test_the_comparison_takes_the_validated_methods_sweep():
+    from types import SimpleNamespace
+
+    # what the comparison reads of a modal model
+    model = SimpleNamespace(f_hz=np.array([200.0]), zeta=np.array([0.01]), n_modes=1)
+    sweep = pd.DataFrame({"x_mm": [500.0, 520.0], "y_mm": 0.0, "wrist_pp_m_s2": [1.0, 2.0]})
+    validated = pd.DataFrame({"x_mm": [500.0, 520.0], "y_mm": 0.0,
+                              "wrist_pp_m_s2": [600.0, 700.0]})
+    plain = RacketResult(racket="IS-10", model=model, sweep=sweep)
+    checked = RacketResult(racket="TSL", model=model, sweep=sweep,
+                           validation=ValidationSummary(data=GOOD, sweep=validated))
+    data, label = rv.validated_racket_data([plain, checked])
+    assert [d.racket for d in data] == ["IS-10", "TSL"], data
+    np.testing.assert_allclose(data[0].sweep["wrist_pp_m_s2"], [1.0, 2.0])
+    np.testing.assert_allclose(data[1].sweep["wrist_pp_m_s2"], [600.0, 700.0])
+    np.testing.assert_allclose(data[1].wrist_corr, 0.9)   # the held-out wrist correlation
+    assert "TSL handarm (the validated default method" in label, label
