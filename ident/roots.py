@@ -38,6 +38,9 @@ starts afresh.
 
 from __future__ import annotations
 
+import contextlib
+import importlib.util
+import os
 from typing import NamedTuple
 
 import numpy as np
@@ -48,6 +51,13 @@ from scipy.linalg.lapack import dgeev as _dgeev
 # at it is at the level of its own rounding error
 TOL_STEP = 1e-12
 MAX_ITER = 100
+METHODS = ("compiled", "lapack")
+METHOD_ENV = "WRISTSHOCK_ROOTS"
+# LAPACK's eigenvalues are good to about 1e-13 relative (the comrade matrix's conditioning);
+# two Newton steps on the polynomial bring them to its own rounding level, where the kernel's
+# roots are (they then agree to about 1e-15); a larger step would be a move to another root
+POLISH_STEPS = 2
+POLISH_MAX_STEP = 1e-6
 
 
 class Roots(NamedTuple):
@@ -77,8 +87,77 @@ def _lapack_roots(alpha, beta, gamma, coefs) -> np.ndarray:
     return wr + 1j * wi if info == 0 else np.linalg.eigvals(mat)
 
 
-def three_term_roots(alpha, beta, gamma, coefs, orders, *, tol: float = TOL_STEP,
-                     max_iter: int = MAX_ITER) -> Roots:
+def default_method() -> str:
+    """The method :func:`three_term_roots` uses when none is given: ``$WRISTSHOCK_ROOTS``
+    (``compiled`` or ``lapack``), else ``compiled`` when numba is installed."""
+    name = os.environ.get(METHOD_ENV, "auto")
+    if name == "auto":
+        return "compiled" if importlib.util.find_spec("numba") is not None else "lapack"
+    if name not in METHODS:
+        raise ValueError(f"${METHOD_ENV} must be one of {('auto',) + METHODS}, got {name!r}")
+    return name
+
+
+@contextlib.contextmanager
+def method_for_this_run(name: str):
+    """Make ``name`` the default method inside the block, unless ``$WRISTSHOCK_ROOTS`` is set
+    already (the user's choice wins). Kept in the environment, so that worker processes
+    started inside the block use it too."""
+    if name not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {name!r}")
+    if METHOD_ENV in os.environ:
+        yield
+        return
+    os.environ[METHOD_ENV] = name
+    try:
+        yield
+    finally:
+        os.environ.pop(METHOD_ENV, None)
+
+
+def newton_ratios(alpha, beta, gamma, coefs, z) -> np.ndarray:
+    """``D(z) / D'(z)`` at each ``z[i]`` for ``D = sum_k coefs[i, k] q_k`` (one row a point).
+
+    The recurrence exactly as the compiled kernel writes it (multiplied by ``1 / beta_k``),
+    so that both evaluate the same polynomial. Where the recurrence overflows the ratio is
+    not finite (such a root lies far outside the band)."""
+    z = np.asarray(z, complex)
+    coefs = np.asarray(coefs, float)
+    top = coefs.shape[1] - 1
+    q_prev = np.zeros_like(z)
+    q = np.ones_like(z)
+    dq_prev = np.zeros_like(z)
+    dq = np.zeros_like(z)
+    p = coefs[:, 0] * q
+    dp = np.zeros_like(z)
+    with np.errstate(all="ignore"):  # a zero beta or an overflow: a ratio that is not finite
+        inv_beta = 1.0 / np.asarray(beta, float)[:top]
+        for k in range(top):
+            g = float(gamma[k - 1]) if k else 0.0
+            zk = z - float(alpha[k])
+            q_next = (zk * q - g * q_prev) * inv_beta[k]
+            dq_next = (q + zk * dq - g * dq_prev) * inv_beta[k]
+            q_prev, q, dq_prev, dq = q, q_next, dq, dq_next
+            p += coefs[:, k + 1] * q
+            dp += coefs[:, k + 1] * dq
+        return p / dp
+
+
+def polish(alpha, beta, gamma, coefs, z, *, steps: int = POLISH_STEPS) -> np.ndarray:
+    """``steps`` Newton steps from each root ``z[i]`` of its polynomial ``sum_k coefs[i, k]
+    q_k`` (a new array). A step is taken only where it is finite and smaller than
+    ``POLISH_MAX_STEP`` of the root, so that a root is refined, never moved to another."""
+    z = np.array(z, complex)
+    for _ in range(int(steps)):
+        step = newton_ratios(alpha, beta, gamma, coefs, z)
+        with np.errstate(invalid="ignore"):
+            ok = np.isfinite(step) & (np.abs(step) <= POLISH_MAX_STEP * np.abs(z))
+        z[ok] -= step[ok]
+    return z
+
+
+def three_term_roots(alpha, beta, gamma, coefs, orders, *, method: str | None = None,
+                     tol: float = TOL_STEP, max_iter: int = MAX_ITER) -> Roots:
     """The roots of ``sum_{k<=m} coefs[i, k] q_k`` for each order ``m = orders[i]``.
 
     Parameters
@@ -87,11 +166,16 @@ def three_term_roots(alpha, beta, gamma, coefs, orders, *, tol: float = TOL_STEP
     coefs : (n_orders, >= max(orders)+1) finite real coefficients, order i in row i, with a
         non-zero leading one ``coefs[i, m]``.
     orders : ascending orders (each warm-starts the next; any sequence is accepted).
+    method : ``compiled`` (the Aberth kernel) or ``lapack`` (polished eigenvalues); default
+        :func:`default_method`. Both give the same roots to round-off (see the notes).
 
     Returns :class:`Roots`: the roots of each order (complex; a root whose imaginary part is
     round-off is returned real, as LAPACK would), True where the Aberth iteration converged
     and False where LAPACK's eigenvalues were used instead, and the sweeps spent.
     """
+    method = default_method() if method is None else method
+    if method not in METHODS:
+        raise ValueError(f"three_term_roots: method must be one of {METHODS}, got {method!r}")
     orders = np.asarray(orders, dtype=np.int64).ravel()
     coefs = np.ascontiguousarray(coefs, dtype=float)
     if orders.size == 0:
@@ -105,24 +189,39 @@ def three_term_roots(alpha, beta, gamma, coefs, orders, *, tol: float = TOL_STEP
     rec = [np.ascontiguousarray(np.asarray(v, float)[:top]) for v in (alpha, beta, gamma)]
     if min(v.size for v in rec) < top:
         raise ValueError(f"three_term_roots: the recurrence must be at least {top} long")
-    for i, m in enumerate(orders):
-        row = coefs[i, : m + 1]
-        if not np.all(np.isfinite(row)):
-            raise ValueError(f"three_term_roots: the coefficients of order {m} (row {i}) are "
-                             "not all finite")
-        if row[m] == 0:
-            raise ValueError(f"three_term_roots: the leading coefficient of order {m} (row "
-                             f"{i}) is 0; the polynomial is of lower degree")
-    out = np.empty(int(orders.sum()), complex)
+    used = np.arange(coefs.shape[1])[None, :] <= orders[:, None]  # each order's own columns
+    bad = np.flatnonzero(~np.all(np.isfinite(coefs) | ~used, axis=1))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(f"three_term_roots: the coefficients of order {orders[i]} (row {i}) "
+                         "are not all finite")
+    zero = np.flatnonzero(coefs[np.arange(orders.size), orders] == 0)
+    if zero.size:
+        i = int(zero[0])
+        raise ValueError(f"three_term_roots: the leading coefficient of order {orders[i]} (row "
+                         f"{i}) is 0; the polynomial is of lower degree")
     converged = np.zeros(orders.size, bool)
     sweeps = np.zeros(orders.size, np.int64)
-    from ident._roots_kernel import aberth_orders
+    if method == "compiled":
+        out = np.empty(int(orders.sum()), complex)
+        from ident._roots_kernel import aberth_orders
 
-    aberth_orders(*rec, coefs, orders, float(tol), int(max_iter), out, converged, sweeps)
-    # roots whose imaginary part is round-off: real, as LAPACK returns them
-    with np.errstate(invalid="ignore"):
-        out.imag[np.abs(out.imag) <= 64 * np.finfo(float).eps * np.abs(out)] = 0.0
-    roots = np.split(out, np.cumsum(orders)[:-1])
-    for i in np.flatnonzero(~converged):
-        roots[i] = _lapack_roots(*rec, coefs[i, : orders[i] + 1])
+        aberth_orders(*rec, coefs, orders, float(tol), int(max_iter), out, converged, sweeps)
+        roots = np.split(_real_where_round_off(out), np.cumsum(orders)[:-1])
+    else:
+        roots = [np.zeros(0, complex)] * orders.size
+    lapack = np.flatnonzero(~converged)
+    if lapack.size:  # LAPACK's eigenvalues, polished in one batch over the orders
+        z = np.concatenate([_lapack_roots(*rec, coefs[i, : orders[i] + 1]) for i in lapack])
+        z = polish(*rec, np.repeat(coefs[lapack], orders[lapack], axis=0), z)
+        parts = np.split(_real_where_round_off(z), np.cumsum(orders[lapack])[:-1])
+        for i, part in zip(lapack, parts):
+            roots[i] = part
     return Roots(roots, converged, sweeps)
+
+
+def _real_where_round_off(z: np.ndarray) -> np.ndarray:
+    """Roots whose imaginary part is round-off made real, as LAPACK returns them (in place)."""
+    with np.errstate(invalid="ignore"):
+        z.imag[np.abs(z.imag) <= 64 * np.finfo(float).eps * np.abs(z)] = 0.0
+    return z

@@ -18,6 +18,7 @@ import sys
 import warnings
 from pathlib import Path
 
+from ident.roots import method_for_this_run as roots_method_for_this_run
 from wristshock import (
     __version__,
     commands_ident,
@@ -97,7 +98,11 @@ def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = show_warning
     try:
         refuse_output_over_input(args)
-        status = args.func(args)
+        # one command, one process: the compiled root finder would cost numba's import and
+        # load (about a second, and a compilation on a fresh installation) to save
+        # milliseconds; LAPACK's polished roots are the same numbers (ident.roots)
+        with roots_method_for_this_run("lapack"):
+            status = args.func(args)
     except ValueError as exc:
         print(f"wristshock {name}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
