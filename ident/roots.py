@@ -26,14 +26,24 @@ are corrected one after another with the latest positions of the rest (Gauss-Sei
 their Newton ratios have been evaluated in one batch, so that the recurrence runs as vector
 instructions over the roots. On the sample hammer
 tests the 30 orders take about 0.7 ms against 5 ms for LAPACK, and the roots agree with
-LAPACK's to 7e-14 relative (tests/ident/test_roots.py).
+LAPACK's unpolished eigenvalues to 7e-14 relative (tests/ident/test_roots.py).
 
-The loops are compiled by numba (:mod:`ident._roots_kernel`; a Python loop over 60 roots and
-60 degrees would be a thousand times slower, and numpy's vector operations at this size are
-all call overhead). An order whose roots do not all converge within ``max_iter`` sweeps (a
-multiple root converges only linearly, a zero in the recurrence's ``beta`` makes NaN) is solved
-by LAPACK instead, so the result never depends on the iteration's luck; the next order then
-starts afresh.
+Two methods, the same roots. ``compiled``: the Aberth iteration, compiled by numba
+(:mod:`ident._roots_kernel`; a Python loop over 60 roots and 60 degrees would be a thousand
+times slower, and numpy's vector operations at this size are all call overhead); an order
+whose roots do not all converge within ``max_iter`` sweeps (a multiple root converges only
+linearly, a zero in the recurrence's ``beta`` makes NaN) is solved as by ``lapack`` instead,
+so the result never depends on the iteration's luck; the next order then starts afresh.
+``lapack``: the eigenvalues of the comrade matrix (good to about 1e-13 relative, the matrix's
+own conditioning), polished by two Newton steps on the polynomial evaluated by the kernel's
+recurrence, which brings them to the polynomial's rounding level, where Aberth's roots are:
+the two methods agree to about 3e-15 relative in the band (tests/ident/test_roots.py), which
+moves a mode's spread across orders (a difference of nearly equal numbers, and the
+Sanathanan-Koerner weights carry a pole's error divided by its damping) by about 1e-7 of
+itself. The default is ``$WRISTSHOCK_ROOTS``, else ``compiled`` when numba is installed; the
+command line runs with ``lapack`` (``wristshock.cli``): numba's import and the kernel's load
+cost about a second a process, and its first compilation several, against milliseconds
+saved in one identification.
 """
 
 from __future__ import annotations

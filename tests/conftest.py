@@ -11,11 +11,15 @@ import pytest
 
 @pytest.fixture(scope="session")
 def demo_run(tmp_path_factory):
-    """The result of ``wristshock.demo.run_demo`` into a temporary ``out`` directory."""
+    """The result of ``wristshock.demo.run_demo`` into a temporary ``out`` directory, with the
+    roots the command line takes (``wristshock demo`` writes the regression fixture; the
+    methods differ by round-off, see ``ident.roots``)."""
+    from ident.roots import method_for_this_run
     from wristshock import demo
 
     out = tmp_path_factory.mktemp("demo") / "out"
-    return demo.run_demo(out, progress=False)
+    with method_for_this_run("lapack"):
+        return demo.run_demo(out, progress=False)
 
 
 @pytest.fixture(scope="session")

@@ -288,3 +288,79 @@ def test_diagram_is_the_same_with_lapack_roots(monkeypatch):
             worst = max(worst, np.max(np.abs(p_fast - p_slow) / np.abs(p_slow)))
             np.testing.assert_allclose(s_fast, s_slow, rtol=1e-6, atol=1e-9 * np.abs(s_slow).max())
     assert worst < 1e-12, f"worst relative pole difference {worst:.2e}"
+
+
+@pytest.mark.parametrize("seed", [0, 2])
+def test_lapack_method_is_as_accurate_as_the_kernel(seed):
+    """Known roots (which the product's coefficients hold to about 1e-12): LAPACK's polished
+    eigenvalues are as close as Aberth's, and the polish brings them near Aberth's."""
+    _, alpha, beta, gamma = _basis(seed=seed)
+    want = _pairs(np.linspace(0.15, 0.9, 8), np.linspace(0.002, 0.05, 8))
+    coefs = _coefficients_of(want, alpha, beta, gamma)
+    (kernel,), _, _ = R.three_term_roots(alpha, beta, gamma, coefs[None], [want.size],
+                                         method="compiled")
+    (polished,), converged, sweeps = R.three_term_roots(alpha, beta, gamma, coefs[None],
+                                                        [want.size], method="lapack")
+    raw = np.linalg.eigvals(R.comrade_matrix(alpha, beta, gamma, coefs))
+    assert not converged.any() and sweeps.max() == 0, (converged, sweeps)
+    err, err_kernel = _match(polished, want).max(), _match(kernel, want).max()
+    assert err <= 2 * err_kernel, f"polished {err:.2e}, kernel {err_kernel:.2e}"
+    moved, apart = _match(polished, kernel).max(), _match(raw, kernel).max()
+    assert moved < 0.5 * apart, (
+        f"polished roots {moved:.1e} from the kernel's, unpolished {apart:.1e}")
+
+
+def test_both_methods_give_the_sample_diagrams_roots_to_round_off():
+    """Every in-band root of a sample hammer test's 30 orders: LAPACK's polished roots
+    against the kernel's (unpolished, they differ by up to 7e-14)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the sample's rejected hits: not the point here
+        frfs, *_ = frfs_from_recording(recordings.read(SAMPLE))
+    system = RFP(band_hz=(80, 1200), max_order=60).fit(frfs).system_
+    orders = np.arange(2, 61, 2)
+    dens = np.zeros((orders.size, 61))
+    for i, m in enumerate(orders):
+        dens[i, : m + 1] = system._denominator(int(m))
+    rec = system.recurrence()
+    kernel = R.three_term_roots(*rec, dens, orders, method="compiled").roots
+    polished = R.three_term_roots(*rec, dens, orders, method="lapack").roots
+    worst = 0.0
+    for m, k, p in zip(orders, kernel, polished):
+        assert k.size == p.size == m
+        inside = np.abs(k) <= 1.0  # the band, in the basis's scaled variable
+        worst = max(worst, _match(p, k[inside]).max(initial=0.0))
+    assert worst < 1e-14, f"worst relative difference of the methods {worst:.2e}"
+
+
+def test_the_default_method_follows_the_environment(monkeypatch):
+    monkeypatch.setenv(R.METHOD_ENV, "lapack")
+    assert R.default_method() == "lapack"
+    with R.method_for_this_run("compiled"):  # the user's setting wins
+        assert R.default_method() == "lapack"
+    monkeypatch.delenv(R.METHOD_ENV)
+    with R.method_for_this_run("lapack"):
+        assert R.default_method() == "lapack"
+    assert R.METHOD_ENV not in __import__("os").environ
+    monkeypatch.setenv(R.METHOD_ENV, "fast")
+    with pytest.raises(ValueError, match=r"WRISTSHOCK_ROOTS must be one of .*got 'fast'"):
+        R.default_method()
+    with pytest.raises(ValueError, match="method must be one of"):
+        R.three_term_roots(np.zeros(2), np.ones(2), -np.ones(2), np.ones((1, 3)), [2],
+                           method="numba")
+
+
+@pytest.mark.slow
+def test_the_command_line_never_imports_numba(tmp_path):
+    """``wristshock ident`` in a process of its own: LAPACK's roots, numba never loaded (its
+    import and the kernel's load would cost about a second a run)."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import sys; from wristshock.cli import main; status = main(sys.argv[1:]); "
+            "sys.exit(status or 3 * ('numba' in sys.modules))")
+    env = {k: v for k, v in os.environ.items() if k != R.METHOD_ENV}
+    done = subprocess.run([sys.executable, "-c", code, "ident", str(SAMPLE), "-o",
+                           str(tmp_path / "m.json"), "--no-progress"], env=env,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, (done.returncode, done.stderr[-2000:])
