@@ -6,7 +6,10 @@ these). Printed per method: wall time, and the worst relative error of frequency
 ratio against the sample's truth over its modes in 50-1000 Hz. For us the modes are the ones
 selected automatically; for sdypy (which has no automatic selection) the pole nearest each
 true mode at its highest order, a generous choice. Both methods' damping is corrected for the
-exponential window in the same way. Last line: ``speedup_vs_sdypy_lscf: X``.
+exponential window in the same way. Ours takes ``ident.roots``' default root finder (numba's
+compiled kernel when installed); the same diagram with the command line's roots (LAPACK's
+eigenvalues, polished) is timed too and its ratio printed beside. Last line:
+``speedup_vs_sdypy_lscf: X``.
 
 Both run single-threaded (BLAS threads set to 1 before numpy loads, unless set already), each
 timed as the best of ``REPEAT`` runs, the two interleaved so that a busy machine slows both.
@@ -55,6 +58,8 @@ import recordings  # noqa: E402
 from ident.frf import correct_poles, poles_to_f_zeta  # noqa: E402
 from ident.identify import frfs_from_recording  # noqa: E402
 from ident.rfp import RFP, hessenberg_eigvals  # noqa: E402
+from ident.roots import default_method as default_roots_method  # noqa: E402
+from ident.roots import method_for_this_run as roots_method_for_this_run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "recordings" / "samples"
@@ -122,7 +127,7 @@ def _methods(frfs):
     return ours, peer, score_ours, score_peer
 
 
-def run(racket: str) -> tuple[float, float]:
+def run(racket: str) -> tuple[float, float, float]:
     frfs, modes = _load(SAMPLES / f"{racket}_hammer.mcap")
     print(f"{racket}: {frfs.n_frf} FRFs, {frfs.band(BAND_HZ).freq_hz.size} lines in "
           f"{BAND_HZ[0]:g}-{BAND_HZ[1]:g} Hz, orders 2..{MAX_ORDER}, window 1/tau "
@@ -138,6 +143,11 @@ def run(racket: str) -> tuple[float, float]:
           f"worst zeta error {z_err:.2e} (nearest poles at order {MAX_ORDER})")
     ok = f_ours <= f_err and z_ours <= z_err
     print(f"  errors no worse than the peer's: {ok}")
+    # the same diagram with the command line's roots (LAPACK's eigenvalues, polished)
+    with roots_method_for_this_run("lapack"):
+        lapack_s = min(_timed(ours) for _ in range(REPEAT))
+    print(f"  ident RFP with the command line's roots (LAPACK, polished): time "
+          f"{lapack_s:.3f} s, {peer_s / lapack_s:.2f} times faster than the peer")
     # the roots of 30 polynomials of degree 2..60, which both methods must find: ours by the
     # warm-started Aberth iteration in the three-term basis, LAPACK's QR iterations on the
     # same colleague matrices for comparison (the peer's companion matrices cost the same)
@@ -155,7 +165,7 @@ def run(racket: str) -> tuple[float, float]:
           f"sweeps) {aberth_s * 1e3:.1f} ms, "
           f"LAPACK QR on the same matrices {qr_s * 1e3:.1f} ms; all but the roots: ours "
           f"{(ours_s - aberth_s) * 1e3:.1f} ms, peer (less QR) {(peer_s - qr_s) * 1e3:.1f} ms")
-    return ours_s, peer_s
+    return ours_s, peer_s, lapack_s
 
 
 def _timed(fn) -> float:
@@ -373,11 +383,15 @@ def main(argv: list[str]) -> int:
                               folder)
         if args.skip_timing:
             return 0
-    ours = peer = 0.0
+    ours = peer = ours_lapack = 0.0
+    print(f"roots: {default_roots_method()} (ident.roots' default in Python; the command line "
+          f"takes LAPACK's); load {os.getloadavg()[0]:.1f} (1 min average), {os.cpu_count()} "
+          "cores")
     for racket in args.rackets:
-        a, b = run(racket)
+        a, b, c = run(racket)
         ours += a
         peer += b
+        ours_lapack += c
     if args.seeds > 0:
         counts = []
         with tempfile.TemporaryDirectory(prefix="bench-ident-") as tmp:
@@ -385,6 +399,7 @@ def main(argv: list[str]) -> int:
                 counts.append(over_seeds(racket, args.seeds, Path(tmp)))
         print(f"errors_no_worse_over_seeds: {sum(c[0] for c in counts)} of "
               f"{sum(c[1] for c in counts)}")
+    print(f"speedup_vs_sdypy_lscf with the command line's roots: {peer / ours_lapack:.2f}")
     print(f"speedup_vs_sdypy_lscf: {peer / ours:.2f}")
     return 0
 
