@@ -49,6 +49,7 @@ saved in one identification.
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib.util
 import os
 from typing import NamedTuple
@@ -102,10 +103,15 @@ def default_method() -> str:
     (``compiled`` or ``lapack``), else ``compiled`` when numba is installed."""
     name = os.environ.get(METHOD_ENV, "auto")
     if name == "auto":
-        return "compiled" if importlib.util.find_spec("numba") is not None else "lapack"
+        return "compiled" if _numba_installed() else "lapack"
     if name not in METHODS:
         raise ValueError(f"${METHOD_ENV} must be one of {('auto',) + METHODS}, got {name!r}")
     return name
+
+
+@functools.cache
+def _numba_installed() -> bool:
+    return importlib.util.find_spec("numba") is not None
 
 
 @contextlib.contextmanager

@@ -333,6 +333,8 @@ def test_both_methods_give_the_sample_diagrams_roots_to_round_off():
 
 
 def test_the_default_method_follows_the_environment(monkeypatch):
+    import os
+
     monkeypatch.setenv(R.METHOD_ENV, "lapack")
     assert R.default_method() == "lapack"
     with R.method_for_this_run("compiled"):  # the user's setting wins
@@ -340,7 +342,7 @@ def test_the_default_method_follows_the_environment(monkeypatch):
     monkeypatch.delenv(R.METHOD_ENV)
     with R.method_for_this_run("lapack"):
         assert R.default_method() == "lapack"
-    assert R.METHOD_ENV not in __import__("os").environ
+    assert R.METHOD_ENV not in os.environ
     monkeypatch.setenv(R.METHOD_ENV, "fast")
     with pytest.raises(ValueError, match=r"WRISTSHOCK_ROOTS must be one of .*got 'fast'"):
         R.default_method()
