@@ -237,7 +237,12 @@ class RFPSystem:
         if not 1 <= m <= self.max_order:
             raise RFPError(f"order must be in 1..{self.max_order}, got {m}")
         a = self._denominator(m)
-        poles = self.denominator_roots([m], a[None, :]).roots[0] * self.omega_scale
+        # one order: LAPACK's polished roots whatever the default (the compiled kernel's gain
+        # is the warm start from order to order in a diagram), so that the single fits of the
+        # SK weights, the bootstrap and the hand-arm models are the same in Python and on the
+        # command line
+        roots = self.denominator_roots([m], a[None, :], method="lapack").roots[0]
+        poles = roots * self.omega_scale
         b = self.x_blocks[:, : m + 1, : m + 1] @ a
         return poles, a, b
 
@@ -255,14 +260,15 @@ class RFPSystem:
         return np.diagonal(h).copy(), np.diagonal(h, -1).copy(), \
             np.append(np.diagonal(h, 1), 0.0)
 
-    def denominator_roots(self, orders, denominators: np.ndarray) -> Roots:
+    def denominator_roots(self, orders, denominators: np.ndarray, *,
+                          method: str | None = None) -> Roots:
         """The roots (scaled variable) of the denominators (row i: order ``orders[i]``,
-        ``a_m = 1``): Ehrlich-Aberth over the three-term recurrence (:mod:`ident.roots`), or
-        LAPACK on the colleague matrix when the basis is not three-term (``converged`` all
-        False, no sweeps)."""
+        ``a_m = 1``): :func:`ident.roots.three_term_roots` over the three-term recurrence
+        (``method`` as there), or LAPACK on the colleague matrix when the basis is not
+        three-term (``converged`` all False, no sweeps)."""
         rec = self.recurrence()
         if rec is not None:
-            return three_term_roots(*rec, denominators, orders)
+            return three_term_roots(*rec, denominators, orders, method=method)
         roots = [hessenberg_eigvals(self._colleague(int(m), denominators[i, : m + 1]))
                  for i, m in enumerate(orders)]
         return Roots(roots, np.zeros(len(roots), bool), np.zeros(len(roots), np.int64))
