@@ -5,7 +5,7 @@ recording (path to an MCAP file or a ``recordings.Recording``) or a UFF file of 
 58). Steps: hits -> quality checks -> windows -> H1 FRFs -> global RFP over model orders ->
 stabilization diagram -> automatic pole selection, with a second look at the residual and the
 missing-mode check (:mod:`ident.missing`) -> modal constants (LSFD with residuals) ->
-bootstrap intervals widened by the fit's spread across orders (:mod:`ident.uncertainty`) ->
+bootstrap intervals widened by the fit's bias (:mod:`ident.uncertainty`) ->
 :class:`ident.ModalModel`. Residual peaks that no identified mode explains are warned about
 and kept in MODEL.json's ``quality.missing_mode_check``.
 """
@@ -255,8 +255,6 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
                 data, orders=[o for o in est.orders_ if o >= first],
                 ref_poles=selection.poles[keep], system=est.system_,
                 synthesized=fit.synthesized, components=est.components_, n_boot=n_boot,
-                f_spread_hz=modes["f_spread_hz"].to_numpy(float)[keep],
-                zeta_spread=modes["zeta_spread"].to_numpy(float)[keep],
                 estimate_f_hz=modes["f_hz"].to_numpy(float)[keep],
                 estimate_zeta=modes["zeta"].to_numpy(float)[keep])
         else:
@@ -331,8 +329,9 @@ def _build_model(frfs, est, all_modes, selection, fit, ci, table, points, respon
         "f_ci95_hi_hz": ci["f_ci95_hi_hz"].to_numpy(float),
         "zeta_ci95_lo": ci["zeta_ci95_lo"].to_numpy(float),
         "zeta_ci95_hi": ci["zeta_ci95_hi"].to_numpy(float),
-        # the fit's bias (local refit minus estimate) that f's interval carries (uncertainty)
+        # the fit's bias estimates d (local refit minus estimate; ident.uncertainty)
         "f_bias_hz": ci["f_bias_hz"].to_numpy(float) if "f_bias_hz" in ci else np.nan,
+        "zeta_bias": ci["zeta_bias"].to_numpy(float) if "zeta_bias" in ci else np.nan,
         "f_spread_hz": modes["f_spread_hz"].to_numpy(float),
         "zeta_spread": modes["zeta_spread"].to_numpy(float),
         "n_stable_orders": modes["n_stable"].to_numpy(int),

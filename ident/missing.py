@@ -26,10 +26,17 @@ is either smooth in f0 or sits at an identified mode. A peak is *unexplained* wh
   the gain of one more pole is about ``n_frf``: two real unknowns per FRF, unit variance
   per complex line),
 - sharp: at least ``min_contrast`` times the median of ``chi2_gain`` over the lines within
-  ``baseline_rel`` (relative) of f0,
+  ``baseline_rel`` (relative) of f0 (a strongly excited mode left out is therefore not
+  named: its residual is broad, a trial pole several bandwidths away still explains much of
+  it, and its peak stands 1.4 to 3.6 times above the local median; the selection has not
+  lost such a mode at noise x1 to x50),
 - away from every mode of the fit (inside or outside the reported band): further than
   ``explain_widths`` windowed half-power bandwidths ``(zeta w + 1/tau) / (2 pi)`` Hz, and at
-  least two lines.
+  least two lines. One bandwidth: a mode 1 % from a neighbour (IS-10's T3, 11 Hz from B3,
+  whose windowed bandwidth is 7.7 Hz) left out is named; with two it was taken for B3's
+  misfit. On 26 hammer tests of the three rackets at noise x1, x10 and x50 with every mode
+  in the model, one bandwidth raised no peak either, and each of their 190 modes in the band
+  that is weakly enough excited to have a sharp peak was named when left out.
 
 It is plain numerics (no plotting); :func:`ident.identify.identify_detailed` runs it, puts its
 peaks in MODEL.json's ``quality.missing_mode_check`` and warns.
@@ -212,7 +219,7 @@ def pole_gain(frfs: FRFSet, poles: np.ndarray, extra: np.ndarray) -> np.ndarray:
 def check_missing_modes(frfs: FRFSet, poles: np.ndarray, *, band_hz=None,
                         zeta_trial: float | None = None, min_noise_ratio: float = 30.0,
                         min_contrast: float = 5.0, baseline_rel: float = 0.08,
-                        explain_widths: float = 2.0) -> MissingModeCheck:
+                        explain_widths: float = 1.0) -> MissingModeCheck:
     """Scan the band for modes the model lacks (see the module notes).
 
     Parameters

@@ -1,4 +1,4 @@
-"""95 % intervals of natural frequencies and damping ratios: bootstrap, widened for its blind spots.
+"""95 % intervals of natural frequencies and damping ratios: bootstrap, widened by the fit's bias.
 
 Notes
 -----
@@ -10,35 +10,39 @@ that has one. Without hits (FRFs read from a UFF file) the replicate adds to the
 the measured residual with every line's phase drawn at random (a wild bootstrap over
 frequency lines).
 
-The interval is ``estimate +- 1.96 sqrt((c s_boot)^2 + (w s_orders)^2)``, and for the
-frequency ``estimate +- sqrt((1.96 sqrt((c s_boot)^2 + (w s_orders)^2))^2 + b^2)``:
+The interval of a frequency, and likewise of a damping ratio, is
+
+    estimate +- 1.96 sqrt(s_boot^2 + b^2),   b^2 = max(0, d^2 - s_d^2)
 
 - ``s_boot``, the replicates' standard deviation, times ``c = sqrt(n / (n - 1))`` for the
   median number n of hits a point (:func:`small_sample_inflation`): resampling three hits
   spreads a mean by only 2/3 of its variance;
-- ``s_orders``, the standard deviation of the mode's poles across the diagram's orders (how
-  much the answer depends on the model order, which a bootstrap at fixed orders cannot see),
-  with the weight ``w = SPREAD_WEIGHT``;
-- ``b``, the global fit's bias in frequency, estimated from the data as the difference
-  between :func:`local_refit` (the same estimator on the lines from f/1.15 to 1.15 f alone)
-  and the estimate. One denominator over the whole wide band has to carry, with its
-  numerators, every mode and residual term of the band and beyond; what it cannot carry
-  shifts the poles slightly, the same in every test of a racket. On the virtual lab's tests
-  this shows at the lowest bending mode (about 1e-5 of its frequency, more with a stronger
-  exponential window, and the same at noise x0.001), while the narrow band's refit is within
-  about 1e-6. A bootstrap does not see a shift that every replicate shares, and the spread
-  across orders sees only part of it. ``b``
-  also carries the refit's own noise, so it is combined in quadrature, not added. The
-  damping's interval takes no ``b``: the refit's damping differs from the estimate by about
-  its noise alone, which ``s_boot`` already holds.
+- ``b``, the global fit's bias. One denominator over the whole wide band has to carry, with
+  its numerators, every mode and residual term of the band and beyond; what it cannot carry
+  shifts the poles slightly, the same in every test of a racket, and a bootstrap does not
+  see a shift that every replicate shares. On the virtual lab's tests it shows at the lowest
+  bending mode (3 bootstrap deviations of its frequency on IS-10 and TSL, about 1e-5 of it,
+  and the same at noise x0.001) and in some damping ratios (EOS120A T1, -0.15 %). It is
+  estimated from the data by ``d``, the difference between :func:`local_refit` (the same
+  estimator on the lines from f/1.15 to 1.15 f alone, nearly free of that bias) and the
+  estimate. ``d`` also carries the refit's own noise, large for a mode with a close
+  neighbour (IS-10 B3 and T3, 1 % apart: 15 to 25 times ``s_boot``); ``s_d``, its standard
+  deviation over the same replicates (each one refitted locally as well), is taken off its
+  square, so that the noise of the bias estimate does not widen the interval again.
+
+The mode's spread across the diagram's orders (``f_spread_hz``, ``zeta_spread`` in MODEL.json)
+is reported but not in the interval: it measured the bias poorly (from 0.5 to 1000 times
+``s_boot`` on modes with the same error), where ``d`` measures it directly.
 
 No interval is given (NaN, null in MODEL.json, ``n/a`` in tables) from fewer than
 ``MIN_HITS_PER_POINT`` usable hits a point (:func:`intervals_unavailable` says why): every
 replicate would be the same FRF. An interval is centred on its estimate, so it always holds it.
 
-``w = 0.5`` was set on 25 virtual-lab hammer tests of each sample racket (sensor noise x1 and
-x10); ``benchmarks/bench_ident.py --coverage 20`` measures each mode's coverage on 20 other
-seeds.
+The rule was chosen on 20 virtual-lab hammer tests of each sample racket at sensor noise x1
+and x10 (seeds 3000 to 3019) among six candidates, by coverage of the truth (the bootstrap
+alone covers 81 % of frequencies, with the spread across orders 96 % but the lowest bending
+mode 45 to 70 %; this rule 98 %, every mode); ``benchmarks/bench_ident.py --coverage N``
+measures it.
 """
 
 from __future__ import annotations
@@ -54,14 +58,12 @@ from ident.rfp import RFPSystem, build_system, build_system_sk, compress, max_or
 
 MIN_HITS_PER_POINT = 2  # fewer, and a bootstrap over hits cannot see the noise at all
 Z95 = 1.959963984540054  # the normal distribution's 97.5 % point
-SPREAD_WEIGHT = 0.5  # the weight of the spread across orders (the fit's bias); see the notes
 LOCAL_BAND_RATIO = 1.15  # the local refit's band: f / 1.15 to 1.15 f around each mode
 LOCAL_ORDERS = (4, 6, 8)  # its orders (2 to 4 modes in the band); the highest that has the mode
-INTERVAL_METHOD = ("estimate +- 1.96 sqrt((sqrt(n/(n-1)) s_boot)^2 + (0.5 s_orders)^2), "
-                   "and for f_hz combined in quadrature with |b|: s_boot over bootstrap "
-                   "replicates of the hits (n hits a point), s_orders the mode's spread across "
-                   "the diagram's orders, b the fit's bias, the difference to a refit of the "
-                   "mode on f/1.15..1.15 f alone")
+INTERVAL_METHOD = ("estimate +- 1.96 sqrt((sqrt(n/(n-1)) s_boot)^2 + max(0, d^2 - s_d^2)): "
+                   "s_boot over bootstrap replicates of the hits (n hits a point), d the fit's "
+                   "bias, a refit of the mode on f/1.15..1.15 f alone minus the estimate, s_d "
+                   "its standard deviation over the same replicates; f and zeta alike")
 
 
 def _estimate(system: RFPSystem, orders, ref_poles: np.ndarray, decay: float, tol: float):
@@ -131,9 +133,11 @@ def bootstrap_replicates(
     n_boot: int = 40,
     seed: int = 0,
     tol: float = 0.005,
-) -> tuple[np.ndarray, np.ndarray]:
+    local: bool = False,
+) -> tuple[np.ndarray, ...]:
     """The bootstrap replicates (f_hz, zeta), each (n_boot, n_modes), NaN where a replicate
-    did not find the mode; arguments as :func:`bootstrap_intervals`."""
+    did not find the mode; arguments as :func:`bootstrap_intervals`. With ``local``, also
+    each replicate's :func:`local_refit` about ``ref_poles`` (f_hz, zeta): four arrays."""
     rng = np.random.default_rng(seed)
     ref_poles = np.asarray(ref_poles, complex)
     orders = list(orders)
@@ -141,6 +145,8 @@ def bootstrap_replicates(
     spectra = frfs.hit_spectra
     f_rep = np.full((n_boot, ref_poles.size), np.nan)
     z_rep = np.full((n_boot, ref_poles.size), np.nan)
+    f_loc = np.full((n_boot, ref_poles.size), np.nan)
+    z_loc = np.full((n_boot, ref_poles.size), np.nan)
     if spectra is not None:
         f_spec, x_spec, hit_points, response_names = spectra
         hit_points = np.asarray(hit_points)
@@ -161,6 +167,9 @@ def bootstrap_replicates(
             resid = frfs.frf - synthesized
             phase = np.exp(2j * np.pi * rng.random(resid.shape))
             h = synthesized + resid * phase
+        if local:
+            f_loc[b], z_loc[b] = local_refit(replace(frfs, frf=h, hit_spectra=None),
+                                             ref_poles, tol=tol)
         if components is not None:
             h = components.T @ h
         replicate = replace(frfs, frf=h, hit_spectra=None, coherence=None, h2=None,
@@ -168,7 +177,7 @@ def bootstrap_replicates(
                             points=tuple(str(i) for i in range(h.shape[0])), n_averages=())
         rep_system = build_system(replicate, max_order, reuse=system)
         f_rep[b], z_rep[b] = _estimate(rep_system, orders, ref_poles, frfs.decay_rate_1_s, tol)
-    return f_rep, z_rep
+    return (f_rep, z_rep, f_loc, z_loc) if local else (f_rep, z_rep)
 
 
 def bootstrap_intervals(
@@ -184,8 +193,6 @@ def bootstrap_intervals(
     tol: float = 0.005,
     estimate_f_hz: np.ndarray | None = None,
     estimate_zeta: np.ndarray | None = None,
-    f_spread_hz: np.ndarray | None = None,
-    zeta_spread: np.ndarray | None = None,
     local_bias: bool = True,
 ) -> pd.DataFrame:
     """95 % intervals for the modes at ``ref_poles`` (structure's, rad/s).
@@ -193,43 +200,45 @@ def bootstrap_intervals(
     ``frfs`` is the set cut to the fitted band; ``system`` the fit's final (SK-weighted)
     system, whose bases and line weights every replicate reuses; ``synthesized`` the fitted
     model on the band (needed when ``frfs`` has no hits). ``estimate_*`` are the reported
-    values (the interval's centre; default the replicates' median) and ``*_spread`` their
-    standard deviation across the diagram's orders (the fit's bias term; default 0); see the
-    module notes. ``local_bias``: widen the frequency's interval by the fit's bias, the
-    difference between the estimate and :func:`local_refit` (0 where the refit does not find
-    the mode). Returns one row a mode: ``f_ci95_lo_hz``, ``f_ci95_hi_hz``, ``zeta_ci95_lo``,
-    ``zeta_ci95_hi``, ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates' standard deviation,
-    small-sample corrected), ``f_bias_hz`` (local refit minus estimate), ``n_boot``
-    (replicates that found the mode).
+    values (the interval's centre; default the replicates' median). ``local_bias``: widen
+    the intervals by the fit's bias (see the module notes; without it, the bootstrap alone).
+    Returns one row a mode: ``f_ci95_lo_hz``, ``f_ci95_hi_hz``, ``zeta_ci95_lo``,
+    ``zeta_ci95_hi``; ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates' standard deviation,
+    small-sample corrected); ``f_bias_hz``, ``zeta_bias`` (local refit minus estimate, d)
+    and ``f_bias_sd_hz``, ``zeta_bias_sd`` (its standard deviation over the replicates,
+    s_d); ``n_boot`` (replicates that found the mode).
     """
+    columns = ("f_ci95_lo_hz", "f_ci95_hi_hz", "zeta_ci95_lo", "zeta_ci95_hi", "f_sd_boot_hz",
+               "zeta_sd_boot", "f_bias_hz", "zeta_bias", "f_bias_sd_hz", "zeta_bias_sd")
     if intervals_unavailable(frfs) is not None:
         nan = np.full(np.asarray(ref_poles).size, np.nan)
-        return pd.DataFrame({"f_ci95_lo_hz": nan, "f_ci95_hi_hz": nan, "zeta_ci95_lo": nan,
-                             "zeta_ci95_hi": nan, "f_sd_boot_hz": nan, "zeta_sd_boot": nan,
-                             "f_bias_hz": nan,
-                             "n_boot": np.zeros(nan.size, int)})
-    f_rep, z_rep = bootstrap_replicates(
+        return pd.DataFrame({**{c: nan for c in columns}, "n_boot": np.zeros(nan.size, int)})
+    f_rep, z_rep, *local_rep = bootstrap_replicates(
         frfs, orders=orders, ref_poles=ref_poles, system=system, synthesized=synthesized,
-        components=components, n_boot=n_boot, seed=seed, tol=tol)
+        components=components, n_boot=n_boot, seed=seed, tol=tol, local=local_bias)
     n_modes = f_rep.shape[1]
     inflation = small_sample_inflation(frfs)
     ok = np.isfinite(f_rep) & np.isfinite(z_rep)
+    nan = np.full(n_modes, np.nan)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # a mode no replicate found: NaN
-        sd_f = inflation * np.nanstd(np.where(ok, f_rep, np.nan), axis=0, ddof=1)
-        sd_z = inflation * np.nanstd(np.where(ok, z_rep, np.nan), axis=0, ddof=1)
-        centre_f = np.nanmedian(np.where(ok, f_rep, np.nan), axis=0) if estimate_f_hz is None \
-            else np.asarray(estimate_f_hz, float)
-        centre_z = np.nanmedian(np.where(ok, z_rep, np.nan), axis=0) if estimate_zeta is None \
-            else np.asarray(estimate_zeta, float)
-    spread_f = np.zeros(n_modes) if f_spread_hz is None else np.asarray(f_spread_hz, float)
-    spread_z = np.zeros(n_modes) if zeta_spread is None else np.asarray(zeta_spread, float)
-    bias_f = np.full(n_modes, np.nan)
-    if local_bias:
-        bias_f = local_refit(frfs, ref_poles, tol=tol)[0] - centre_f
-    half_f = np.hypot(Z95 * np.sqrt(sd_f**2 + (SPREAD_WEIGHT * spread_f) ** 2),
-                      np.nan_to_num(bias_f))
-    half_z = Z95 * np.sqrt(sd_z**2 + (SPREAD_WEIGHT * spread_z) ** 2)
+
+        def sd(x):
+            return inflation * np.nanstd(np.where(ok, x, np.nan), axis=0, ddof=1)
+
+        def centre(x, given):
+            return np.nanmedian(np.where(ok, x, np.nan), axis=0) if given is None \
+                else np.asarray(given, float)
+
+        sd_f, sd_z = sd(f_rep), sd(z_rep)
+        centre_f, centre_z = centre(f_rep, estimate_f_hz), centre(z_rep, estimate_zeta)
+        bias_f = bias_z = sd_bias_f = sd_bias_z = nan
+        if local_bias:
+            loc_f, loc_z = local_refit(frfs, ref_poles, tol=tol)
+            bias_f, bias_z = loc_f - centre_f, loc_z - centre_z
+            sd_bias_f, sd_bias_z = sd(local_rep[0] - f_rep), sd(local_rep[1] - z_rep)
+    half_f = Z95 * np.sqrt(sd_f**2 + debiased_square(bias_f, sd_bias_f))
+    half_z = Z95 * np.sqrt(sd_z**2 + debiased_square(bias_z, sd_bias_z))
     few = ok.sum(axis=0) < 2
     half_f[few] = np.nan
     half_z[few] = np.nan
@@ -238,8 +247,21 @@ def bootstrap_intervals(
     return pd.DataFrame({"f_ci95_lo_hz": centre_f - half_f, "f_ci95_hi_hz": centre_f + half_f,
                          "zeta_ci95_lo": np.minimum(np.maximum(centre_z - half_z, 0.0), centre_z),
                          "zeta_ci95_hi": centre_z + half_z, "f_sd_boot_hz": sd_f,
-                         "zeta_sd_boot": sd_z, "f_bias_hz": bias_f,
+                         "zeta_sd_boot": sd_z, "f_bias_hz": bias_f, "zeta_bias": bias_z,
+                         "f_bias_sd_hz": sd_bias_f, "zeta_bias_sd": sd_bias_z,
                          "n_boot": ok.sum(axis=0)})
+
+
+def debiased_square(d: np.ndarray, s_d: np.ndarray) -> np.ndarray:
+    """``max(0, d^2 - s_d^2)``: the square of a bias whose estimate ``d`` has noise ``s_d``.
+
+    ``E[d^2] = b^2 + s_d^2``, so ``d^2`` alone overstates ``b^2`` by the estimate's own
+    variance. Where the local refit missed the mode (``d`` NaN) there is no bias term (0);
+    where its replicates did not give a spread (``s_d`` NaN) the whole ``d^2`` is kept.
+    """
+    d = np.nan_to_num(np.asarray(d, float))
+    s_d = np.nan_to_num(np.asarray(s_d, float))
+    return np.maximum(d**2 - s_d**2, 0.0)
 
 
 def hits_per_point(frfs: FRFSet) -> float | None:

@@ -101,3 +101,24 @@ def test_noise_adds_no_mode_and_no_false_alarm(make_recording, test_modes, tmp_p
         result = identify_detailed(path, n_boot=0)
     np.testing.assert_allclose(result.model.f_hz, test_modes["f_hz"], rtol=1e-3)
     assert result.missing.unexplained_hz == [], result.missing.peaks
+
+
+def test_a_mode_close_to_a_stronger_one_left_out_is_named():
+    # 604.5 Hz beside 600 Hz (0.75 %, 1.5 half-power bandwidths of 3 Hz): the residual's
+    # peak sits between the two bandwidths' reach of its neighbour, not at the neighbour
+    from ident.frf import FRFSet, modal_to_residues, synthesize
+
+    f_hz = np.array([300.0, 600.0, 604.5, 900.0])
+    zeta = np.array([0.005, 0.005, 0.005, 0.005])
+    rng = np.random.default_rng(7)
+    shapes = rng.normal(size=(6, f_hz.size)) * np.array([1.0, 1.0, 0.3, 1.0])
+    freq = np.arange(80.0, 1200.0, 0.5)
+    poles, residues = modal_to_residues(f_hz, zeta, shapes)
+    h = synthesize(freq, poles, residues, power=2)
+    h = h + 1e-3 * np.median(np.abs(h)) * (rng.normal(size=h.shape) + 1j * rng.normal(size=h.shape))
+    frfs = FRFSet(freq, h, ["G"] * 6, [f"P{i}" for i in range(6)])
+    check = check_missing_modes(frfs, poles)
+    assert check.unexplained_hz == [], check.peaks
+    check = check_missing_modes(frfs, np.delete(poles, 2))
+    found = np.array(check.unexplained_hz)
+    assert found.size == 1 and abs(found[0] / f_hz[2] - 1) < 0.003, check.peaks.to_dict("records")

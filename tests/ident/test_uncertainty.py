@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 
 from ident.frf import FRFSet, modal_to_residues, synthesize
-from ident.uncertainty import LOCAL_BAND_RATIO, local_refit
+from ident.uncertainty import LOCAL_BAND_RATIO, Z95, debiased_square, local_refit
 
 F_HZ = np.array([152.0, 418.0, 460.0, 703.0, 951.0, 1400.0])  # 418/460: both in one band
 ZETA = np.array([0.010, 0.003, 0.006, 0.006, 0.004, 0.008])
@@ -39,14 +39,24 @@ def test_local_refit_of_a_mode_it_cannot_see_is_nan():
     assert np.isnan(f_hz[0]) and np.isnan(zeta[0]), (f_hz, zeta)
 
 
+def test_a_bias_estimate_loses_its_own_noise():
+    # E[d^2] = b^2 + s_d^2: a bias of 3 seen with noise 1 is 2.83; one within its noise is 0
+    got = debiased_square(np.array([3.0, -0.5, np.nan, 2.0]), np.array([1.0, 1.0, 1.0, np.nan]))
+    np.testing.assert_allclose(got, [8.0, 0.0, 0.0, 4.0])
+
+
 def test_intervals_carry_the_fit_bias(hammer_recording):
     from ident.identify import identify_detailed
 
     modes = identify_detailed(hammer_recording[0]).model.modes
     assert isinstance(modes, pd.DataFrame)
-    half_f = (modes["f_ci95_hi_hz"] - modes["f_ci95_lo_hz"]).to_numpy() / 2
-    bias_f = modes["f_bias_hz"].to_numpy()
-    assert np.all(np.isfinite(bias_f)), modes
-    # the bias is the difference of two estimates of the same mode: small against the mode
-    assert np.all(np.abs(bias_f) <= 1e-4 * modes["f_hz"].to_numpy()), bias_f
-    assert np.all(half_f >= np.abs(bias_f)), (half_f, bias_f)
+    for value, half_of, bias_of in (("f_hz", "f_ci95", "f_bias_hz"), ("zeta", "zeta_ci95", "zeta_bias")):
+        lo = [c for c in modes.columns if c.startswith(half_of + "_lo")][0]
+        hi = [c for c in modes.columns if c.startswith(half_of + "_hi")][0]
+        half = (modes[hi] - modes[lo]).to_numpy() / 2
+        bias = modes[bias_of].to_numpy()
+        assert np.all(np.isfinite(bias)), modes
+        # the bias is the difference of two estimates of the same mode: small against it
+        limit = 1e-4 if value == "f_hz" else 0.05
+        assert np.all(np.abs(bias) <= limit * modes[value].to_numpy()), (value, bias)
+        assert np.all(half > 0), (value, half)

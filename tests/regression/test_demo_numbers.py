@@ -60,10 +60,11 @@ def test_demo_numbers_unchanged(demo_outputs, racket, part):
         want = np.asarray(want, float)
         got = np.asarray(got, float)
         scale = float(np.nanmax(np.abs(want))) if want.size else 0.0
-        if path.endswith("/f_bias_hz"):
-            # a difference of two fits of one frequency: its round-off is the frequency's, so
-            # it is held to RTOL of the frequency (the root finders agree to 3e-15 of it, and a
-            # difference of a few mHz carries that as 1e-8 of itself)
-            scale = abs(float(expected[path[: -len("/f_bias_hz")] + "/f_hz"])) * RTOL / 1e-10
+        for bias, of in (("/f_bias_hz", "/f_hz"), ("/zeta_bias", "/zeta")):
+            if path.endswith(bias):
+                # a difference of two fits of one value: its round-off is the value's, so it
+                # is held to RTOL of the value (the root finders agree to 3e-15 of a
+                # frequency, and a difference of a few mHz carries that as 1e-8 of itself)
+                scale = abs(float(expected[path[: -len(bias)] + of])) * RTOL / 1e-10
         np.testing.assert_allclose(got, want, rtol=RTOL, atol=1e-10 * scale,
                                    err_msg=f"{racket} {part}{path}")
