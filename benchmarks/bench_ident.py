@@ -28,7 +28,7 @@ modes found, missed (and whether the missing-mode check named each one within 1 
 frequency), spurious, the worst errors of the modes found, the share of 95 % intervals of f and
 zeta that cover the truth, and sdypy-EMA's LSCF given the true frequencies (its pole nearest
 each one at order 60): its worst errors. ``--coverage N`` runs N new hammer tests a racket at
-the levels of ``--levels`` (default 1 and 10; seeds 3000, ..., not those the intervals were
+the levels of ``--levels`` (default 1 and 10; seeds 5000, ..., not those the intervals were
 calibrated on) and prints each mode's coverage. ``--keep DIR`` keeps the recordings there and
 reuses them. A realisation costs about 5 s of simulation and 3 to 8 s of identification.
 
@@ -204,6 +204,9 @@ def over_seeds(racket: str, n_seeds: int, folder: Path) -> tuple[int, int]:
 # ------------------------------------------------------------------ noise sweep and coverage
 NOISE_LEVELS = (1.0, 5.0, 10.0, 20.0, 30.0, 50.0)
 COVERAGE_LEVELS = (1.0, 10.0)
+# the interval rule was chosen on seeds 3000-3019 and revised on 4000-4019 (ident/uncertainty.py);
+# it is measured on others
+COVERAGE_SEED = 5000
 MATCH_RTOL = 0.005  # a mode found: within 0.5 % of a true mode in frequency
 WARN_RTOL = 0.01  # a missed mode named: an unexplained peak within 1 % of it
 
@@ -329,11 +332,12 @@ def noise_sweep(rackets, levels, n_seeds: int, folder: Path) -> list[dict]:
 def coverage_runs(rackets, levels, n_seeds: int, folder: Path) -> list[dict]:
     """Each mode's 95 % interval coverage over ``n_seeds`` new hammer tests."""
     rows = []
-    print(f"interval coverage: {n_seeds} hammer tests a racket and level (seeds 3000..), the "
+    print(f"interval coverage: {n_seeds} hammer tests a racket and level (seeds "
+          f"{COVERAGE_SEED}..), the "
           "share whose 95 % interval of f and of zeta holds the truth")
     for racket in rackets:
         for level in levels:
-            here = [realisation(racket, 3000 + k, level, folder, peer=False)
+            here = [realisation(racket, COVERAGE_SEED + k, level, folder, peer=False)
                     for k in range(n_seeds)]
             rows.extend(here)
             cov_f, cov_z, n = _coverage(here)

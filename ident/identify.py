@@ -256,7 +256,8 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
                 ref_poles=selection.poles[keep], system=est.system_,
                 synthesized=fit.synthesized, components=est.components_, n_boot=n_boot,
                 estimate_f_hz=modes["f_hz"].to_numpy(float)[keep],
-                estimate_zeta=modes["zeta"].to_numpy(float)[keep])
+                estimate_zeta=modes["zeta"].to_numpy(float)[keep],
+                modes_hz=np.abs(selection.poles) / (2 * np.pi))
         else:
             ci = pd.DataFrame(index=range(keep.size),
                               columns=["f_ci95_lo_hz", "f_ci95_hi_hz", "zeta_ci95_lo",

@@ -12,7 +12,10 @@ frequency lines).
 
 The interval of a frequency, and likewise of a damping ratio, is
 
-    estimate +- 1.96 sqrt(s_boot^2 + b^2),   b^2 = max(0, d^2 - s_d^2)
+    estimate +- t sqrt(s_boot^2 + b^2),   b^2 = max(0, d^2 - s_d^2)
+
+with ``t`` Student's 97.5 % point for the number of bootstrap replicates less one (2.09 for
+the 20 that ``identify`` draws; :func:`t95`):
 
 - ``s_boot``, the replicates' standard deviation, times ``c = sqrt(n / (n - 1))`` for the
   median number n of hits a point (:func:`small_sample_inflation`): resampling three hits
@@ -24,11 +27,11 @@ The interval of a frequency, and likewise of a damping ratio, is
   bending mode (3 bootstrap deviations of its frequency on IS-10 and TSL, about 1e-5 of it,
   and the same at noise x0.001) and in some damping ratios (EOS120A T1, -0.15 %). It is
   estimated from the data by ``d``, the difference between :func:`local_refit` (the same
-  estimator on the lines from f/1.15 to 1.15 f alone, nearly free of that bias) and the
-  estimate. ``d`` also carries the refit's own noise, large for a mode with a close
-  neighbour (IS-10 B3 and T3, 1 % apart: 15 to 25 times ``s_boot``); ``s_d``, its standard
-  deviation over the same replicates (each one refitted locally as well), is taken off its
-  square, so that the noise of the bias estimate does not widen the interval again.
+  estimator on the lines from f/1.15 to 1.15 f alone, its edges kept off the neighbouring
+  modes, nearly free of that bias) and the estimate. ``d`` also carries the refit's own
+  noise, 1 to 6 times ``s_boot``, most for a mode with a neighbour within 10 %; ``s_d``, its
+  standard deviation over the same replicates (each one refitted locally as well), is taken
+  off its square, so that the noise of the bias estimate does not widen the interval again.
 
 The mode's spread across the diagram's orders (``f_spread_hz``, ``zeta_spread`` in MODEL.json)
 is reported but not in the interval: it measured the bias poorly (from 0.5 to 1000 times
@@ -39,10 +42,14 @@ No interval is given (NaN, null in MODEL.json, ``n/a`` in tables) from fewer tha
 replicate would be the same FRF. An interval is centred on its estimate, so it always holds it.
 
 The rule was chosen on 20 virtual-lab hammer tests of each sample racket at sensor noise x1
-and x10 (seeds 3000 to 3019) among six candidates, by coverage of the truth (the bootstrap
-alone covers 81 % of frequencies, with the spread across orders 96 % but the lowest bending
-mode 45 to 70 %; this rule 98 %, every mode); ``benchmarks/bench_ident.py --coverage N``
-measures it.
+and x10 (seeds 3000 to 3019), among six candidates, by coverage of the truth. The bootstrap
+alone covered 83 % of frequencies, and the lowest bending mode's 0 to 6 times in 20; with the
+spread across orders 97 %, that mode 9 to 14 in 20; this rule 97 % of frequencies and 96 %
+of damping ratios, that mode 17 to 20 in 20. The local band's edges were then kept off the
+neighbouring modes. On 20 more (seeds 4000 to 4019) the rule covered 95.6 % of frequencies
+and 93.8 % of damping ratios. At noise x1 those tests' errors spread 1.3 to 1.7 times as much
+as the bootstrap says, which neither term explains; Student's t was added then. ``benchmarks/bench_ident.py
+--coverage N`` measures it on other seeds (5000 on).
 """
 
 from __future__ import annotations
@@ -57,10 +64,10 @@ from ident.frf import FRFSet, correct_poles, frf_estimates, poles_to_f_zeta
 from ident.rfp import RFPSystem, build_system, build_system_sk, compress, max_order_for
 
 MIN_HITS_PER_POINT = 2  # fewer, and a bootstrap over hits cannot see the noise at all
-Z95 = 1.959963984540054  # the normal distribution's 97.5 % point
 LOCAL_BAND_RATIO = 1.15  # the local refit's band: f / 1.15 to 1.15 f around each mode
 LOCAL_ORDERS = (4, 6, 8)  # its orders (2 to 4 modes in the band); the highest that has the mode
-INTERVAL_METHOD = ("estimate +- 1.96 sqrt((sqrt(n/(n-1)) s_boot)^2 + max(0, d^2 - s_d^2)): "
+INTERVAL_METHOD = ("estimate +- t sqrt((sqrt(n/(n-1)) s_boot)^2 + max(0, d^2 - s_d^2)), t "
+                   "Student's 97.5 % point for the bootstrap replicates less one: "
                    "s_boot over bootstrap replicates of the hits (n hits a point), d the fit's "
                    "bias, a refit of the mode on f/1.15..1.15 f alone minus the estimate, s_d "
                    "its standard deviation over the same replicates; f and zeta alike")
@@ -86,24 +93,48 @@ def _estimate(system: RFPSystem, orders, ref_poles: np.ndarray, decay: float, to
     return poles_to_f_zeta(found)
 
 
+def local_band(f0_hz: float, modes_hz, ratio: float = LOCAL_BAND_RATIO) -> tuple[float, float]:
+    """The band of the local refit of the mode at ``f0_hz``: f/ratio to ratio f, with each
+    edge pulled in to halfway (geometrically) between the last mode of ``modes_hz`` inside
+    it and the first outside, where that is nearer.
+
+    An edge through a resonance leaves the refit half a mode that its few poles cannot
+    carry, and the refit is biased by it: IS-10's B3 (1063.6 Hz) with T4 (1225.7 Hz) at
+    its band's edge 1223 Hz was refitted 17 times its own noise from the estimate, while the
+    estimate's error was within its bootstrap.
+    """
+    lo, hi = f0_hz / ratio, f0_hz * ratio
+    f = np.sort(np.asarray(modes_hz, float))
+    below, inside, above = f[f < lo], f[(f >= lo) & (f <= hi)], f[f > hi]
+    if below.size and inside.size:
+        lo = max(lo, float(np.sqrt(below[-1] * inside[0])))
+    if above.size and inside.size:
+        hi = min(hi, float(np.sqrt(inside[-1] * above[0])))
+    return lo, hi
+
+
 def local_refit(frfs: FRFSet, ref_poles: np.ndarray, *, ratio: float = LOCAL_BAND_RATIO,
-                orders=LOCAL_ORDERS, tol: float = 0.005) -> tuple[np.ndarray, np.ndarray]:
+                orders=LOCAL_ORDERS, tol: float = 0.005,
+                modes_hz=None) -> tuple[np.ndarray, np.ndarray]:
     """Each mode refitted on its own narrow band: (f_hz, zeta), NaN where it cannot be.
 
     For the mode at pole ``ref_poles[k]`` (structure's, rad/s), the same estimator as the
     global fit (principal FRFs, one Sanathanan-Koerner weighting, window-corrected poles) on
-    the lines of ``frfs`` from f/ratio to ratio f, at ``orders``; the pole nearest the mode
-    (within ``tol``) at the highest order that has one. A narrow band holds few modes and
-    little of what lies outside it, so this estimate is nearly free of the global fit's
-    bias from the modes and residual terms across the wide band, at the cost of more noise.
+    the lines of ``frfs`` in :func:`local_band` (f/ratio to ratio f, its edges kept off the
+    resonances of ``modes_hz``, every mode of the fit; default the modes of ``ref_poles``),
+    at ``orders``; the pole nearest the mode (within ``tol``) at the highest order that has
+    one. A narrow band holds few modes and little of what lies outside it, so this estimate
+    is nearly free of the global fit's bias from the modes and residual terms across the
+    wide band, at the cost of more noise.
     """
     ref_poles = np.asarray(ref_poles, complex)
+    modes_hz = np.abs(ref_poles) / (2 * np.pi) if modes_hz is None else modes_hz
     bare = replace(frfs, coherence=None, h2=None, hit_spectra=None)
     f_out = np.full(ref_poles.size, np.nan)
     z_out = np.full(ref_poles.size, np.nan)
     for k, pole in enumerate(ref_poles):
         f0 = abs(pole) / (2 * np.pi)
-        sub = bare.band((f0 / ratio, f0 * ratio))
+        sub = bare.band(local_band(f0, modes_hz, ratio))
         top = min(max(orders), max_order_for(sub)) if sub.freq_hz.size >= 4 else 0
         usable = [o for o in orders if o <= top]
         if not usable:
@@ -134,6 +165,7 @@ def bootstrap_replicates(
     seed: int = 0,
     tol: float = 0.005,
     local: bool = False,
+    modes_hz=None,
 ) -> tuple[np.ndarray, ...]:
     """The bootstrap replicates (f_hz, zeta), each (n_boot, n_modes), NaN where a replicate
     did not find the mode; arguments as :func:`bootstrap_intervals`. With ``local``, also
@@ -169,7 +201,7 @@ def bootstrap_replicates(
             h = synthesized + resid * phase
         if local:
             f_loc[b], z_loc[b] = local_refit(replace(frfs, frf=h, hit_spectra=None),
-                                             ref_poles, tol=tol)
+                                             ref_poles, tol=tol, modes_hz=modes_hz)
         if components is not None:
             h = components.T @ h
         replicate = replace(frfs, frf=h, hit_spectra=None, coherence=None, h2=None,
@@ -194,6 +226,7 @@ def bootstrap_intervals(
     estimate_f_hz: np.ndarray | None = None,
     estimate_zeta: np.ndarray | None = None,
     local_bias: bool = True,
+    modes_hz=None,
 ) -> pd.DataFrame:
     """95 % intervals for the modes at ``ref_poles`` (structure's, rad/s).
 
@@ -201,7 +234,8 @@ def bootstrap_intervals(
     system, whose bases and line weights every replicate reuses; ``synthesized`` the fitted
     model on the band (needed when ``frfs`` has no hits). ``estimate_*`` are the reported
     values (the interval's centre; default the replicates' median). ``local_bias``: widen
-    the intervals by the fit's bias (see the module notes; without it, the bootstrap alone).
+    the intervals by the fit's bias (see the module notes; without it, the bootstrap alone);
+    ``modes_hz``, every mode of the fit, keeps the local refits' band edges off them.
     Returns one row a mode: ``f_ci95_lo_hz``, ``f_ci95_hi_hz``, ``zeta_ci95_lo``,
     ``zeta_ci95_hi``; ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates' standard deviation,
     small-sample corrected); ``f_bias_hz``, ``zeta_bias`` (local refit minus estimate, d)
@@ -215,7 +249,8 @@ def bootstrap_intervals(
         return pd.DataFrame({**{c: nan for c in columns}, "n_boot": np.zeros(nan.size, int)})
     f_rep, z_rep, *local_rep = bootstrap_replicates(
         frfs, orders=orders, ref_poles=ref_poles, system=system, synthesized=synthesized,
-        components=components, n_boot=n_boot, seed=seed, tol=tol, local=local_bias)
+        components=components, n_boot=n_boot, seed=seed, tol=tol, local=local_bias,
+        modes_hz=modes_hz)
     n_modes = f_rep.shape[1]
     inflation = small_sample_inflation(frfs)
     ok = np.isfinite(f_rep) & np.isfinite(z_rep)
@@ -234,12 +269,14 @@ def bootstrap_intervals(
         centre_f, centre_z = centre(f_rep, estimate_f_hz), centre(z_rep, estimate_zeta)
         bias_f = bias_z = sd_bias_f = sd_bias_z = nan
         if local_bias:
-            loc_f, loc_z = local_refit(frfs, ref_poles, tol=tol)
+            loc_f, loc_z = local_refit(frfs, ref_poles, tol=tol, modes_hz=modes_hz)
             bias_f, bias_z = loc_f - centre_f, loc_z - centre_z
             sd_bias_f, sd_bias_z = sd(local_rep[0] - f_rep), sd(local_rep[1] - z_rep)
-    half_f = Z95 * np.sqrt(sd_f**2 + debiased_square(bias_f, sd_bias_f))
-    half_z = Z95 * np.sqrt(sd_z**2 + debiased_square(bias_z, sd_bias_z))
-    few = ok.sum(axis=0) < 2
+    n_found = ok.sum(axis=0)
+    quantile = t95(n_found)
+    half_f = quantile * np.sqrt(sd_f**2 + debiased_square(bias_f, sd_bias_f))
+    half_z = quantile * np.sqrt(sd_z**2 + debiased_square(bias_z, sd_bias_z))
+    few = n_found < 2
     half_f[few] = np.nan
     half_z[few] = np.nan
     # centred on the reported estimate with a half-width >= 0: the interval holds it (a
@@ -250,6 +287,18 @@ def bootstrap_intervals(
                          "zeta_sd_boot": sd_z, "f_bias_hz": bias_f, "zeta_bias": bias_z,
                          "f_bias_sd_hz": sd_bias_f, "zeta_bias_sd": sd_bias_z,
                          "n_boot": ok.sum(axis=0)})
+
+
+def t95(n_replicates) -> np.ndarray:
+    """Student's t 97.5 % point for standard deviations from ``n_replicates`` replicates
+    (``n - 1`` degrees of freedom; NaN below 2): 2.09 for the default 20, where the normal
+    distribution's 1.96 would take the replicates' spread for the exact one and cover about
+    93.5 % instead of 95 %."""
+    from scipy import stats
+
+    n = np.asarray(n_replicates, float)
+    with np.errstate(invalid="ignore"):
+        return np.where(n >= 2, stats.t.ppf(0.975, np.maximum(n - 1, 1)), np.nan)
 
 
 def debiased_square(d: np.ndarray, s_d: np.ndarray) -> np.ndarray:

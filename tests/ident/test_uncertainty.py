@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 
 from ident.frf import FRFSet, modal_to_residues, synthesize
-from ident.uncertainty import LOCAL_BAND_RATIO, Z95, debiased_square, local_refit
+from ident.uncertainty import LOCAL_BAND_RATIO, debiased_square, local_band, local_refit
 
 F_HZ = np.array([152.0, 418.0, 460.0, 703.0, 951.0, 1400.0])  # 418/460: both in one band
 ZETA = np.array([0.010, 0.003, 0.006, 0.006, 0.004, 0.008])
@@ -37,6 +37,17 @@ def test_local_refit_of_a_mode_it_cannot_see_is_nan():
     # a pole where the data have no mode: the nearest pole of the refit is not within tol
     f_hz, zeta = local_refit(_frfs(), np.array([-3.0 + 2j * np.pi * 600.0]))
     assert np.isnan(f_hz[0]) and np.isnan(zeta[0]), (f_hz, zeta)
+
+
+def test_the_local_band_keeps_its_edges_off_the_neighbouring_modes():
+    # IS-10's B3 with T3 1 % below it and T4 at the 1.15 edge: T3 stays in, the upper edge
+    # moves to halfway between B3 and T4; a mode alone keeps f/1.15 .. 1.15 f
+    modes = [754.5, 1052.6, 1063.6, 1225.7]
+    lo, hi = local_band(1063.6, modes)
+    assert lo == 1063.6 / LOCAL_BAND_RATIO, lo
+    np.testing.assert_allclose(hi, np.sqrt(1063.6 * 1225.7), rtol=1e-12)
+    assert local_band(400.0, [205.0, 400.0, 754.5]) == (400.0 / LOCAL_BAND_RATIO,
+                                                        400.0 * LOCAL_BAND_RATIO)
 
 
 def test_a_bias_estimate_loses_its_own_noise():
