@@ -48,7 +48,11 @@ spread across orders 97 %, that mode 9 to 14 in 20; this rule 97 % of frequencie
 of damping ratios, that mode 17 to 20 in 20. The local band's edges were then kept off the
 neighbouring modes. On 20 more (seeds 4000 to 4019) the rule covered 95.6 % of frequencies
 and 93.8 % of damping ratios. At noise x1 those tests' errors spread 1.3 to 1.7 times as much
-as the bootstrap says, which neither term explains; Student's t was added then. ``benchmarks/bench_ident.py
+as the bootstrap says, which neither term explains; Student's t was added then. The likely
+cause is the previous hit's ringing: the lab hits again after 4.6 time constants of the
+slowest mode, which leaves 0.18 % of a record's peak in its pre-trigger, about 20 times the
+sensor noise at x1. With the hits twice as far apart, the damping's errors over their
+intervals' half-width / t fell from an RMS of 1.36 to 1.12 (12 TSL tests). ``benchmarks/bench_ident.py
 --coverage N`` measures it on other seeds (5000 on).
 """
 
