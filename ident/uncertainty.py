@@ -52,8 +52,8 @@ as the bootstrap says, which neither term explains; Student's t was added then. 
 cause is the previous hit's ringing: the lab hits again after 4.6 time constants of the
 slowest mode, which leaves 0.18 % of a record's peak in its pre-trigger, about 20 times the
 sensor noise at x1. With the hits twice as far apart, the damping's errors over their
-intervals' half-width / t fell from an RMS of 1.36 to 1.12 (12 TSL tests). ``benchmarks/bench_ident.py
---coverage N`` measures it on other seeds (5000 on).
+intervals' half-width / t fell from an RMS of 1.36 to 1.12 (12 TSL tests).
+``benchmarks/bench_ident.py --coverage N`` measures it on other seeds (5000 on).
 """
 
 from __future__ import annotations
@@ -290,7 +290,7 @@ def bootstrap_intervals(
                          "zeta_ci95_hi": centre_z + half_z, "f_sd_boot_hz": sd_f,
                          "zeta_sd_boot": sd_z, "f_bias_hz": bias_f, "zeta_bias": bias_z,
                          "f_bias_sd_hz": sd_bias_f, "zeta_bias_sd": sd_bias_z,
-                         "n_boot": ok.sum(axis=0)})
+                         "n_boot": n_found})
 
 
 def t95(n_replicates) -> np.ndarray:

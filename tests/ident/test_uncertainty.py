@@ -61,9 +61,8 @@ def test_intervals_carry_the_fit_bias(hammer_recording):
 
     modes = identify_detailed(hammer_recording[0]).model.modes
     assert isinstance(modes, pd.DataFrame)
-    for value, half_of, bias_of in (("f_hz", "f_ci95", "f_bias_hz"), ("zeta", "zeta_ci95", "zeta_bias")):
-        lo = [c for c in modes.columns if c.startswith(half_of + "_lo")][0]
-        hi = [c for c in modes.columns if c.startswith(half_of + "_hi")][0]
+    for value, lo, hi, bias_of in (("f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz", "f_bias_hz"),
+                                   ("zeta", "zeta_ci95_lo", "zeta_ci95_hi", "zeta_bias")):
         half = (modes[hi] - modes[lo]).to_numpy() / 2
         bias = modes[bias_of].to_numpy()
         assert np.all(np.isfinite(bias)), modes
