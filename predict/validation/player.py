@@ -245,8 +245,11 @@ def fit_player(sessions, *, start: PlayerParameters | None = None, signals=SIGNA
     cov = _covariance(solution.jac, res, groups)
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
     values = np.exp(x)
-    ci95 = {n: (float(values[i] * np.exp(-1.96 * sd[i])), float(values[i] * np.exp(1.96 * sd[i])))
-            for i, n in enumerate(names)}
+    # a parameter the strokes do not constrain (a huge sd on its logarithm) gets the search's
+    # bounds as its interval: what the fit allowed, not an overflow to infinity
+    ci_lo = np.exp(np.clip(x - 1.96 * sd, lo, x))
+    ci_hi = np.exp(np.clip(x + 1.96 * sd, x, hi))
+    ci95 = {n: (float(ci_lo[i]), float(ci_hi[i])) for i, n in enumerate(names)}
     offset, scatter = onset_alignment(pd.concat([s.strokes.table for s in work]))
     player = Player(PlayerParameters.from_vector(values), name=name, ci95=ci95,
                     covariance_log=cov, has_elbow=has_elbow,

@@ -87,6 +87,29 @@ def aic_onset(x: np.ndarray) -> int:
     return int(k[np.argmin(aic)])
 
 
+#: corner of the causal low-pass the onset picker looks through, as a fraction of the rate
+ONSET_LOWPASS_FS = 0.3
+
+
+def onset_view(g: np.ndarray, quiet: np.ndarray, fs_hz: float) -> np.ndarray:
+    """The grip window as the onset picker sees it: its level before the impact (the median
+    over ``quiet``, a mask of samples before the search region) taken off, through a causal
+    4th-order Butterworth low-pass at ``ONSET_LOWPASS_FS`` times ``fs_hz``.
+
+    Why: a delta-sigma DAQ's anti-alias filter is linear-phase (the virtual lab's is), so a
+    sharp rise rings ahead of itself near the filter's corner (0.45 fs); on a quiet channel
+    that ringing stands above the noise and the AIC picker took it for the onset (a racket
+    with a grip noise of 2e-5 of its peak was picked 0.12 ms early in the median, 0.65 ms
+    for one stroke in 20). A causal filter cannot move energy earlier; its delay is the same
+    for every stroke and the training strokes' fitted alignment takes it up.
+    """
+    from scipy.signal import butter, sosfilt
+
+    level = float(np.median(g[quiet])) if np.any(quiet) else 0.0
+    sos = butter(4, ONSET_LOWPASS_FS * fs_hz, fs=fs_hz, output="sos")
+    return sosfilt(sos, g - level)
+
+
 @dataclass(frozen=True)
 class StrokeSet:
     """The strokes of one session: a table and aligned grip and wrist windows.
@@ -318,12 +341,16 @@ def _impact_in_grip(g: np.ndarray, raw_t_s: np.ndarray, t_s: np.ndarray, fs_hz: 
         reject("no_impact", f"grip stays below 8 x noise ({noise:.3g} m/s^2) within "
                             f"{search_s} s of the annotation")
     elif onset:
-        # the segment: noise before the search region up to the first sample that reaches
-        # half the early peak, so the picker sees noise then the rise.
+        # the picker sees the grip through a causal low-pass (``onset_view``: a linear-phase
+        # anti-alias filter rings ahead of the impact); the segment is noise before the search
+        # region up to the first sample that reaches half the early peak, so that it sees
+        # noise then the rise.
+        quiet = onset_view(g, raw_t_s < -search_s, fs_hz)
         seg = raw_t_s < search_s
-        cross = np.nonzero(seg & (np.abs(g) >= 0.5 * peak) & (raw_t_s >= -search_s))[0]
+        lp_peak = float(np.max(np.abs(quiet[in_search])))
+        cross = np.nonzero(seg & (np.abs(quiet) >= 0.5 * lp_peak) & (raw_t_s >= -search_s))[0]
         end = int(cross[0]) + 1 if cross.size else int(np.sum(seg))
-        shift_s = float(raw_t_s[aic_onset(g[:max(end, 8)])])
+        shift_s = float(raw_t_s[aic_onset(quiet[:max(end, 8)])])
     second = _double_impact_in_signal(np.interp(shift_s + t_s[t_s >= 0], raw_t_s, g), fs_hz,
                                       guard_s=contact_guard_s)
     if second is not None:

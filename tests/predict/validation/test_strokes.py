@@ -80,6 +80,42 @@ def test_aic_picks_the_onset_of_a_ramp_in_noise():
     assert abs(aic_onset(x) - 250) <= 2, aic_onset(x)
 
 
+def _quiet_stroke_through_a_linear_phase_daq(noise_m_s2: float):
+    """A grip window whose rise (a Hertzian t^1.5 force start, 1e4 m/s^2 at 0.5 ms, then a
+    3 kHz ring) went through a delta-sigma DAQ's linear-phase anti-alias FIR (0.45 fs pass,
+    0.55 fs stop, 100 dB, group delay compensated) at 4x oversampling: (axis from the impact,
+    s; window; rate, Hz)."""
+    from scipy.signal import firwin, kaiserord, oaconvolve
+
+    fs_hz, over = 12800.0, 4
+    t_fine = np.arange(-round(0.012 * fs_hz * over), round(0.02 * fs_hz * over)) / (fs_hz * over)
+    u = np.clip(t_fine, 0.0, None)
+    analog = 1e4 * (u / 5e-4) ** 1.5 * np.exp(-u / 1e-3) * np.cos(2 * np.pi * 3000.0 * u)
+    numtaps, beta = kaiserord(100.0, 0.10 / over * 2)
+    taps = firwin(numtaps | 1, 0.5 / over * 2, window=("kaiser", beta))
+    delay = (taps.size - 1) // 2
+    band_limited = oaconvolve(analog, taps, mode="full")[delay:delay + analog.size][::over]
+    rng = np.random.default_rng(7)
+    return t_fine[::over], band_limited + rng.normal(0.0, noise_m_s2, band_limited.size), fs_hz
+
+
+@pytest.mark.parametrize("noise_m_s2", [0.05, 0.5, 5.0])
+def test_onset_is_not_taken_from_the_anti_alias_filters_ringing(noise_m_s2):
+    """A linear-phase FIR rings ahead of a sharp rise; on a quiet channel the ringing stands
+    above the noise. The picker must find the impact within a sample and a half (the causal
+    view's delay), not the ringing's start (2 to 7 samples early here on the raw window)."""
+    from predict.validation.strokes import _impact_in_grip
+
+    t_s, g, fs_hz = _quiet_stroke_through_a_linear_phase_daq(noise_m_s2)
+    raw_pick_s = float(t_s[aic_onset(g[:np.nonzero(np.abs(g) >= 0.5 * np.abs(g).max())[0][0]])])
+    shift_s, _ = _impact_in_grip(g, t_s, t_s[t_s >= -0.005], fs_hz, search_s=0.003,
+                                 onset=True, contact_guard_s=0.008,
+                                 reject=lambda reason, detail: pytest.fail(detail))
+    assert -0.5 / fs_hz <= shift_s <= 1.5 / fs_hz, (shift_s * fs_hz, raw_pick_s * fs_hz)
+    if noise_m_s2 < 1.0:   # the raw window's picker is fooled where the ringing shows
+        assert raw_pick_s < -1.5 / fs_hz, raw_pick_s * fs_hz
+
+
 def test_bad_arguments_are_named(session):
     rec = recordings.read(session.path)
     with pytest.raises(StrokeError, match="pre_s and post_s must be > 0"):
