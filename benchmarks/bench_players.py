@@ -9,7 +9,8 @@ Prints, in one run (README, "One player, any racket"):
 - the same held-out players with each stroke cut at its true impact time (the truth's), which
   says how much of the grip's error is the onset picker's;
 - another player: the ``kawazoe`` player fitted on TSL and EOS120A scoring the ``firm``
-  player's IS-10 strokes, and ``firm``'s own player, K-fold on its one session.
+  player's IS-10 strokes, and ``firm``'s own player, K-fold on its one session;
+- the same racket held out by stroke: each ``kawazoe`` session's own player, K-fold.
 
 Usage: ``python benchmarks/bench_players.py [--folds 5]`` (a few minutes; MODEL.json of each
 racket is identified from its sample hammer test first).
@@ -45,6 +46,30 @@ def truth(name: str) -> dict:
 def figures(methods: dict) -> str:
     return " / ".join(f"{methods[s]['nrmse']:.3f}" for s in ("grip", "wrist", "elbow")
                       if s in methods)
+
+
+def own_kfold(label: str, strokes, predictor, truth_name: str, folds: int) -> None:
+    """Print the player fitted K-fold on one session's strokes (each fold scored by the
+    player fitted on the others), and the held first mode of the player fitted on them all
+    against the truth's."""
+    work = session_of(strokes, predictor.held_modes())
+    fold = fold_of(work.strokes.n_strokes, folds, 0)
+    frames = []
+    t0 = time.perf_counter()
+    for k in range(folds):
+        fit = fit_player([Session(work.strokes.select(fold != k), work.modes)])
+        test = work.strokes.select(fold == k)
+        frames.append(score_fit(test, predictor.with_player(fit.player), None,
+                                onset_alignment=(fit.onset_offset_s, fit.onset_sd_s)).scores)
+    own = summary(pd.concat(frames))
+    full = fit_player([work])
+    held = hand_held_modes(predictor.held_modes(), full.player).iloc[0]
+    true = truth(truth_name)["hand_held_modes"]["B1"]
+    print(f"  {label}'s own player, {folds}-fold ({time.perf_counter() - t0:.0f} s): "
+          f"{figures(own)}, wrist p-p {own['wrist']['pp_ratio']:.2f}; held B1 "
+          f"{held['f_hz']:.1f} Hz (truth {true['f_hz']:.1f}, "
+          f"{100 * (held['f_hz'] / true['f_hz'] - 1):+.2f} %), zeta {held['zeta']:.4f} "
+          f"(truth {true['zeta']:.4f}, {100 * (held['zeta'] / true['zeta'] - 1):+.1f} %)")
 
 
 def main() -> None:
@@ -102,23 +127,11 @@ def main() -> None:
     print(f"\nanother player: the kawazoe player (fitted on TSL, EOS120A) on firm's IS-10 "
           f"strokes {figures(other.methods['player'])}, wrist p-p "
           f"{other.methods['player']['wrist']['pp_ratio']:.2f}")
-    work = session_of(firm, predictors["IS-10"].held_modes())
-    fold = fold_of(work.strokes.n_strokes, args.folds, 0)
-    frames = []
-    t2 = time.perf_counter()
-    for k in range(args.folds):
-        fit = fit_player([Session(work.strokes.select(fold != k), work.modes)])
-        test = work.strokes.select(fold == k)
-        frames.append(score_fit(test, predictors["IS-10"].with_player(fit.player), None,
-                                onset_alignment=(fit.onset_offset_s, fit.onset_sd_s)).scores)
-    own = summary(pd.concat(frames))
-    full = fit_player([work])
-    held = hand_held_modes(predictors["IS-10"].held_modes(), full.player).iloc[0]
-    true = truth("IS-10_strokes_firm")["hand_held_modes"]["B1"]
-    print(f"firm's own player, {args.folds}-fold ({time.perf_counter() - t2:.0f} s): "
-          f"{figures(own)}, wrist p-p {own['wrist']['pp_ratio']:.2f}; held B1 "
-          f"{held['f_hz']:.1f} Hz (truth {true['f_hz']:.1f}), zeta {held['zeta']:.4f} "
-          f"(truth {true['zeta']:.4f})")
+    own_kfold("firm on IS-10", firm, predictors["IS-10"], "IS-10_strokes_firm", args.folds)
+    print("\nthe same racket held out by stroke: each kawazoe session's own player, "
+          f"{args.folds}-fold")
+    for r in RACKETS:
+        own_kfold(r, strokes[r], predictors[r], f"{r}_strokes", args.folds)
     print(f"\ntotal {time.perf_counter() - t0:.0f} s")
 
 
