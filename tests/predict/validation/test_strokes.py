@@ -102,8 +102,10 @@ def _quiet_stroke_through_a_linear_phase_daq(noise_m_s2: float):
 @pytest.mark.parametrize("noise_m_s2", [0.05, 0.5, 5.0])
 def test_onset_is_not_taken_from_the_anti_alias_filters_ringing(noise_m_s2):
     """A linear-phase FIR rings ahead of a sharp rise; on a quiet channel the ringing stands
-    above the noise. The picker must find the impact within a sample and a half (the causal
-    view's delay), not the ringing's start (2 to 7 samples early here on the raw window)."""
+    above the noise. The picker must find the impact within a sample and a half either way
+    (its causal view's delay taken off; the band-limited rise is spread over a few samples
+    either side of it), not the ringing's start (10 to 20 samples early on the raw window where
+    the ringing shows)."""
     from predict.validation.strokes import _impact_in_grip
 
     t_s, g, fs_hz = _quiet_stroke_through_a_linear_phase_daq(noise_m_s2)
@@ -111,9 +113,9 @@ def test_onset_is_not_taken_from_the_anti_alias_filters_ringing(noise_m_s2):
     shift_s, _ = _impact_in_grip(g, t_s, t_s[t_s >= -0.005], fs_hz, search_s=0.003,
                                  onset=True, contact_guard_s=0.008,
                                  reject=lambda reason, detail: pytest.fail(detail))
-    assert -0.5 / fs_hz <= shift_s <= 1.5 / fs_hz, (shift_s * fs_hz, raw_pick_s * fs_hz)
+    assert -1.5 / fs_hz <= shift_s <= 1.5 / fs_hz, (shift_s * fs_hz, raw_pick_s * fs_hz)
     if noise_m_s2 < 1.0:   # the raw window's picker is fooled where the ringing shows
-        assert raw_pick_s < -1.5 / fs_hz, raw_pick_s * fs_hz
+        assert raw_pick_s < -5.0 / fs_hz, raw_pick_s * fs_hz
 
 
 def test_bad_arguments_are_named(session):
