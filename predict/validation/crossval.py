@@ -108,7 +108,10 @@ def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int) -> FoldF
     ``handarm`` the hand-arm models identified on the strokes as the multiplier fit aligned
     them, and the alignment's offset and scatter about the onsets."""
     base = predictor.with_hand_arm(None, "convolution" if method == "handarm" else method)
-    options = FitOptions(n_boot=n_boot, fit_hand_arm=method == "handarm")
+    # a fold's intervals are never scored: its bootstrap resamples the strokes only, and the
+    # fifteen settings variants' curves (a third of the fit's time) are not computed; the
+    # point estimates do not depend on it
+    options = FitOptions(n_boot=n_boot, fit_hand_arm=method == "handarm", vary_settings=False)
     fit = MultiplierFit(options).fit(strokes, base)
     return FoldFit(fit.predictor(hand_arm=False), fit.hand_arm, *fit.onset_alignment())
 
