@@ -26,3 +26,12 @@ def demo_run(tmp_path_factory):
 def demo_outputs(demo_run):
     """The demo's output directory (``report.html``, ``<racket>/model.json`` ...)."""
     return demo_run.report.parent
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist (``make test`` runs two workers), every test that reads the demo
+    runs on one worker (``--dist loadgroup``), so that the demo, the suite's longest fixture,
+    runs once and not once a worker."""
+    for item in items:
+        if "demo_run" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("demo"))
