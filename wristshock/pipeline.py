@@ -860,17 +860,20 @@ def analyse_many(jobs: Sequence[tuple], settings: Settings | None = None,
         warnings.warn(failed, UserWarning, stacklevel=2)
         return [replace(a, result=replace(a.result, notes=a.result.notes + (failed,)))
                 for a in out]
-    return _with_players(out, views, run)
+    return _with_players(out, views, run, plan)
 
 
-def _with_players(analyses: list, views: dict, run) -> list:
+def _with_players(analyses: list, views: dict, run, plan) -> list:
     """Each analysis with the run's players and its view (job index -> ``PlayerView``): the
     result's sweep, sweet spots and method from the player, the player's line on the
-    profile, its face sections drawn again from them."""
+    profile, its face sections drawn again from them; the warnings of the plan's jobs in
+    its notes."""
     from wristshock import report_sections
 
     out = []
     for i, a in enumerate(analyses):
+        notes = tuple(n for n in plan.notes_of(i) if n not in a.result.notes)
+        a = replace(a, result=replace(a.result, notes=a.result.notes + notes))
         view = views.get(i)
         if view is None:
             out.append(replace(a, players=run))
@@ -920,9 +923,8 @@ def _player_plan(work: list, settings: Settings):
 
 def _run_pool(work: list, plan, n_workers: int, analyses: dict, analysed, bar) -> None:
     """The analyses and the plan's jobs in one pool of ``n_workers`` processes."""
-    from wristshock.players import _Call, reissue
+    from wristshock.players import _Call
 
-    seen: set = set()
     with concurrent.futures.ProcessPoolExecutor(max_workers=n_workers) as pool:
         futures = {pool.submit(_run_one, job): ("analysis", i) for i, job in enumerate(work)}
         while futures:
@@ -938,7 +940,10 @@ def _run_pool(work: list, plan, n_workers: int, analyses: dict, analysed, bar) -
                     except ValueError as exc:
                         plan.fail(key, exc)
                     else:
-                        reissue(caught, seen)
+                        # the job's warnings go to its racket's notes, as an analysis's do
+                        new = plan.keep(key, caught)
+                        if bar.disable is False:
+                            _print_notes(new)
                         plan.record(key, result, seconds)
                     bar.update()
                 if plan is not None:

@@ -325,6 +325,7 @@ class Plan:
         self.player = None
         self.error: str | None = None
         self.timings_s: dict = {}
+        self.notes: dict = {}      # job index (-1: every racket) -> the jobs' warnings
 
     @property
     def n_jobs(self) -> int:
@@ -366,6 +367,27 @@ class Plan:
                                                      self.player, self.view))
         return out
 
+    def keep(self, key, caught) -> list:
+        """The warnings a job raised (``(category, message)`` pairs), kept for the notes of
+        its racket (of every racket for the player fitted on all); the new ones returned as
+        notes."""
+        kind, k = key
+        index = -1 if kind == "all" else k
+        racket = "every racket" if index < 0 else self.ids[index]
+        kept = self.notes.setdefault(index, [])
+        new = []
+        for category, message in caught:
+            note = f"{racket}: {category.__name__}: {message}"
+            if note not in kept:
+                kept.append(note)
+                new.append(note)
+        return new
+
+    def notes_of(self, index: int) -> tuple:
+        """The notes of job ``index``'s racket: its jobs' warnings and those of the player
+        fitted on every racket."""
+        return tuple(dict.fromkeys([*self.notes.get(index, ()), *self.notes.get(-1, ())]))
+
     def record(self, key, result, seconds: float) -> None:
         self.running -= 1
         kind, k = key
@@ -401,7 +423,7 @@ class Plan:
                 except ValueError as exc:
                     self.fail(key, exc)
                     continue
-                reissue(caught)
+                self.keep(key, caught)
                 self.record(key, result, seconds)
 
     def finish(self, analyses: list) -> tuple[dict, PlayersRun | None, str | None]:

@@ -85,3 +85,16 @@ def test_a_failed_job_leaves_the_run_without_players_and_says_why():
     assert views == {} and run is None
     assert failed == ("the leave-one-racket-out validation was not run: TSL_strokes.mcap: 2 "
                       "usable strokes; a player needs at least 3 a session"), failed
+
+
+def test_the_jobs_warnings_are_kept_for_their_rackets_notes():
+    plan = _plan()
+    caught = [(RuntimeWarning, "vibration energy capped"), (UserWarning, "outside the range")]
+    assert plan.keep(("score", 1), caught) == ["TSL: RuntimeWarning: vibration energy capped",
+                                               "TSL: UserWarning: outside the range"]
+    assert plan.keep(("score", 1), caught[:1]) == [], "each note once"
+    plan.keep(("all", -1), [(UserWarning, "a weak stroke")])
+    assert plan.notes_of(1) == ("TSL: RuntimeWarning: vibration energy capped",
+                                "TSL: UserWarning: outside the range",
+                                "every racket: UserWarning: a weak stroke")
+    assert plan.notes_of(0) == ("every racket: UserWarning: a weak stroke",)
