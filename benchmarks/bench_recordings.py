@@ -8,7 +8,8 @@ temporary directory:
   ``samples()``);
 - another MCAP writer's (the plain mcap library and the protobuf library's class: every
   channel's 4096-sample blocks interleaved in 1 MiB chunks), in lz4, zstd and uncompressed,
-  read with ``read_channels()`` (one pass; ``samples()`` channel by channel for reference).
+  read with ``read_channels()`` (one pass) and channel by channel with ``samples()`` (values
+  and their float64 time axis), each on a newly opened recording.
 
 The peer is the generic decode: the mcap library's reader with ``validate_crcs=True`` and
 the protobuf library's generated ``SampleBlock`` class (``FromString`` per block, then
@@ -17,8 +18,10 @@ the same chunks and check their CRCs; ``recordings.read`` also checks the data s
 (where the file has one) and the format's block rules (clock, overlap, NaN). Times are the
 process's CPU time (``time.process_time``; steadier than wall time on a shared machine), the
 best of ``--repeat`` runs; every figure comes from the same run, side by side. The ratios are
-the last lines (``foreign_<compression>_speedup``, ``own_iter_blocks_speedup`` and, last,
-``speedup_vs_protobuf`` for the own layout read with ``read_channels``).
+the last lines (``foreign_<compression>_read_channels_speedup`` and
+``foreign_<compression>_samples_speedup`` for lz4, zstd and none, ``own_iter_blocks_speedup``
+and, last, ``speedup_vs_protobuf`` for the own layout read with ``read_channels``); a ratio
+above 1 is faster than the generic decode.
 
 With protobuf's default ``upb`` backend, ``np.array(msg.samples)`` goes through the buffer
 protocol and does not materialize Python floats; the pure-Python backend (one Python float
@@ -201,9 +204,11 @@ def main(argv=None) -> None:
         own_rate = rate(("own", "iter_blocks"))
         print(f"speedup_vs_protobuf_python_backend: {own_rate / python_backend:.0f}")
         for compression in foreign:
-            print(f"foreign_{compression}_speedup: "
-                  f"{times[(compression, 'generic')] / times[(compression, 'read_channels')]:.2f}"
-                  f" (read_channels vs the generic decode)")
+            for name, how in (("read_channels", "read_channels(), one pass"),
+                              ("samples", "samples() channel by channel, with t_s")):
+                speedup = times[(compression, "generic")] / times[(compression, name)]
+                print(f"foreign_{compression}_{name}_speedup: {speedup:.2f} ({how}, vs the "
+                      "generic decode)")
         own_stream = times[("own", "generic")] / times[("own", "iter_blocks")]
         print(f"own_iter_blocks_speedup: {own_stream:.2f} (channel by channel, streaming)")
         own = times[("own", "generic")] / times[("own", "read_channels")]
