@@ -13,6 +13,9 @@ Notes
 Several channels are read in one pass: the runs of messages of each channel in each chunk
 are visited in file order of the chunks (each channel's own runs keep their log-time
 order), so a file whose chunks hold all channels is decompressed once, not once a channel.
+:func:`sensor_channels` may also decode, in the same pass, spare channels whose messages
+are all in the chunks it reads anyway (another writer's interleaved layout), for a reader
+that keeps them until they are asked for.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from google.protobuf.message import DecodeError
 
 from recordings import rules
 from recordings.chunks import ChunkReader, channel_entries, chunk_runs
-from recordings.errors import Violation
+from recordings.errors import RecordingError, Violation
 from recordings.layout import Layout
 from recordings.schema import SCHEMA_NAME, decode_block_at
 
@@ -71,18 +74,49 @@ class Piece:
         return out
 
 
-def _runs(chunks: ChunkReader, layout: Layout, topics, lo, hi):
+def _topic_entries(chunks: ChunkReader, layout: Layout, topic: str, lo, hi) -> np.ndarray:
+    """``channel_entries`` of a sensor topic for the sample-clock span ``[lo, hi)``."""
+    fs_text = layout.sensor_meta[topic]["sample_rate_hz"]
+    start = layout.start_time_ns
+    lo_ns = rules.clock_ns(start, lo, fs_text) if lo is not None else None
+    hi_ns = rules.clock_ns(start, hi, fs_text) if hi is not None else None
+    return channel_entries(chunks, layout.sensors[topic], lo_ns, hi_ns)
+
+
+def _spare_entries(chunks: ChunkReader, layout: Layout, spare, lo, hi,
+                   read: set[int]) -> dict[str, np.ndarray]:
+    """The entries of the ``spare`` topics whose messages in the span are all in the chunks
+    ``read`` (chunk numbers), as the chunk index says; the others are left out."""
+    refs = [chunks.con.chunks[i] for i in read]
+    if not refs or not all(ref.mi_offsets or ref.entries is not None for ref in refs):
+        return {}   # without message indexes, listing a spare's messages walks every chunk
+    out = {}
+    for topic in spare:
+        cid = layout.sensors[topic]
+        if not any(ref.may_hold(cid) for ref in refs):
+            continue    # another chunk's channel (this package's own layout)
+        try:
+            entries = _topic_entries(chunks, layout, topic, lo, hi)
+        except RecordingError:
+            continue    # a damaged index of the spare: its own read reports it
+        if len(entries) and read.issuperset(np.unique(entries[:, 1]).tolist()):
+            out[topic] = entries
+    return out
+
+
+def _runs(chunks: ChunkReader, layout: Layout, topics, lo, hi, spare=()):
     """Per topic, the number of its messages in the span; and the runs of all topics in
-    the order they are decoded: ``(chunk number, topic, (n, 2) log_time/offset)``."""
-    counts, runs = {}, []
-    for topic in topics:
-        fs_text = layout.sensor_meta[topic]["sample_rate_hz"]
-        start = layout.start_time_ns
-        lo_ns = rules.clock_ns(start, lo, fs_text) if lo is not None else None
-        hi_ns = rules.clock_ns(start, hi, fs_text) if hi is not None else None
-        entries = channel_entries(chunks, layout.sensors[topic], lo_ns, hi_ns)
-        counts[topic] = len(entries)
-        runs.append([(chunk_i, topic, run) for chunk_i, run in chunk_runs(entries)])
+    the order they are decoded: ``(chunk number, topic, (n, 2) log_time/offset)``.
+
+    Topics of ``spare`` are among them when :func:`_spare_entries` keeps them; within a
+    chunk, the runs of ``topics`` come first (heapq.merge keeps ties in input order)."""
+    entries = {topic: _topic_entries(chunks, layout, topic, lo, hi) for topic in topics}
+    if spare:
+        read = {int(i) for e in entries.values() for i in np.unique(e[:, 1])}
+        entries.update(_spare_entries(chunks, layout, spare, lo, hi, read))
+    counts = {topic: len(e) for topic, e in entries.items()}
+    runs = [[(chunk_i, topic, run) for chunk_i, run in chunk_runs(e)]
+            for topic, e in entries.items()]
     return counts, heapq.merge(*runs, key=lambda r: r[0])
 
 
@@ -112,7 +146,8 @@ def sensor_pieces(chunks: ChunkReader, layout: Layout, topics, lo: int | None = 
 
 
 def sensor_channels(chunks: ChunkReader, layout: Layout, topics, lo: int | None = None,
-                    hi: int | None = None, *, on_violation: OnViolation) -> dict[str, Piece]:
+                    hi: int | None = None, *, on_violation: OnViolation, spare=(),
+                    spare_bytes: int = 0) -> dict[str, Piece]:
     """All checked blocks of each of ``topics`` in ``[lo, hi)``, one :class:`Piece` a
     topic (empty when there is nothing), decoded in one pass.
 
@@ -120,11 +155,23 @@ def sensor_channels(chunks: ChunkReader, layout: Layout, topics, lo: int | None 
     of messages and the block length, so it rarely grows). The block rules are checked on
     the whole channel once it is decoded (the first violation in block order is reported
     first, as when streaming).
+
+    ``spare`` topics are decoded too, for the same span, where all their messages in it are
+    in the chunks read for ``topics`` and while their arrays take at most ``spare_bytes``
+    in all: the dict then also holds each spare topic decoded whole and clean. A spare that
+    would need another chunk, pass the bound, or that breaks a rule (including a damaged
+    message index) is left out silently, so that its own read reports what it finds.
     """
-    counts, runs = _runs(chunks, layout, topics, lo, hi)
+    spare = [topic for topic in spare if topic not in topics] if spare_bytes > 0 else []
+    counts, runs = _runs(chunks, layout, topics, lo, hi, spare)
     out = {topic: _Collector(counts[topic]) for topic in topics}
+    spares = {topic: _Collector(n) for topic, n in counts.items() if topic not in out}
     for chunk_i, topic, run in runs:
-        out[topic].add(*_decode_run(chunks, layout, chunk_i, topic, run, on_violation))
+        if topic in out:
+            out[topic].add(*_decode_run(chunks, layout, chunk_i, topic, run, on_violation))
+        elif topic in spares and not _add_spare(chunks, layout, chunk_i, topic, run, spares,
+                                                spare_bytes):
+            del spares[topic]   # its arrays go now, not at the end of the pass
     pieces = {}
     for topic, collected in out.items():
         log_times, firsts, lengths, values = collected.finish()
@@ -132,7 +179,40 @@ def sensor_channels(chunks: ChunkReader, layout: Layout, topics, lo: int | None 
         piece = _cut(topic, firsts, lengths, values, lo, hi)
         pieces[topic] = piece if piece is not None else Piece(
             topic, np.empty(0, np.int64), np.empty(0, np.int64), _EMPTY_VALUES)
+    for topic, collected in spares.items():
+        piece = _clean_piece(layout, topic, collected, lo, hi)
+        if piece is not None:
+            pieces[topic] = piece
     return pieces
+
+
+def _add_spare(chunks: ChunkReader, layout: Layout, chunk_i: int, topic: str, run,
+               spares: dict, spare_bytes: int) -> bool:
+    """Decode one run of a spare topic into its collector; False (nothing added) when a
+    message does not decode, the run does not match its index, or the spares' arrays would
+    take more than ``spare_bytes``."""
+    problems: list[Violation] = []
+    try:
+        decoded = _decode_run(chunks, layout, chunk_i, topic, run, problems.append)
+    except RecordingError:
+        return False
+    if problems:
+        return False
+    collector = spares[topic]
+    others = sum(c.nbytes for t, c in spares.items() if t != topic)
+    if others + collector.nbytes_after(_lengths(decoded[2])) > spare_bytes:
+        return False
+    collector.add(*decoded)
+    return True
+
+
+def _clean_piece(layout: Layout, topic: str, collected, lo, hi) -> Piece | None:
+    """A spare topic's checked piece, or None when it breaks a block rule or has nothing
+    in the span."""
+    log_times, firsts, lengths, values = collected.finish()
+    problems: list[Violation] = []
+    _check(layout, topic, log_times, firsts, lengths, values, None, problems.append)
+    return None if problems else _cut(topic, firsts, lengths, values, lo, hi)
 
 
 class _Collector:
@@ -146,13 +226,29 @@ class _Collector:
         self.values = _EMPTY_VALUES
         self.used = 0
 
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the values array (as allocated, not only as used)."""
+        return self.values.nbytes
+
+    def _size_after(self, lengths: np.ndarray) -> int:
+        """Length of the values array once blocks of ``lengths`` are added."""
+        need = self.used + int(lengths.sum())
+        if need <= len(self.values):
+            return len(self.values)
+        # room for the messages still to come at the longest block length seen
+        left = max(self.n_messages - len(self.firsts) - len(lengths), 0)
+        return max(need + left * int(lengths.max(initial=0)), 2 * len(self.values))
+
+    def nbytes_after(self, lengths: np.ndarray) -> int:
+        """:attr:`nbytes` once blocks of ``lengths`` are added."""
+        return self._size_after(lengths) * self.values.itemsize
+
     def add(self, log_times: list, firsts: list, blocks: list) -> None:
         lengths = _lengths(blocks)
         need = self.used + int(lengths.sum())
-        if need > len(self.values):
-            # room for the messages still to come at the longest block length seen
-            left = max(self.n_messages - len(self.firsts) - len(blocks), 0)
-            size = max(need + left * int(lengths.max(initial=0)), 2 * len(self.values))
+        size = self._size_after(lengths)
+        if size > len(self.values):
             grown = np.empty(size, dtype=np.float32)
             grown[:self.used] = self.values[:self.used]
             self.values = grown

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from cachetools import LRUCache
 
 from recordings.chunks import ChunkCache, ChunkReader, channel_entries
 from recordings.errors import RecordingError
@@ -30,6 +31,11 @@ from recordings.schema import EVENT_TOPICS, SENSOR_TOPIC_PREFIX
 # channels around one span (reading the same window of every channel decompresses each
 # chunk once), and bounded, so memory does not grow with the recording.
 _CACHED_CHUNKS = 4
+
+# The decoded samples a recording keeps by default for the channels it decoded alongside
+# another one (:class:`ChannelCache`): every channel of about five minutes at 51.2 kHz on 4
+# channels (0.82 MB of float32 samples a second), a fraction of any machine's memory.
+DEFAULT_CACHE_BYTES = 256 * 1024 * 1024
 
 
 @dataclass(frozen=True)
@@ -96,6 +102,64 @@ def _channel_samples(path, fs_hz: float, piece: Piece) -> ChannelSamples:
     return ChannelSamples(piece.topic, fs_hz, piece.values, firsts[new], starts[new])
 
 
+def _piece_bytes(piece: Piece) -> int:
+    return piece.values.nbytes + piece.firsts.nbytes + piece.lengths.nbytes
+
+
+class ChannelCache:
+    """Checked samples of sensor channels that were decoded while the chunks holding them
+    were read for another channel, kept until they are asked for.
+
+    Keys are ``(topic, lo, hi)``: the full topic and the sample-clock span ``[lo, hi)``
+    (None: unbounded) the piece was cut to; values are :class:`~recordings.messages.Piece`.
+    The least recently used go first once the pieces' arrays would take more than
+    ``max_bytes``; a piece larger than that is not kept. A piece is handed out once
+    (:meth:`take` removes it), so that the caller owns its arrays.
+
+    Parameters
+    ----------
+    max_bytes : int
+        The most bytes of samples (and their block tables) kept; 0 keeps nothing.
+
+    Attributes
+    ----------
+    max_bytes : int
+    cached_bytes : int
+        The bytes held now, never more than ``max_bytes``.
+    """
+
+    def __init__(self, max_bytes: int = DEFAULT_CACHE_BYTES):
+        if max_bytes < 0:
+            raise ValueError(f"max_bytes must be >= 0, got {max_bytes}")
+        self._lru = LRUCache(maxsize=max_bytes, getsizeof=_piece_bytes)
+
+    @property
+    def max_bytes(self) -> int:
+        return int(self._lru.maxsize)
+
+    @property
+    def cached_bytes(self) -> int:
+        return int(self._lru.currsize)
+
+    def __len__(self) -> int:
+        return len(self._lru)
+
+    def __contains__(self, key) -> bool:
+        return key in self._lru
+
+    def put(self, key: tuple, piece: Piece) -> None:
+        # one larger than the bound would evict everything and still not fit
+        if _piece_bytes(piece) <= self.max_bytes:
+            self._lru[key] = piece
+
+    def take(self, key: tuple) -> Piece | None:
+        """The piece kept under ``key``, removed from the cache (None if there is none)."""
+        return self._lru.pop(key, None)
+
+    def clear(self) -> None:
+        self._lru.clear()
+
+
 class Recording:
     """One recording, opened by :func:`read`; the samples stay in the file until asked for.
 
@@ -118,6 +182,9 @@ class Recording:
     fs_hz : float
         The common sample rate of the sensor channels (NaN if there are none).
     salvage_report : SalvageReport or None
+    channel_cache : ChannelCache
+        The channels decoded alongside another one, kept for their own read (at most
+        ``cache_bytes`` of :func:`read`; ``channel_cache.clear()`` lets them go).
 
     Notes
     -----
@@ -128,12 +195,23 @@ class Recording:
     decodes everything and lists every violation. The few most recently decompressed chunks
     are kept, so that reading the same span of several channels decompresses each chunk
     once; :meth:`read_channels` reads several whole channels in one pass over the file.
+
+    When the chunks read for a channel's span hold other channels too (another writer's
+    layout, every channel's blocks interleaved in each chunk), :meth:`samples` and
+    :meth:`read_channels` decode those channels' samples of the same span in the same pass
+    and keep them in :attr:`channel_cache` (bounded in bytes) until they are asked for:
+    reading such a file channel by channel decompresses, CRC-checks and decodes each chunk
+    once, whichever channel asks first. A channel decoded alongside that breaks a rule is
+    not kept: its own read raises as it would have. :meth:`iter_blocks` streams and keeps
+    nothing.
     """
 
-    def __init__(self, con: Container, layout: Layout, salvage_report=None):
+    def __init__(self, con: Container, layout: Layout, salvage_report=None, *,
+                 cache_bytes: int = DEFAULT_CACHE_BYTES):
         self._con = con
         self._layout = layout
         self._cache = ChunkCache(_CACHED_CHUNKS)
+        self.channel_cache = ChannelCache(cache_bytes)
         self.path = con.path
         self.session = dict(layout.session)
         self.kind = self.session["kind"]
@@ -202,14 +280,31 @@ class Recording:
                                      on_violation=raise_violation(self.path))
 
     def _channels(self, topics: list[str], start_s=None, end_s=None) -> dict[str, Piece]:
-        """All checked samples of each of ``topics`` within the span, in one pass."""
+        """All checked samples of each of ``topics`` within the span, in one pass; those
+        kept in :attr:`channel_cache` are taken from it, and the other channels that the
+        chunks read hold are decoded alongside and kept."""
         lo, hi = self._sample_bounds(start_s, end_s)
         if lo is not None and hi is not None and hi <= lo:
             return {t: Piece(t, np.empty(0, np.int64), np.empty(0, np.int64),
                              np.empty(0, np.float32)) for t in topics}
+        cache = self.channel_cache
+        # opened first, even when every piece is kept: a file that changed is refused
         with self._chunks() as chunks:
-            return sensor_channels(chunks, self._layout, topics, lo, hi,
-                                   on_violation=raise_violation(self.path))
+            kept = {t: cache.take((t, lo, hi)) for t in topics}
+            pieces = {t: p for t, p in kept.items() if p is not None}
+            rest = [t for t in topics if t not in pieces]
+            if rest:
+                spare = [t for t in self._layout.sensors
+                         if t not in topics and (t, lo, hi) not in cache]
+                found = sensor_channels(chunks, self._layout, rest, lo, hi,
+                                        on_violation=raise_violation(self.path), spare=spare,
+                                        spare_bytes=cache.max_bytes)
+                for t, piece in found.items():
+                    if t in rest:
+                        pieces[t] = piece
+                    else:
+                        cache.put((t, lo, hi), piece)
+        return {t: pieces[t] for t in topics}
 
     def iter_blocks(self, topic: str, start_s=None, end_s=None):
         """Iterate over a channel block by block (memory stays flat).
@@ -249,8 +344,8 @@ class Recording:
         Notes
         -----
         Each chunk is decompressed and CRC-checked once however many of the channels it
-        holds; :meth:`samples` of each channel in turn decompresses a chunk once per
-        channel it holds when the chunks hold several channels (another writer's layout).
+        holds; so is it by :meth:`samples` of each channel in turn, while the channels
+        decoded alongside the first fit in :attr:`channel_cache`.
         """
         full = [self._sensor(t) for t in (self.sensor_topics if topics is None else topics)]
         full = list(dict.fromkeys(full))
@@ -308,7 +403,7 @@ class Recording:
         return [(t, dict(obj)) for t, obj in self._events[full]]
 
 
-def read(path, *, salvage: bool = False) -> Recording:
+def read(path, *, salvage: bool = False, cache_bytes: int = DEFAULT_CACHE_BYTES) -> Recording:
     """Open a recording of format ``wristshock-daq/1``.
 
     Parameters
@@ -317,6 +412,12 @@ def read(path, *, salvage: bool = False) -> Recording:
     salvage : bool
         Read a truncated, unfinished or damaged file: every intact chunk is recovered in
         order (and what decodes of a cut last chunk); ``salvage_report`` says what was lost.
+    cache_bytes : int
+        The most bytes of decoded samples the recording keeps for channels decoded
+        alongside another one (:class:`ChannelCache`; 256 MiB by default, 0 keeps none and
+        decodes only what is asked). Memory stays bounded whatever the size of the file:
+        beyond the channels asked for, a read holds at most ``cache_bytes`` kept and as
+        much again of channels being decoded alongside.
 
     Raises
     ------
@@ -340,4 +441,4 @@ def read(path, *, salvage: bool = False) -> Recording:
     layout, problems = read_layout(con)
     if problems:
         raise problems[0].error(con.path)
-    return Recording(con, layout, report)
+    return Recording(con, layout, report, cache_bytes=cache_bytes)

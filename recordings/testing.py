@@ -146,11 +146,22 @@ def start_foreign_grip_session(mcap_writer, *, racket="R", start_time_ns=0,
 def write_interleaved(path, *, duration_s: float, fs_hz: float = 51200.0,
                       sensors=("grip", "wrist", "elbow", "forearm"), compression="lz4",
                       block_samples: int = 4096, chunk_bytes: int = 1 << 20, seed: int = 0,
-                      start_time_ns: int = 0) -> dict:
+                      start_time_ns: int = 0, values: dict | None = None) -> dict:
     """Write a strokes recording the way another MCAP writer following the format may:
     the plain mcap library, the protobuf library's ``SampleBlock`` class for the payloads,
     every channel's blocks interleaved in chunks of about ``chunk_bytes`` (the mcap
     writer's own chunking), ``block_samples`` samples a block.
+
+    Parameters
+    ----------
+    values : dict, optional
+        Sensor name -> the samples to write (``round(duration_s * fs_hz)`` of each); by
+        default standard normal noise.
+
+    Notes
+    -----
+    As the mcap library writes by default, the chunks have their CRCs and the data section
+    has none: a damaged chunk is found when it is read, not when the file is opened.
 
     Returns
     -------
@@ -170,6 +181,10 @@ def write_interleaved(path, *, duration_s: float, fs_hz: float = 51200.0,
     n_total = int(round(duration_s * fs_hz))
     truth = {f"/daq/{name}": rng.standard_normal(n_total).astype(np.float32)
              for name in sensors}
+    for name, x in (values or {}).items():
+        truth[f"/daq/{name}"] = np.asarray(x, dtype=np.float32)
+        if len(truth[f"/daq/{name}"]) != n_total:
+            raise ValueError(f"values of {name}: {len(x)} samples, not {n_total}")
     fs_text = repr(float(fs_hz))
     with open(path, "wb") as f:
         w = McapWriter(f, chunk_size=chunk_bytes, compression=kinds[compression])
