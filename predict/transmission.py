@@ -40,8 +40,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import least_squares
-from scipy.special import expit
 from scipy.signal import lfilter
+from scipy.special import expit
 from threadpoolctl import threadpool_limits
 
 #: the largest damping ratio a pole of a transmission may have (beyond it a pair is two real
@@ -189,6 +189,28 @@ def pole_responses(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: float) -> np.n
     return out
 
 
+def pole_response_derivatives(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: float,
+                              responses: np.ndarray) -> np.ndarray:
+    """d/dp of each pole's responses ``responses`` (from ``pole_responses``, same shape), exact
+    for the first-order-hold recursion: differentiating z[n] = e z[n-1] + c1 u[n] + c0 u[n-1]
+    in p gives the same recursion driven by e' z[n-1] + c1' u[n] + c0' u[n-1]."""
+    u = np.asarray(u, float)
+    dt = 1.0 / float(fs_hz)
+    out = np.empty_like(responses)
+    for k, p in enumerate(np.asarray(poles_rad_s, complex)):
+        e = np.exp(p * dt)
+        de = dt * e
+        i0 = (e - 1.0) / p
+        i1 = (e - 1.0 - p * dt) / (p * p)
+        di0 = (de - i0) / p
+        di1 = (de - dt) / (p * p) - 2.0 * i1 / p
+        dc1 = di1 / dt
+        dc0 = di0 - dc1
+        out[:, k] = (lfilter([dc1, dc0], [1.0, -e], u, axis=-1)
+                     + lfilter([0.0, de], [1.0, -e], responses[:, k], axis=-1))
+    return out
+
+
 def _real_design(regressors: np.ndarray, u: np.ndarray, poles: np.ndarray) -> tuple:
     """Real least-squares columns for the residues of the upper-half-plane poles (a complex
     pole's pair as 2 Re(r z): columns 2 Re z and -2 Im z for Re r and Im r) and the direct
@@ -212,21 +234,69 @@ def _solve_residues(u: np.ndarray, y: np.ndarray, upper: np.ndarray, fs_hz: floa
                     weights: np.ndarray) -> tuple:
     """Residues (n_inputs, n_upper) and direct terms by weighted linear least squares on the
     waveforms, the poles ``upper`` fixed; and the weighted residual vector."""
-    regressors = pole_responses(u, upper, fs_hz)
-    design, index = _real_design(regressors, u, upper)
-    w = np.repeat(weights, y.shape[1])
-    coef = _least_squares(design * w[:, None], y.ravel() * w)
+    fit = _LinearFit(u, y, upper, fs_hz, weights)
     residues = np.zeros((u.shape[0], upper.size), complex)
     direct = np.zeros(u.shape[0])
-    for c, (i, k, part) in zip(coef, index):
+    for c, (i, k, part) in zip(fit.coef, fit.index):
         if part == "direct":
             direct[i] = c
         elif part == "im":
             residues[i, k] += 1j * c
         else:
             residues[i, k] += c
-    resid = (design @ coef - y.ravel()) * w
-    return residues, direct, resid
+    return residues, direct, fit.resid
+
+
+class _LinearFit:
+    """The linear half of the variable projection at fixed poles ``upper``: the regressors,
+    the design (columns as ``_real_design``), the weighted least-squares coefficients and the
+    weighted residual ``resid = w (design @ coef - y)``, kept for the Jacobian."""
+
+    def __init__(self, u, y, upper, fs_hz, weights):
+        self.u, self.upper, self.fs_hz = u, upper, fs_hz
+        self.regressors = pole_responses(u, upper, fs_hz)
+        design, self.index = _real_design(self.regressors, u, upper)
+        self.w = np.repeat(weights, y.shape[1])
+        self.a = design * self.w[:, None]
+        self.coef = _least_squares(self.a, y.ravel() * self.w)
+        self.resid = self.a @ self.coef - y.ravel() * self.w
+
+    def jacobian(self, dp_dx: list) -> np.ndarray:
+        """d resid / d x for parameters ``x`` of the poles, parameter j moving pole
+        ``dp_dx[j][0]`` by ``dp_dx[j][1]`` (complex, per unit of x_j).
+
+        The exact variable-projection derivative (Golub and Pereyra 1973): with A the weighted
+        design, c its coefficients and r the residual, d r = P (dA c) - A^+T (dA^T r), P the
+        projector off A's columns. dA is non-zero only in the moved pole's columns, from the
+        derivative of its responses (``pole_response_derivatives``); one solve with the
+        normal matrix serves every parameter. scipy's least_squares would otherwise difference
+        the whole projection once a parameter."""
+        u, upper = self.u, self.upper
+        columns: dict = {}
+        for col, (i, k, part) in enumerate(self.index):
+            columns[(i, k, part)] = col
+        moved = sorted({k for k, _ in dp_dx})
+        dz = pole_response_derivatives(u, upper[moved], self.fs_hz, self.regressors[:, moved])
+        n_rows = u.shape[1]
+        v = np.zeros((self.a.shape[0], len(dp_dx)))
+        t = np.zeros((self.a.shape[1], len(dp_dx)))
+        wr = self.w * self.resid
+        for j, (k, g) in enumerate(dp_dx):
+            m = moved.index(k)
+            for i in range(u.shape[0]):
+                d = (dz[i, m] * g).reshape(n_rows * u.shape[2])
+                if upper[k].imag == 0:
+                    col = columns[(i, k, "real")]
+                    v[:, j] += d.real * self.coef[col]
+                    t[col, j] = d.real @ wr
+                else:
+                    re, im = columns[(i, k, "re")], columns[(i, k, "im")]
+                    # the pair's columns 2 Re z and -2 Im z, coefficients Re r and Im r
+                    v[:, j] += 2.0 * (d.real * self.coef[re] - d.imag * self.coef[im])
+                    t[re, j] = 2.0 * (d.real @ wr)
+                    t[im, j] = -2.0 * (d.imag @ wr)
+            v[:, j] *= self.w
+        return v - self.a @ _normal_solve(self.a, self.a.T @ v + t)
 
 
 def _least_squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -235,8 +305,7 @@ def _least_squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     SVD-based solver on this shape and called thousands of times by the pole refinement; the
     SVD solver where the scaled Gram matrix is too ill-conditioned for it (cond > 1e10: the
     normal equations square the condition number)."""
-    scale = np.sqrt(np.einsum("ij,ij->j", a, a))
-    scale[scale == 0] = 1.0
+    scale = _column_scale(a)
     scaled = a / scale
     gram = scaled.T @ scaled
     if np.linalg.cond(gram) < 1e10:
@@ -246,6 +315,27 @@ def _least_squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         except np.linalg.LinAlgError:
             pass
     return np.linalg.lstsq(scaled, b, rcond=None)[0] / scale
+
+
+def _column_scale(a: np.ndarray) -> np.ndarray:
+    scale = np.sqrt(np.einsum("ij,ij->j", a, a))
+    scale[scale == 0] = 1.0
+    return scale
+
+
+def _normal_solve(a: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """(a^T a)^+ rhs, column-scaled as ``_least_squares``; the pseudo-inverse where the
+    scaled Gram matrix is ill-conditioned (the Jacobian needs a direction, not digits)."""
+    scale = _column_scale(a)
+    gram = (a / scale).T @ (a / scale)
+    scaled_rhs = rhs / scale[:, None]
+    if np.linalg.cond(gram) < 1e10:
+        try:
+            factor = cho_factor(gram, check_finite=False)
+            return cho_solve(factor, scaled_rhs, check_finite=False) / scale[:, None]
+        except np.linalg.LinAlgError:
+            pass
+    return (np.linalg.pinv(gram, hermitian=True) @ scaled_rhs) / scale[:, None]
 
 
 def mimo_h1(u: np.ndarray, y: np.ndarray, fs_hz: float, band_hz) -> tuple:
@@ -426,9 +516,39 @@ def _refine_poles(u, y, upper, fs_hz, weights, band_hz, nfev_per_param: int = 40
             lo.append(log_wn_min)
             hi.append(log_wn_max)
 
-    def residual(x):
-        return _solve_residues(u, y, unpack(x), fs_hz, weights)[2]
+    def dp_dx(x) -> list:
+        """(pole, d p / d x_j) for each parameter: d p / d log wn = p; for a pair
+        d p / d zeta = -wn (1 + i zeta / sqrt(1 - zeta^2)), d zeta / d x = zeta (1 - zeta / MAX_ZETA);
+        a real pole -exp(x): d p / d x = p."""
+        poles, out, j = unpack(x), [], 0
+        for k in range(upper.size):
+            out.append((k, poles[k]))
+            if complex_[k]:
+                wn = np.exp(x[j])
+                zeta = MAX_ZETA * expit(x[j + 1])
+                out.append((k, -wn * (1 + 1j * zeta / np.sqrt(1 - zeta * zeta))
+                            * zeta * (1 - zeta / MAX_ZETA)))
+                j += 2
+            else:
+                j += 1
+        return out
 
-    sol = least_squares(residual, np.array(x0), bounds=(lo, hi), method="trf", x_scale=1.0,
-                        diff_step=1e-5, max_nfev=nfev_per_param * len(x0))
+    # scipy asks for the Jacobian at the point whose residual it has just computed: the
+    # linear fit there is kept for it
+    last: dict = {}
+
+    def fit_at(x) -> _LinearFit:
+        key = np.asarray(x, float).tobytes()
+        if last.get("key") != key:
+            last.update(key=key, fit=_LinearFit(u, y, unpack(x), fs_hz, weights))
+        return last["fit"]
+
+    def residual(x):
+        return fit_at(x).resid
+
+    def jacobian(x):
+        return fit_at(x).jacobian(dp_dx(x))
+
+    sol = least_squares(residual, np.array(x0), jac=jacobian, bounds=(lo, hi), method="trf",
+                        x_scale=1.0, max_nfev=nfev_per_param * len(x0))
     return unpack(sol.x)

@@ -118,3 +118,49 @@ def test_a_hand_arm_model_of_low_coherence_is_warned_about():
     with pytest.warns(UserWarning, match=r"S\.mcap: the hand-arm model of the wrist has a "
                                          r"median multiple coherence of 0\.\d\d"):
         check_coherence(model, "wrist", "S.mcap")
+
+
+def test_the_pole_refinements_jacobian_is_the_residuals_derivative():
+    """The variable-projection Jacobian (Golub and Pereyra) against central differences of
+    the projected residual, for a pair and a real pole, on strokes of a known system."""
+    from scipy.special import expit
+
+    from predict.transmission import MAX_ZETA, _LinearFit, pole_response_derivatives
+
+    t_s, u_dict = _pulses(6, seed=11)
+    y = _known().respond(u_dict, FS_HZ)
+    y = y + 0.01 * np.abs(y).max() * np.random.default_rng(12).standard_normal(y.shape)
+    u = np.stack([u_dict["force_n"], u_dict["moment_n_m"]])
+    weights = 1.0 / np.sqrt(np.sum(y * y, axis=1))
+    # off the truth, so that the residual is not small: 45 Hz at zeta 0.15, a real pole
+    x0 = np.array([np.log(2 * np.pi * 45.0), np.log(0.15 / (MAX_ZETA - 0.15)),
+                   np.log(2 * np.pi * 120.0)])
+
+    def poles(x):
+        wn, zeta = np.exp(x[0]), MAX_ZETA * expit(x[1])
+        return np.array([wn * complex(-zeta, np.sqrt(1 - zeta * zeta)), -np.exp(x[2])])
+
+    def dp_dx(x):
+        p = poles(x)
+        wn, zeta = np.exp(x[0]), MAX_ZETA * expit(x[1])
+        return [(0, p[0]), (0, -wn * (1 + 1j * zeta / np.sqrt(1 - zeta ** 2))
+                            * zeta * (1 - zeta / MAX_ZETA)), (1, p[1])]
+
+    fit = _LinearFit(u, y, poles(x0), FS_HZ, weights)
+    jac = fit.jacobian(dp_dx(x0))
+    h = 1e-6
+    for j in range(3):
+        step = np.zeros(3)
+        step[j] = h
+        numeric = (_LinearFit(u, y, poles(x0 + step), FS_HZ, weights).resid
+                   - _LinearFit(u, y, poles(x0 - step), FS_HZ, weights).resid) / (2 * h)
+        err = np.linalg.norm(jac[:, j] - numeric) / np.linalg.norm(numeric)
+        assert err < 1e-6, f"parameter {j}: relative error {err:.2e}"
+    # the responses' derivative in p itself
+    p = poles(x0)
+    z = pole_responses(u, p, FS_HZ)
+    dz = pole_response_derivatives(u, p, FS_HZ, z)
+    hp = 1e-5 * abs(p[0])
+    numeric = (pole_responses(u, p + hp, FS_HZ) - pole_responses(u, p - hp, FS_HZ)) / (2 * hp)
+    err = np.abs(dz - numeric).max() / np.abs(numeric).max()
+    assert err < 1e-5, f"d z / d p: relative error {err:.2e}"
