@@ -923,7 +923,7 @@ def _player_plan(work: list, settings: Settings):
 
 def _run_pool(work: list, plan, n_workers: int, analyses: dict, analysed, bar) -> None:
     """The analyses and the plan's jobs in one pool of ``n_workers`` processes."""
-    from wristshock.players import _Call
+    from predict.jobs import JobCall
 
     with concurrent.futures.ProcessPoolExecutor(max_workers=n_workers) as pool:
         futures = {pool.submit(_run_one, job): ("analysis", i) for i, job in enumerate(work)}
@@ -948,7 +948,7 @@ def _run_pool(work: list, plan, n_workers: int, analyses: dict, analysed, bar) -
                     bar.update()
                 if plan is not None:
                     for job_key, function, job in plan.ready(analyses):
-                        futures[pool.submit(_Call(function), job)] = job_key
+                        futures[pool.submit(JobCall(function), job)] = job_key
 
 
 def write_run_outputs(analyses: Sequence[Analysis], directory: str | os.PathLike) -> dict:

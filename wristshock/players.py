@@ -13,17 +13,11 @@ the modal model), so that a worker reads its strokes itself; nothing large is se
 
 from __future__ import annotations
 
-import concurrent.futures
-import os
-import time
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
+from predict.jobs import JobCall, run_jobs
 from wristshock.results import LEAVE_RACKET_OUT
 
 #: the long axis of a player's view, a point every this many millimetres
@@ -65,59 +59,6 @@ class ViewSettings:
 
 
 # ---------------------------------------------------------------------- worker processes
-@dataclass(frozen=True)
-class _Call:
-    """``function(job)`` with the warnings it raised kept (a worker's warnings would
-    otherwise print there, or, under a filter that makes them errors, kill the job)."""
-
-    function: Callable
-
-    def __call__(self, job):
-        t0 = time.perf_counter()
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            result = self.function(job)
-        return result, [(w.category, str(w.message)) for w in caught], time.perf_counter() - t0
-
-
-def reissue(caught, seen: set | None = None) -> None:
-    """Warnings kept by a job (``(category, message)`` pairs), each distinct one warned once
-    here, in the caller's process."""
-    seen = set() if seen is None else seen
-    for category, message in caught:
-        if (category, message) not in seen:
-            seen.add((category, message))
-            warnings.warn(message, category, stacklevel=3)
-
-
-def run_jobs(function: Callable, jobs: Sequence, *, workers: int | None = None,
-             done: Callable | None = None) -> list:
-    """``function(job)`` for each job, in ``workers`` processes (None: one a job, at most one a
-    core; 1: in this process); results in the order of ``jobs``; ``done(i, result)`` is
-    called as each ends. The jobs' warnings are warned here, each distinct one once."""
-    n = workers or min(len(jobs), os.cpu_count() or 1)
-    call, seen = _Call(function), set()
-    if n <= 1 or len(jobs) <= 1:
-        out = []
-        for i, job in enumerate(jobs):
-            result, caught, _ = call(job)
-            reissue(caught, seen)
-            out.append(result)
-            if done:
-                done(i, result)
-        return out
-    results = {}
-    with concurrent.futures.ProcessPoolExecutor(max_workers=n) as pool:
-        futures = {pool.submit(call, job): i for i, job in enumerate(jobs)}
-        for future in concurrent.futures.as_completed(futures):
-            result, caught, _ = future.result()
-            reissue(caught, seen)
-            results[futures[future]] = result
-            if done:
-                done(futures[future], result)
-    return [results[i] for i in range(len(jobs))]
-
-
 @dataclass(frozen=True, eq=False)
 class HeldOutJob:
     """Racket ``index`` of ``files`` scored by the player fitted on the others; with
@@ -419,7 +360,7 @@ class Plan:
                 return
             for key, function, job in jobs:
                 try:
-                    result, caught, seconds = _Call(function)(job)
+                    result, caught, seconds = JobCall(function)(job)
                 except ValueError as exc:
                     self.fail(key, exc)
                     continue

@@ -1,0 +1,68 @@
+"""Independent jobs in worker processes, their warnings brought back to the caller.
+
+A worker's warnings would otherwise print in the worker, or, under a filter that makes them
+errors (the test suite's), kill the job; :class:`JobCall` keeps them with the result and
+:func:`reissue` warns each distinct one once in the caller's process.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import os
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class JobCall:
+    """``function(job)`` returning ``(result, warnings, seconds)``: the warnings it raised
+    as ``(category, message)`` pairs, and its wall-clock time."""
+
+    function: Callable
+
+    def __call__(self, job):
+        t0 = time.perf_counter()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            result = self.function(job)
+        return result, [(w.category, str(w.message)) for w in caught], time.perf_counter() - t0
+
+
+def reissue(caught, seen: set | None = None) -> None:
+    """Warnings kept by a job (``(category, message)`` pairs), each distinct one warned once
+    here, in the caller's process."""
+    seen = set() if seen is None else seen
+    for category, message in caught:
+        if (category, message) not in seen:
+            seen.add((category, message))
+            warnings.warn(message, category, stacklevel=3)
+
+
+def run_jobs(function: Callable, jobs: Sequence, *, workers: int | None = None,
+             done: Callable | None = None) -> list:
+    """``function(job)`` for each job, in ``workers`` processes (None: one a job, at most one a
+    core; 1: in this process); results in the order of ``jobs``; ``done(i, result)`` is
+    called as each ends. The jobs' warnings are warned here, each distinct one once."""
+    n = workers or min(len(jobs), os.cpu_count() or 1)
+    call, seen = JobCall(function), set()
+    if n <= 1 or len(jobs) <= 1:
+        out = []
+        for i, job in enumerate(jobs):
+            result, caught, _ = call(job)
+            reissue(caught, seen)
+            out.append(result)
+            if done:
+                done(i, result)
+        return out
+    results = {}
+    with concurrent.futures.ProcessPoolExecutor(max_workers=n) as pool:
+        futures = {pool.submit(call, job): i for i, job in enumerate(jobs)}
+        for future in concurrent.futures.as_completed(futures):
+            result, caught, _ = future.result()
+            reissue(caught, seen)
+            results[futures[future]] = result
+            if done:
+                done(futures[future], result)
+    return [results[i] for i in range(len(jobs))]
