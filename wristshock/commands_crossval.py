@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import warnings
 from pathlib import Path
 
@@ -36,7 +37,10 @@ def register(subparsers) -> argparse.ArgumentParser:
                  options.racket_files(),
                  options.player_file(what="score every stroke with this player coupled to "
                                           "the racket (no fitting)"),
-                 options.jobs(), options.progress()])
+                 options.jobs("parallel processes: the folds' fits of one racket, or the "
+                              "rackets held out with --leave-racket-out (default: at most "
+                              "one a core)"),
+                 options.progress()])
     parser.add_argument("strokes", metavar="STROKES.mcap", nargs="+", type=options.input_file(),
                         help="a strokes recording (several with --leave-racket-out)")
     parser.add_argument("--racket", metavar="ID", default=None,
@@ -120,7 +124,8 @@ def run(args) -> int:
         data = score_player(strokes, predictor, settings).to_dict()
     elif given is None:
         base = predict.Predictor(racket, model, method=defaults.FIT_METHOD)
-        data = cross_validate(strokes, base, settings, progress=not args.no_progress).to_dict()
+        data = cross_validate(strokes, base, settings, progress=not args.no_progress,
+                              workers=args.jobs or os.cpu_count() or 1).to_dict()
     else:
         base = predict.Predictor(racket, model, method=given.get("method") or defaults.FIT_METHOD)
         fitted, hand_arm = fitted_predictor(given, base, where=str(args.fit))
@@ -175,7 +180,8 @@ def run_leave_racket_out(args) -> int:
             if say:
                 say(f"{p.racket}: its own {settings.folds}-fold validation of handarm")
             per_session[p.racket] = cross_validate(p.strokes, p.predictor, settings,
-                                                   methods=("handarm",), ablation=False)
+                                                   methods=("handarm",), ablation=False,
+                                                   workers=args.jobs or os.cpu_count() or 1)
     if say:
         say(f"fitting {len(pairs)} players, each without one racket")
     files = [SessionFiles(p.predictor.racket, p.strokes_path, p.predictor.model) for p in pairs]

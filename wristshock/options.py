@@ -545,12 +545,11 @@ def bootstrap() -> argparse.ArgumentParser:
     return p
 
 
-def jobs() -> argparse.ArgumentParser:
-    """``--jobs N``: rackets analysed in parallel processes."""
+def jobs(what: str = "rackets analysed in parallel processes (default: one a racket, at "
+                    "most one a core)") -> argparse.ArgumentParser:
+    """``--jobs N``: parallel processes (``what`` says of what)."""
     p = _parser()
-    p.add_argument("--jobs", type=Number(int, low=1), default=None, metavar="N",
-                   help="rackets analysed in parallel processes (default: one a racket, at "
-                        "most one a core)")
+    p.add_argument("--jobs", type=Number(int, low=1), default=None, metavar="N", help=what)
     return p
 
 

@@ -45,6 +45,7 @@ import pandas as pd
 from scipy.stats import spearmanr
 from tqdm import tqdm
 
+from predict.jobs import run_jobs
 from predict.validation.compare import reject_uncovered, signals_for, waveform_metrics
 from predict.validation.fit import MultiplierFit
 from predict.validation.handarm import HandArm
@@ -108,10 +109,12 @@ def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int) -> FoldF
     ``handarm`` the hand-arm models identified on the strokes as the multiplier fit aligned
     them, and the alignment's offset and scatter about the onsets."""
     base = predictor.with_hand_arm(None, "convolution" if method == "handarm" else method)
-    # a fold's intervals are never scored: its bootstrap resamples the strokes only, and the
-    # fifteen settings variants' curves (a third of the fit's time) are not computed; the
-    # point estimates do not depend on it
-    options = FitOptions(n_boot=n_boot, fit_hand_arm=method == "handarm", vary_settings=False)
+    # a fold's intervals are never scored: its bootstrap resamples the strokes only (the
+    # fifteen settings variants' curves, a third of the fit's time, are not computed) on the
+    # cost curves at the start values (the second pass at the fitted frequency scale, a
+    # quarter, is skipped); the point estimates depend on neither
+    options = FitOptions(n_boot=n_boot, fit_hand_arm=method == "handarm", vary_settings=False,
+                         refit_curves=False)
     fit = MultiplierFit(options).fit(strokes, base)
     return FoldFit(fit.predictor(hand_arm=False), fit.hand_arm, *fit.onset_alignment())
 
@@ -235,12 +238,20 @@ def ablation_table(scores: pd.DataFrame) -> list:
     return rows
 
 
+def _fold_fit(job: tuple) -> FoldFit:
+    """``fit_method`` of a job ``(strokes, predictor, method, n_boot)`` (picklable for a
+    worker process)."""
+    return fit_method(*job)
+
+
 def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | None = None, *,
-                   methods=METHODS, ablation: bool = True,
-                   progress: bool = False) -> ValidationResult:
+                   methods=METHODS, ablation: bool = True, progress: bool = False,
+                   workers: int = 1) -> ValidationResult:
     """K-fold held-out validation of ``methods`` on the used strokes (module notes); with
     ``ablation`` (and kawazoe and convolution among the methods), the ``ABLATION`` steps
-    scored on the same folds."""
+    scored on the same folds. The folds' fits (and the fit on every stroke) are independent:
+    ``workers`` processes share them (1: in this process, as inside a worker of a run that
+    parallelizes over rackets); the figures do not depend on it."""
     options = options or ValidationOptions()
     work = reject_uncovered(strokes, predictor)
     used = work.select(work.used)
@@ -255,33 +266,36 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
     # ``handarm`` is the convolution fit with the hand-arm models on top: one fit serves both
     fits_for = {m: ("convolution" if m == "handarm" else m) for m in methods}
     modal = list(dict.fromkeys(fits_for.values()))
-    with tqdm(total=len(modal) * (options.folds + 1), desc="validate", unit="fit",
-              disable=not progress, leave=False) as bar:
-        for k in [*range(options.folds), None]:
-            train = used if k is None else used.select(fold != k)
-            test = used if k is None else used.select(fold == k)
-            fitted = {}
-            for name in modal:
-                with_arm = name == "convolution" and "handarm" in methods
-                fitted[name] = fit_method(train, predictor, "handarm" if with_arm else name,
-                                          options.n_boot)
-                bar.update()
-            if k is not None and ablation and {"kawazoe", "convolution"} <= set(fitted):
-                ablated.append(ablation_scores(test, predictor, fitted, k))
-            for method in methods:
-                fold_fit = fitted[fits_for[method]]
-                if method != "handarm":
-                    fold_fit = replace(fold_fit, hand_arm=None)
-                placed = fold_fit.place(test)
-                frame = _scores(placed, predictions(placed, fold_fit.predictor,
-                                                    fold_fit.hand_arm))
-                if k is None:
-                    full[method] = fold_fit
-                    in_sample[method] = summary(frame)
-                    continue
-                frame.insert(0, "method", method)
-                frame.insert(1, "fold", k)
-                held_out.append(frame)
+    folds = [*range(options.folds), None]
+    # the fits with the hand-arm models take the longest: they go to the workers first, so
+    # that the short ones fill in at the end
+    keys = sorted(((k, name) for k in folds for name in modal),
+                  key=lambda key: key[1] != "convolution")
+    jobs = [(used if k is None else used.select(fold != k), predictor,
+             "handarm" if name == "convolution" and "handarm" in methods else name,
+             options.n_boot) for k, name in keys]
+    with tqdm(total=len(jobs), desc="validate", unit="fit", disable=not progress,
+              leave=False) as bar:
+        fits = run_jobs(_fold_fit, jobs, workers=workers, done=lambda i, _: bar.update())
+    fitted_in = {key: fit for key, fit in zip(keys, fits)}
+    for k in folds:
+        test = used if k is None else used.select(fold == k)
+        fitted = {name: fitted_in[(k, name)] for name in modal}
+        if k is not None and ablation and {"kawazoe", "convolution"} <= set(fitted):
+            ablated.append(ablation_scores(test, predictor, fitted, k))
+        for method in methods:
+            fold_fit = fitted[fits_for[method]]
+            if method != "handarm":
+                fold_fit = replace(fold_fit, hand_arm=None)
+            placed = fold_fit.place(test)
+            frame = _scores(placed, predictions(placed, fold_fit.predictor, fold_fit.hand_arm))
+            if k is None:
+                full[method] = fold_fit
+                in_sample[method] = summary(frame)
+                continue
+            frame.insert(0, "method", method)
+            frame.insert(1, "fold", k)
+            held_out.append(frame)
     scores = pd.concat(held_out, ignore_index=True)
     figures = {}
     for method, rows in scores.groupby("method", sort=False):

@@ -291,7 +291,7 @@ def _estimate(options: FitOptions, plan: _Plan, work: StrokeSet, predictor, path
             {s: "outlier_residual" for s in ids},
             f"grip NRMSE more than {OUTLIER_Z} robust standard deviations above the median")
         x_start.update({k: theta[k] for k in ("arm_mass_kg", "frequency_scale")})
-    if options.fit_arm_mass or options.fit_frequency:
+    if (options.fit_arm_mass or options.fit_frequency) and options.refit_curves:
         # the curves again, at the fitted arm mass and frequencies, for the bootstrap
         curves = cost.curves(ln_grid, theta["arm_mass_kg"], theta["frequency_scale"])
         est = cost.grid_estimates(ln_grid, curves, np.ones((1, used.n_used)))

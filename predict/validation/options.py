@@ -82,6 +82,11 @@ class FitOptions:
         With the decay objective, every bootstrap replicate also draws its analysis settings
         (window start -4 to +4 ms, band narrower or wider), so that the interval holds the
         estimate's dependence on them besides the scatter of the strokes.
+    refit_curves : bool
+        Compute the cost curves again at the fitted arm mass and frequency scale, for the
+        bootstrap and the curves reported; False keeps those at the start values. The point
+        estimate (the least squares') is the same either way: a fit whose intervals are
+        never used (a fold's in the cross-validation) skips the second pass.
     fit_hand_arm : bool
         Also identify the hand-arm transmissions (``validation.handarm``) to the grip, the
         wrist and (when recorded) the elbow from the fitted predictor's excitation, for the
@@ -101,6 +106,7 @@ class FitOptions:
     seed: int = 0
     band_hz: tuple | None = None
     vary_settings: bool = True
+    refit_curves: bool = True
     fit_hand_arm: bool = True
 
     def __post_init__(self) -> None:
