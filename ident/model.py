@@ -120,16 +120,20 @@ class ModalModel:
         if missing:
             raise ModelError(f"modal_constants lacks the columns {sorted(missing)}")
         constants = self.modal_constants
-        bad_modes = set(constants["mode"].astype(int)) - set(range(len(self.modes)))
+        # the distinct values through numpy: a model is rebuilt for every knob setting a fit
+        # tries, and iterating a column of a thousand rows through pandas took most of it
+        bad_modes = (set(np.unique(constants["mode"].to_numpy(int)).tolist())
+                     - set(range(len(self.modes))))
         if bad_modes:
             raise ModelError(
                 f"modal_constants name modes {sorted(bad_modes)} but the model has "
                 f"{len(self.modes)} modes"
             )
-        unknown_points = (set(constants["point"]) | set(self.responses)) - set(self.points)
+        unknown_points = ((set(pd.unique(constants["point"]).tolist()) | set(self.responses))
+                          - set(self.points))
         if unknown_points:
             raise ModelError(f"points {sorted(unknown_points)} are used but not defined in points")
-        unknown_responses = set(constants["response"]) - set(self.responses)
+        unknown_responses = set(pd.unique(constants["response"]).tolist()) - set(self.responses)
         if unknown_responses:
             raise ModelError(
                 f"modal_constants use responses {sorted(unknown_responses)} not listed in "

@@ -258,7 +258,8 @@ class _LinearFit:
         design, self.index = _real_design(self.regressors, u, upper)
         self.w = np.repeat(weights, y.shape[1])
         self.a = design * self.w[:, None]
-        self.coef = _least_squares(self.a, y.ravel() * self.w)
+        self.normal = _NormalEquations(self.a)
+        self.coef = self.normal.least_squares(y.ravel() * self.w)
         self.resid = self.a @ self.coef - y.ravel() * self.w
 
     def jacobian(self, dp_dx: list) -> np.ndarray:
@@ -270,72 +271,76 @@ class _LinearFit:
         projector off A's columns. dA is non-zero only in the moved pole's columns, from the
         derivative of its responses (``pole_response_derivatives``); one solve with the
         normal matrix serves every parameter. scipy's least_squares would otherwise difference
-        the whole projection once a parameter."""
+        the whole projection once a parameter.
+
+        For a pair, whose columns are 2 Re z and -2 Im z with coefficients Re r and Im r,
+        dA c = 2 Re(g sum_i r_i dz_i) and dA^T r has 2 Re(g dz_i . w r) and -2 Im(g dz_i . w r),
+        g = dp/dx; a real pole's column is Re z."""
         u, upper = self.u, self.upper
-        columns: dict = {}
-        for col, (i, k, part) in enumerate(self.index):
-            columns[(i, k, part)] = col
+        columns = {key: col for col, key in enumerate(self.index)}
         moved = sorted({k for k, _ in dp_dx})
+        n_in = u.shape[0]
         dz = pole_response_derivatives(u, upper[moved], self.fs_hz, self.regressors[:, moved])
-        n_rows = u.shape[1]
-        v = np.zeros((self.a.shape[0], len(dp_dx)))
+        dz = dz.reshape(n_in, len(moved), -1)
+        q = dz @ (self.w * self.resid)                     # (n_in, n_moved): dz_i . w r
+        v = np.empty((self.a.shape[0], len(dp_dx)))
         t = np.zeros((self.a.shape[1], len(dp_dx)))
-        wr = self.w * self.resid
+        driven = {}                                         # pole -> sum_i r_i dz_i
         for j, (k, g) in enumerate(dp_dx):
             m = moved.index(k)
-            for i in range(u.shape[0]):
-                d = (dz[i, m] * g).reshape(n_rows * u.shape[2])
-                if upper[k].imag == 0:
-                    col = columns[(i, k, "real")]
-                    v[:, j] += d.real * self.coef[col]
-                    t[col, j] = d.real @ wr
-                else:
-                    re, im = columns[(i, k, "re")], columns[(i, k, "im")]
-                    # the pair's columns 2 Re z and -2 Im z, coefficients Re r and Im r
-                    v[:, j] += 2.0 * (d.real * self.coef[re] - d.imag * self.coef[im])
-                    t[re, j] = 2.0 * (d.real @ wr)
-                    t[im, j] = -2.0 * (d.imag @ wr)
-            v[:, j] *= self.w
-        return v - self.a @ _normal_solve(self.a, self.a.T @ v + t)
+            if upper[k].imag == 0:
+                cols = [columns[(i, k, "real")] for i in range(n_in)]
+                if k not in driven:
+                    driven[k] = self.coef[cols] @ dz[:, m]
+                v[:, j] = (g * driven[k]).real
+                t[cols, j] = (g * q[:, m]).real
+            else:
+                re = [columns[(i, k, "re")] for i in range(n_in)]
+                im = [columns[(i, k, "im")] for i in range(n_in)]
+                if k not in driven:
+                    driven[k] = (self.coef[re] + 1j * self.coef[im]) @ dz[:, m]
+                v[:, j] = 2.0 * (g * driven[k]).real
+                t[re, j] = 2.0 * (g * q[:, m]).real
+                t[im, j] = -2.0 * (g * q[:, m]).imag
+        v *= self.w[:, None]
+        return v - self.a @ self.normal.solve(self.a.T @ v + t)
 
 
-def _least_squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """argmin ||a x - b|| for a tall ``a`` (thousands of rows, tens of columns): the normal
-    equations of the column-scaled matrix by Cholesky, which is several times faster than an
-    SVD-based solver on this shape and called thousands of times by the pole refinement; the
-    SVD solver where the scaled Gram matrix is too ill-conditioned for it (cond > 1e10: the
-    normal equations square the condition number)."""
-    scale = _column_scale(a)
-    scaled = a / scale
-    gram = scaled.T @ scaled
-    if np.linalg.cond(gram) < 1e10:
-        try:
-            factor = cho_factor(gram, check_finite=False)
-            return cho_solve(factor, scaled.T @ b, check_finite=False) / scale
-        except np.linalg.LinAlgError:
-            pass
-    return np.linalg.lstsq(scaled, b, rcond=None)[0] / scale
+class _NormalEquations:
+    """The normal equations of a tall ``a`` (thousands of rows, tens of columns), column-scaled
+    and factored once by Cholesky, which is several times faster than an SVD-based solver on
+    this shape and called thousands of times by the pole refinement; where the scaled Gram
+    matrix is too ill-conditioned for it (cond > 1e10: the normal equations square the
+    condition number), the SVD solver for the least squares and the pseudo-inverse for the
+    Jacobian's solve (which needs a direction, not digits)."""
 
+    def __init__(self, a: np.ndarray):
+        scale = np.sqrt(np.einsum("ij,ij->j", a, a))
+        scale[scale == 0] = 1.0
+        self.scale = scale
+        self.scaled = a / scale
+        self.gram = self.scaled.T @ self.scaled
+        self.factor = None
+        if np.linalg.cond(self.gram) < 1e10:
+            try:
+                self.factor = cho_factor(self.gram, check_finite=False)
+            except np.linalg.LinAlgError:
+                pass
 
-def _column_scale(a: np.ndarray) -> np.ndarray:
-    scale = np.sqrt(np.einsum("ij,ij->j", a, a))
-    scale[scale == 0] = 1.0
-    return scale
+    def least_squares(self, b: np.ndarray) -> np.ndarray:
+        """argmin ||a x - b||."""
+        if self.factor is not None:
+            return cho_solve(self.factor, self.scaled.T @ b, check_finite=False) / self.scale
+        return np.linalg.lstsq(self.scaled, b, rcond=None)[0] / self.scale
 
-
-def _normal_solve(a: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """(a^T a)^+ rhs, column-scaled as ``_least_squares``; the pseudo-inverse where the
-    scaled Gram matrix is ill-conditioned (the Jacobian needs a direction, not digits)."""
-    scale = _column_scale(a)
-    gram = (a / scale).T @ (a / scale)
-    scaled_rhs = rhs / scale[:, None]
-    if np.linalg.cond(gram) < 1e10:
-        try:
-            factor = cho_factor(gram, check_finite=False)
-            return cho_solve(factor, scaled_rhs, check_finite=False) / scale[:, None]
-        except np.linalg.LinAlgError:
-            pass
-    return (np.linalg.pinv(gram, hermitian=True) @ scaled_rhs) / scale[:, None]
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """(a^T a)^+ rhs, for a matrix of right-hand sides."""
+        scaled_rhs = rhs / self.scale[:, None]
+        if self.factor is not None:
+            x = cho_solve(self.factor, scaled_rhs, check_finite=False)
+        else:
+            x = np.linalg.pinv(self.gram, hermitian=True) @ scaled_rhs
+        return x / self.scale[:, None]
 
 
 def mimo_h1(u: np.ndarray, y: np.ndarray, fs_hz: float, band_hz) -> tuple:
