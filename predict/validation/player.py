@@ -99,8 +99,15 @@ class _Decimated:
         fs_out = s.fs_hz / step
         sos = bandpass_sos((0.0, 0.4 * fs_out), s.fs_hz)
 
+        last: dict = {}
+
         def gain(freq_hz):
-            return np.abs(sosfreqz(sos, worN=np.asarray(freq_hz, float), fs=s.fs_hz)[1]) ** 2
+            # the fit asks at the same FFT grid every evaluation: the response is kept
+            freq_hz = np.asarray(freq_hz, float)
+            key = freq_hz.tobytes()
+            if last.get("key") != key:
+                last.update(key=key, gain=np.abs(sosfreqz(sos, worN=freq_hz, fs=s.fs_hz)[1]) ** 2)
+            return last["gain"]
 
         signals = {name: sosfiltfilt(sos, np.nan_to_num(x), axis=-1)[:, ::step]
                    + np.where(np.all(np.isfinite(x), axis=1, keepdims=True), 0.0, np.nan)
