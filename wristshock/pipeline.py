@@ -33,6 +33,7 @@ kept in the result's ``notes`` (the report shows them) and, with progress on, pr
 from __future__ import annotations
 
 import concurrent.futures
+import multiprocessing
 import os
 import sys
 import time
@@ -509,8 +510,12 @@ def _validate(stroke_set: StrokeSet, fits: dict, racket, model, sweep: pd.DataFr
 
     base = predict.Predictor(racket, model, method=defaults.FIT_METHOD)
     if given is None:
+        # in this process (one racket, as ``report`` of one pair runs it) the folds' fits
+        # take the cores; a worker of analyse_many's pool, one racket of several, keeps one
+        in_worker = multiprocessing.parent_process() is not None
         result = cross_validate(stroke_set, base, settings.validation_options(),
-                                progress=progress)
+                                progress=progress,
+                                workers=1 if in_worker else settings.jobs or os.cpu_count() or 1)
         result = replace(result, provenance={"tool": f"wristshock {__version__}",
                                              "command": "pipeline",
                                              "strokes": file_info(source),
