@@ -57,7 +57,7 @@ def wristshock(*args) -> tuple[float, float]:
 
 
 def _line(name: str, wall: float, cpu: float, note: str = "") -> None:
-    target = TARGETS_S.get(name.split(" ")[0])
+    target = TARGETS_S.get(name)
     verdict = "" if target is None else (f"  target <= {target:g} s idle: "
                                          + ("met" if wall <= target else "missed"))
     print(f"{name}_s: {wall:.1f} wall, {cpu:.1f} CPU{verdict}{note}", flush=True)
@@ -85,7 +85,7 @@ def main(argv=None) -> int:
             _line("validate", wall, cpu, f" ({os.cpu_count()} processes)")
             wall, cpu = wristshock("validate", strokes, "--model", model, "-o",
                                    tmp / "v1.json", "--no-progress", "--jobs", "1")
-            _line("validate --jobs 1", wall, cpu)
+            _line("validate_jobs_1", wall, cpu)
         if "report" in args.only:
             wall, cpu = wristshock("report", "--hammer", SAMPLES / "IS-10_hammer.mcap",
                                    "--strokes", SAMPLES / "IS-10_strokes.mcap",

@@ -44,10 +44,13 @@ peaks in MODEL.json's ``quality.missing_mode_check`` and warns.
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 from ident.constants import _design
 from ident.frf import FRFSet, frf_estimates, poles_to_f_zeta
@@ -240,8 +243,16 @@ def check_missing_modes(frfs: FRFSet, poles: np.ndarray, *, band_hz=None,
     zetas = ZETA_GRID if zeta_trial is None else np.atleast_1d(np.asarray(zeta_trial, float))
     omega0 = 2 * np.pi * freq
     log_f = np.log(freq)
-    gains = np.array([_trial_gains(s_prime, -z * omega0 + 1j * omega0 * np.sqrt(1 - z**2),
-                                   q_basis, resid, row_w) for z in zetas])  # (n_zeta, n)
+
+    def gains_at(z: float) -> np.ndarray:
+        return _trial_gains(s_prime, -z * omega0 + 1j * omega0 * np.sqrt(1 - z**2), q_basis,
+                            resid, row_w)
+
+    # the scan is O(lines^2) elementwise work a damping (most of an identification's time on
+    # a long record): numpy releases the GIL in it, so the dampings share the cores as
+    # threads, each with one BLAS thread
+    with threadpool_limits(1), ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        gains = np.array(list(pool.map(gains_at, zetas)))  # (n_zeta, n)
     best = np.argmax(gains, axis=0)
     cols = np.arange(n)
     scan = pd.DataFrame({"f_hz": freq, "chi2_gain": gains[best, cols], "zeta": zetas[best],
