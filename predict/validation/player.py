@@ -173,13 +173,21 @@ def _residual_blocks(data, player: Player, signals) -> list:
             if name not in predicted:
                 continue
             measured = session.signals[name]
-            for i in range(measured.shape[0]):
-                m = measured[i]
-                if not np.all(np.isfinite(m)):
-                    continue
-                blocks.append(((session.racket, i), (predicted[name][i] - m)
-                               / max(np.linalg.norm(m), 1e-12)))
+            for i, norm in _finite_rows(session, name):
+                blocks.append(((session.racket, i), (predicted[name][i] - measured[i]) / norm))
     return blocks
+
+
+def _finite_rows(session: _Decimated, name: str) -> list:
+    """The rows of a session's measured signal without a gap, with their norms (>= 1e-12):
+    the same at every evaluation of a fit, so kept with the session."""
+    key = ("finite_rows", name)
+    if key not in session._cache:
+        measured = session.signals[name]
+        session._cache[key] = [(i, max(np.linalg.norm(measured[i]), 1e-12))
+                               for i in range(measured.shape[0])
+                               if np.all(np.isfinite(measured[i]))]
+    return session._cache[key]
 
 
 def _aligned(sessions, player: Player) -> tuple:
