@@ -14,6 +14,8 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from threadpoolctl import threadpool_limits
+
 
 @dataclass(frozen=True)
 class JobCall:
@@ -28,6 +30,14 @@ class JobCall:
             warnings.simplefilter("always")
             result = self.function(job)
         return result, [(w.category, str(w.message)) for w in caught], time.perf_counter() - t0
+
+
+def one_blas_thread() -> None:
+    """A worker process's initializer: one BLAS thread in it. The workers already take one
+    core each; BLAS's own threads on top of them (OpenBLAS starts one a core in every
+    process) fight over the same cores: a player fit took 67 s of CPU for 43 s of wall
+    time with them, 39 s of both without."""
+    threadpool_limits(1)
 
 
 def reissue(caught, seen: set | None = None) -> None:
@@ -57,7 +67,7 @@ def run_jobs(function: Callable, jobs: Sequence, *, workers: int | None = None,
                 done(i, result)
         return out
     results = {}
-    with concurrent.futures.ProcessPoolExecutor(max_workers=n) as pool:
+    with concurrent.futures.ProcessPoolExecutor(max_workers=n, initializer=one_blas_thread) as pool:
         futures = {pool.submit(call, job): i for i, job in enumerate(jobs)}
         for future in concurrent.futures.as_completed(futures):
             result, caught, _ = future.result()

@@ -928,9 +928,10 @@ def _player_plan(work: list, settings: Settings):
 
 def _run_pool(work: list, plan, n_workers: int, analyses: dict, analysed, bar) -> None:
     """The analyses and the plan's jobs in one pool of ``n_workers`` processes."""
-    from predict.jobs import JobCall
+    from predict.jobs import JobCall, one_blas_thread
 
-    with concurrent.futures.ProcessPoolExecutor(max_workers=n_workers) as pool:
+    with concurrent.futures.ProcessPoolExecutor(max_workers=n_workers,
+                                                initializer=one_blas_thread) as pool:
         futures = {pool.submit(_run_one, job): ("analysis", i) for i, job in enumerate(work)}
         while futures:
             finished, _ = concurrent.futures.wait(

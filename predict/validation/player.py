@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 import scipy.optimize
 from scipy.signal import sosfiltfilt, sosfreqz
+from threadpoolctl import threadpool_limits
 
 from predict.filters import bandpass_sos
 from predict.held import Coupling, RacketModes, fft_grid, held_strokes
@@ -246,7 +247,10 @@ def fit_player(sessions, *, start: PlayerParameters | None = None, signals=SIGNA
         data = [_Decimated.of(s, rate_hz) for s in work]
         if progress:
             progress(f"fitting the player, round {r + 1} of {rounds}")
-        with warnings.catch_warnings():
+        # one BLAS thread: the Jacobian's SVD at each step (tall: strokes x samples rows, 19
+        # columns) and the chain's small solves gain nothing from more, and with two threads
+        # the fit took 67 s of CPU for 43 s of wall time, 39 s of both with one
+        with warnings.catch_warnings(), threadpool_limits(1):
             warnings.simplefilter("ignore", RuntimeWarning)
             solution = scipy.optimize.least_squares(
                 residual, x, bounds=(lo, hi), x_scale=1.0, diff_step=1e-3,
