@@ -244,6 +244,30 @@ def _fold_fit(job: tuple) -> FoldFit:
     return fit_method(*job)
 
 
+def _method_fit(fitted: dict, fits_for: dict, method: str) -> FoldFit:
+    """The fold's fit that ``method`` is scored with (``handarm`` keeps the hand-arm models
+    of the convolution's fit, the others drop them)."""
+    fold_fit = fitted[fits_for[method]]
+    return fold_fit if method == "handarm" else replace(fold_fit, hand_arm=None)
+
+
+def _fold_scores(job: tuple) -> tuple:
+    """One fold's scores (a job ``(k, test, predictor, fitted, methods, fits_for,
+    ablation)``, ``k`` None for every stroke in sample): the ablation's (None without) and
+    each method's per-stroke frame."""
+    k, test, predictor, fitted, methods, fits_for, ablation = job
+    ablated = None
+    if k is not None and ablation and {"kawazoe", "convolution"} <= set(fitted):
+        ablated = ablation_scores(test, predictor, fitted, k)
+    frames = {}
+    for method in methods:
+        fold_fit = _method_fit(fitted, fits_for, method)
+        placed = fold_fit.place(test)
+        frames[method] = _scores(placed, predictions(placed, fold_fit.predictor,
+                                                     fold_fit.hand_arm))
+    return ablated, frames
+
+
 def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | None = None, *,
                    methods=METHODS, ablation: bool = True, progress: bool = False,
                    workers: int = 1) -> ValidationResult:
@@ -278,19 +302,17 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
               leave=False) as bar:
         fits = run_jobs(_fold_fit, jobs, workers=workers, done=lambda i, _: bar.update())
     fitted_in = {key: fit for key, fit in zip(keys, fits)}
-    for k in folds:
-        test = used if k is None else used.select(fold == k)
-        fitted = {name: fitted_in[(k, name)] for name in modal}
-        if k is not None and ablation and {"kawazoe", "convolution"} <= set(fitted):
-            ablated.append(ablation_scores(test, predictor, fitted, k))
-        for method in methods:
-            fold_fit = fitted[fits_for[method]]
-            if method != "handarm":
-                fold_fit = replace(fold_fit, hand_arm=None)
-            placed = fold_fit.place(test)
-            frame = _scores(placed, predictions(placed, fold_fit.predictor, fold_fit.hand_arm))
+    # each fold scored (the ablation's steps and the methods) in the workers too
+    score_jobs = [(k, used if k is None else used.select(fold == k), predictor,
+                   {name: fitted_in[(k, name)] for name in modal}, methods, fits_for,
+                   ablation) for k in folds]
+    for (k, _, _, fitted, *_), (ablated_k, frames) in zip(
+            score_jobs, run_jobs(_fold_scores, score_jobs, workers=workers)):
+        if ablated_k is not None:
+            ablated.append(ablated_k)
+        for method, frame in frames.items():
             if k is None:
-                full[method] = fold_fit
+                full[method] = _method_fit(fitted, fits_for, method)
                 in_sample[method] = summary(frame)
                 continue
             frame.insert(0, "method", method)
