@@ -12,26 +12,12 @@ import pytest
 from mcap.reader import make_reader
 
 import recordings
-import recordings.chunks as chunks_module
 from recordings.index import open_container
 from recordings.messages import Piece
 from recordings.reader import ChannelCache
 from recordings.testing import write_example, write_interleaved
 
 FS_HZ = 8192.0
-
-
-@pytest.fixture
-def count_decompressions(monkeypatch):
-    calls = []
-    real = chunks_module.decompress
-
-    def counting(*args, **kwargs):
-        calls.append(args[0])
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(chunks_module, "decompress", counting)
-    return calls
 
 
 def _foreign(path, compression, duration_s=3.0, **kwargs) -> dict:

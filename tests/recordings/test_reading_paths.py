@@ -14,24 +14,10 @@ import pytest
 from mcap.reader import make_reader
 
 import recordings
-import recordings.chunks as chunks_module
 from recordings._container import crc32
 from recordings.index import open_container
 from recordings.schema import EVENT_SCHEMAS
 from recordings.testing import write_example, write_interleaved
-
-
-@pytest.fixture
-def count_decompressions(monkeypatch):
-    calls = []
-    real = chunks_module.decompress
-
-    def counting(*args, **kwargs):
-        calls.append(args[0])
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(chunks_module, "decompress", counting)
-    return calls
 
 
 @pytest.mark.parametrize("compression", ["lz4", "zstd", "none"])

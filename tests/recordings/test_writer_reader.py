@@ -13,7 +13,6 @@ from mcap.reader import make_reader
 from mcap.writer import Writer as McapWriter
 
 import recordings
-import recordings.chunks as chunks_module
 from recordings.index import open_container
 from recordings.layout import read_layout
 from recordings.schema import (
@@ -145,7 +144,7 @@ def test_time_span_matches_the_slice(tmp_path, span):
                                   else np.empty(0, np.float32), x[keep])
 
 
-def test_span_decodes_only_the_chunks_it_needs(tmp_path, monkeypatch):
+def test_span_decodes_only_the_chunks_it_needs(tmp_path, count_decompressions):
     path = tmp_path / "ten.mcap"
     write_example(path, duration_s=10.0, fs_hz=4096.0, chunk_seconds=1.0)
     rec = recordings.read(path)
@@ -156,14 +155,7 @@ def test_span_decodes_only_the_chunks_it_needs(tmp_path, monkeypatch):
     # one channel per chunk: G's chunks hold nothing else
     assert all(list(c.mi_offsets) == [g_id] for c in g_chunks)
     assert len(g_chunks) >= 9 and len(con.chunks) >= 3 * len(g_chunks)
-    calls = []
-    real = chunks_module.decompress
-
-    def counting(*args, **kwargs):
-        calls.append(args[0])
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(chunks_module, "decompress", counting)
+    calls = count_decompressions
     t_s, _ = rec.samples("G", 4.2, 4.6)
     np.testing.assert_allclose([t_s[0], t_s[-1]], [4.2, 4.6 - 1 / 4096], atol=1 / 4096)
     assert len(calls) <= 2, f"{len(calls)} of {len(g_chunks)} chunks decompressed for 0.4 s"
