@@ -147,7 +147,10 @@ def _pipeline_options() -> list[argparse.ArgumentParser]:
                                 "scores handarm, the convolution fit with its hand-arm models, "
                                 "and the verdict names the method that validates best)"),
             options.arm_mass(), options.fit_switches(), speed, options.bootstrap(),
-            options.jobs(), options.progress()]
+            options.jobs("parallel processes: the rackets, or one racket's validation folds "
+                         "(default: one a racket, at most one a core; a single racket's folds "
+                         "one a core)"),
+            options.progress()]
 
 
 def _parser() -> argparse.ArgumentParser:
