@@ -32,6 +32,7 @@ until their owners broke them; all are gone, and so are the marks.
 from __future__ import annotations
 
 import ast
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -118,7 +119,8 @@ def imports_of(module: str, path: Path, modules: dict[str, Path]) -> list[Edge]:
     return edges
 
 
-def import_graph() -> list[Edge]:
+@functools.cache  # the sources do not change during a run: parsed once, not once a test
+def import_graph() -> tuple[Edge, ...]:
     """Every import between modules of the layers, plus each facade's hold on its modules."""
     modules = module_files()
     edges = [e for m, p in modules.items() for e in imports_of(m, p, modules)]
@@ -126,7 +128,7 @@ def import_graph() -> list[Edge]:
                if modules[e.source].name == "__init__.py" and e.target.startswith(e.source + ".")}
     holds = [Edge(m.rpartition(".")[0], m, p, 0, "") for m, p in modules.items()
              if m.rpartition(".")[0] in facades]
-    return edges + holds
+    return tuple(edges + holds)
 
 
 def layer_of(module: str) -> str:
