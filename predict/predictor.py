@@ -107,10 +107,12 @@ def scaled_model(model: ModalModel, frequency_scale: float) -> ModalModel:
 
 
 class _FaceCache:
-    """The model's face interpolation (``FaceModes``) per frequency scale.
+    """The model's face interpolation (``FaceModes``) and the model itself per frequency
+    scale, shared by a predictor and its copies with other knobs.
 
     Setting up the interpolation takes most of a second and depends on the frequencies only
-    through ``f_hz``, so a scaled entry is the base entry with its frequencies scaled."""
+    through ``f_hz``, so a scaled entry is the base entry with its frequencies scaled. A fit
+    asks for the same scaled model at every damping it tries: it is made once a scale."""
 
     _MAX_SCALES = 8
 
@@ -119,6 +121,16 @@ class _FaceCache:
         self.response = response
         self._base: FaceModes | None = None
         self._scaled: dict[float, FaceModes] = {}
+        self._models: dict[float, ModalModel] = {}
+
+    def model_at(self, frequency_scale: float) -> ModalModel:
+        """``scaled_model(model, frequency_scale)``, kept for the last few scales."""
+        key = float(frequency_scale)
+        if key not in self._models:
+            if len(self._models) >= self._MAX_SCALES:
+                self._models.pop(next(iter(self._models)))
+            self._models[key] = scaled_model(self.model, key)
+        return self._models[key]
 
     def base(self) -> FaceModes:
         if self._base is None:
@@ -219,7 +231,7 @@ class Predictor:
     @property
     def held_model(self) -> ModalModel:
         """The modal model with the frequency scale applied (the racket as held)."""
-        return scaled_model(self.model, self.knobs.frequency_scale)
+        return self._faces.model_at(self.knobs.frequency_scale)
 
     @property
     def modal_method(self) -> str:
