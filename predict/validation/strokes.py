@@ -19,6 +19,7 @@ the DAQ's band limit is far above the modes of interest).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
 
@@ -101,7 +102,7 @@ def onset_view(g: np.ndarray, quiet: np.ndarray, fs_hz: float) -> np.ndarray:
     that ringing stands above the noise and the AIC picker took it for the onset (a racket
     with a grip noise of 2e-5 of its peak was picked 0.12 ms early in the median, 0.65 ms
     for one stroke in 20). A causal filter cannot move energy earlier; its delay, the same
-    for every stroke, is ``ONSET_VIEW_DELAY_SAMPLES`` and the picker takes it off.
+    for every stroke, is ``onset_view_delay_samples()`` and the picker takes it off.
     """
     from scipy.signal import butter, sosfilt
 
@@ -110,19 +111,16 @@ def onset_view(g: np.ndarray, quiet: np.ndarray, fs_hz: float) -> np.ndarray:
     return sosfilt(sos, g - level)
 
 
-def _view_delay_samples() -> float:
-    """The low-frequency group delay of ``onset_view``'s filter, in samples (the same at every
-    sampling rate: the corner is a fixed fraction of it). A rise that is slow beside the
-    filter comes out of it this much later."""
+@functools.cache  # scipy.signal takes half a second to import: not at this module's import
+def onset_view_delay_samples() -> float:
+    """``onset_view``'s delay at low frequency, in samples (0.95 for the 4th-order
+    Butterworth at 0.3 fs, the bilinear transform's prewarped corner; the same at every
+    sampling rate, the corner being a fixed fraction of it): a rise that is slow beside the
+    filter comes out of it this much later, and it is taken off the onset picked on the view."""
     from scipy.signal import butter, group_delay
 
     b, a = butter(4, ONSET_LOWPASS_FS, fs=1.0)
     return float(group_delay((b, a), w=[1e-4], fs=2 * np.pi)[1][0])
-
-
-#: ``onset_view``'s delay at low frequency (samples; 0.95 for the 4th-order Butterworth at
-#: 0.3 fs, the bilinear transform's prewarped corner): taken off the onset picked on the view
-ONSET_VIEW_DELAY_SAMPLES = _view_delay_samples()
 
 
 @dataclass(frozen=True)
@@ -366,7 +364,7 @@ def _impact_in_grip(g: np.ndarray, raw_t_s: np.ndarray, t_s: np.ndarray, fs_hz: 
         cross = np.nonzero(seg & (np.abs(quiet) >= 0.5 * lp_peak) & (raw_t_s >= -search_s))[0]
         end = int(cross[0]) + 1 if cross.size else int(np.sum(seg))
         shift_s = (float(raw_t_s[aic_onset(quiet[:max(end, 8)])])
-                   - ONSET_VIEW_DELAY_SAMPLES / fs_hz)
+                   - onset_view_delay_samples() / fs_hz)
     second = _double_impact_in_signal(np.interp(shift_s + t_s[t_s >= 0], raw_t_s, g), fs_hz,
                                       guard_s=contact_guard_s)
     if second is not None:
