@@ -179,14 +179,20 @@ def pole_responses(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: float) -> np.n
     dt = 1.0 / float(fs_hz)
     out = np.empty((u.shape[0], poles_rad_s.size) + u.shape[1:], complex)
     for k, p in enumerate(np.asarray(poles_rad_s, complex)):
-        e = np.exp(p * dt)
-        i0 = (e - 1.0) / p
-        i1 = (e - 1.0 - p * dt) / (p * p)
-        c1 = i1 / dt
-        c0 = i0 - c1
+        e, _, _, c0, c1 = _hold_coefficients(p, dt)
         # z[n] = e z[n-1] + c1 u[n] + c0 u[n-1]: one first-order recursion (scipy's lfilter)
         out[:, k] = lfilter([c1, c0], [1.0, -e], u, axis=-1)
     return out
+
+
+def _hold_coefficients(p: complex, dt: float) -> tuple:
+    """The first-order-hold recursion's coefficients of pole ``p`` at step ``dt`` (module
+    notes): e = e^{p dt}, I0, I1, c0 = I0 - c1 and c1 = I1 / dt."""
+    e = np.exp(p * dt)
+    i0 = (e - 1.0) / p
+    i1 = (e - 1.0 - p * dt) / (p * p)
+    c1 = i1 / dt
+    return e, i0, i1, i0 - c1, c1
 
 
 def pole_response_derivatives(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: float,
@@ -198,10 +204,8 @@ def pole_response_derivatives(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: flo
     dt = 1.0 / float(fs_hz)
     out = np.empty_like(responses)
     for k, p in enumerate(np.asarray(poles_rad_s, complex)):
-        e = np.exp(p * dt)
+        e, i0, i1, _, _ = _hold_coefficients(p, dt)
         de = dt * e
-        i0 = (e - 1.0) / p
-        i1 = (e - 1.0 - p * dt) / (p * p)
         di0 = (de - i0) / p
         di1 = (de - dt) / (p * p) - 2.0 * i1 / p
         dc1 = di1 / dt
