@@ -157,6 +157,52 @@ def summary(scores: pd.DataFrame) -> dict:
 
 
 @dataclass(frozen=True, eq=False)
+class HeldOutWaves:
+    """The held-out windows of one method: each used stroke as its fold's fit placed it
+    (``strokes``: the stroke labels, in the order of the rows), measured and predicted by the
+    fit that never saw it; ``measured`` and ``predicted`` map a signal to an array (strokes,
+    samples) on ``t_s`` (s, from the window's cut), ``t_cut_s`` the cut of each stroke on the
+    recording's clock (methods' folds place a stroke a fraction of a millisecond apart). What
+    the report draws of the validated method; not written to VALIDATION.json."""
+
+    strokes: tuple
+    t_s: np.ndarray
+    t_cut_s: np.ndarray
+    measured: dict
+    predicted: dict
+
+    def of(self, stroke) -> tuple[float, dict, dict] | None:
+        """``(t_cut_s, measured, predicted)`` of one stroke, signal -> 1-D window; None if the
+        stroke was not held out."""
+        if stroke not in self.strokes:
+            return None
+        i = self.strokes.index(stroke)
+        return (float(self.t_cut_s[i]), {k: v[i] for k, v in self.measured.items()},
+                {k: v[i] for k, v in self.predicted.items()})
+
+    @staticmethod
+    def joined(parts) -> HeldOutWaves | None:
+        """The folds' waves of one method as one (the strokes in the folds' order)."""
+        parts = [p for p in parts if p is not None]
+        if not parts:
+            return None
+        signals = [k for k in parts[0].predicted if all(k in p.predicted for p in parts)]
+        return HeldOutWaves(
+            strokes=tuple(s for p in parts for s in p.strokes), t_s=parts[0].t_s,
+            t_cut_s=np.concatenate([p.t_cut_s for p in parts]),
+            measured={k: np.concatenate([p.measured[k] for p in parts]) for k in signals
+                      if all(k in p.measured for p in parts)},
+            predicted={k: np.concatenate([p.predicted[k] for p in parts]) for k in signals})
+
+
+def _waves(placed: StrokeSet, predicted: dict) -> HeldOutWaves:
+    measured = {k: np.asarray(v, float) for k, v in placed.signals.items() if k in predicted}
+    return HeldOutWaves(strokes=tuple(placed.table.index), t_s=np.asarray(placed.t_s, float),
+                        t_cut_s=placed.table["t_impact_s"].to_numpy(float), measured=measured,
+                        predicted={k: np.asarray(predicted[k], float) for k in measured})
+
+
+@dataclass(frozen=True, eq=False)
 class ValidationResult:
     """Held-out figures per method and signal, the floor, and the per-stroke table."""
 
@@ -171,6 +217,8 @@ class ValidationResult:
     default_method: str
     provenance: dict = field(default_factory=dict)
     ablation: list = field(default_factory=list)  # ``ablation_table`` rows
+    #: method -> its ``HeldOutWaves`` (every used stroke, held out); not in ``to_dict``
+    waves: dict = field(default_factory=dict, repr=False)
 
     def to_dict(self) -> dict:
         from recordings.files import jsonable
@@ -253,19 +301,21 @@ def _method_fit(fitted: dict, fits_for: dict, method: str) -> FoldFit:
 
 def _fold_scores(job: tuple) -> tuple:
     """One fold's scores (a job ``(k, test, predictor, fitted, methods, fits_for,
-    ablation)``, ``k`` None for every stroke in sample): the ablation's (None without) and
-    each method's per-stroke frame."""
+    ablation)``, ``k`` None for every stroke in sample): the ablation's (None without), each
+    method's per-stroke frame and, held out (``k`` given), each method's windows."""
     k, test, predictor, fitted, methods, fits_for, ablation = job
     ablated = None
     if k is not None and ablation and {"kawazoe", "convolution"} <= set(fitted):
         ablated = ablation_scores(test, predictor, fitted, k)
-    frames = {}
+    frames, waves = {}, {}
     for method in methods:
         fold_fit = _method_fit(fitted, fits_for, method)
         placed = fold_fit.place(test)
-        frames[method] = _scores(placed, predictions(placed, fold_fit.predictor,
-                                                     fold_fit.hand_arm))
-    return ablated, frames
+        predicted = predictions(placed, fold_fit.predictor, fold_fit.hand_arm)
+        frames[method] = _scores(placed, predicted)
+        if k is not None:
+            waves[method] = _waves(placed, predicted)
+    return ablated, frames, waves
 
 
 def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | None = None, *,
@@ -286,7 +336,7 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
                        f"folds{why}; each fold's fit needs at least 3 strokes of its own and "
                        f"{options.folds - 1} folds to learn from: use fewer folds")
     fold = fold_of(used.n_used, options.folds, options.seed)
-    held_out, in_sample, full, ablated = [], {}, {}, []
+    held_out, in_sample, full, ablated, waves = [], {}, {}, [], {}
     # ``handarm`` is the convolution fit with the hand-arm models on top: one fit serves both
     fits_for = {m: ("convolution" if m == "handarm" else m) for m in methods}
     modal = list(dict.fromkeys(fits_for.values()))
@@ -306,10 +356,12 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
     score_jobs = [(k, used if k is None else used.select(fold == k), predictor,
                    {name: fitted_in[(k, name)] for name in modal}, methods, fits_for,
                    ablation) for k in folds]
-    for (k, _, _, fitted, *_), (ablated_k, frames) in zip(
+    for (k, _, _, fitted, *_), (ablated_k, frames, fold_waves) in zip(
             score_jobs, run_jobs(_fold_scores, score_jobs, workers=workers)):
         if ablated_k is not None:
             ablated.append(ablated_k)
+        for method, part in fold_waves.items():
+            waves.setdefault(method, []).append(part)
         for method, frame in frames.items():
             if k is None:
                 full[method] = _method_fit(fitted, fits_for, method)
@@ -332,7 +384,8 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
                             folds=options.folds, n_strokes_used=used.n_used, methods=figures,
                             floor=floor, scores=scores, default_method=default,
                             ablation=ablation_table(pd.concat(ablated, ignore_index=True))
-                            if ablated else [])
+                            if ablated else [],
+                            waves={m: HeldOutWaves.joined(parts) for m, parts in waves.items()})
 
 
 def annotation_floor(strokes: StrokeSet, predictor, hand_arm, options: ValidationOptions, *,

@@ -99,3 +99,25 @@ def test_too_few_strokes_for_the_folds_is_refused(tsl_session, tsl_model):
         cross_validate(strokes, base, ValidationOptions(folds=8))
     with pytest.raises(FitError, match="folds must be an integer >= 2"):
         ValidationOptions(folds=1)
+
+
+def test_held_out_windows_give_back_the_held_out_scores(validation):
+    """Every used stroke's held-out window once per method, and the NRMSE recomputed from the
+    windows is the score the cross-validation reported (what the report draws is what the
+    verdict scored)."""
+    from predict.validation.compare import waveform_metrics
+
+    scores = validation.scores
+    assert set(validation.waves) == set(scores["method"]), validation.waves.keys()
+    for method, waves in validation.waves.items():
+        assert sorted(waves.strokes) == sorted(set(scores["stroke"])), method
+        assert len(set(waves.strokes)) == len(waves.strokes), method
+        for signal in waves.predicted:
+            m = waveform_metrics(waves.t_s, waves.measured[signal], waves.predicted[signal])
+            rows = scores[(scores["method"] == method) & (scores["signal"] == signal)]
+            expected = rows.set_index("stroke").loc[list(waves.strokes), "nrmse"].to_numpy()
+            np.testing.assert_allclose(m["nrmse"].to_numpy(), expected, rtol=1e-12,
+                                       err_msg=f"{method} {signal}")
+        t_cut, measured, predicted = waves.of(waves.strokes[0])
+        assert np.isfinite(t_cut) and set(measured) == set(predicted), (t_cut, measured.keys())
+    assert validation.waves["handarm"].of("no such stroke") is None
