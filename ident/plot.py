@@ -51,7 +51,13 @@ def plot_frf(result, response: str, point: str, ax=None):
                     label=f"model (correlation {frac:.4f})")
         for f in result.model.f_hz:
             ax.axvline(f, color="C0", lw=0.5, alpha=0.5)
-    ax.set_xlim(0, min(frfs.freq_hz[-1], 1.3 * result.band_hz[1]))
+    right = min(frfs.freq_hz[-1], 1.3 * result.band_hz[1])
+    ax.set_xlim(0, right)
+    # outside the fitted band the model is an extrapolation: shaded, so no one reads it as fit
+    lo, hi = (float(f) for f in result.band_hz)
+    ax.axvspan(0, lo, color="0.88", zorder=0, lw=0)
+    ax.axvspan(hi, max(right, hi), color="0.88", zorder=0, lw=0,
+               label=f"outside the fitted band ({lo:.0f} to {hi:.0f} Hz)")
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(f"|H| ({unit})")
     ax.set_title(f"FRF {response}/{point}")

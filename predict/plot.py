@@ -23,7 +23,8 @@ def _save(fig, path):
     if path is None:
         return
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
+        # tight: legends and colour bars outside the axes are kept
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
 
 
 def close(*figures) -> None:
@@ -98,7 +99,8 @@ G0 = 9.80665
 def _label(column: str) -> str:
     if column.endswith("_pp_m_s2"):
         return f"{column[:-len('_pp_m_s2')]} peak-to-peak (m/s$^2$)"
-    return column
+    return {"cor": "coefficient of restitution", "rebound_power": "rebound power"}.get(column,
+                                                                                      column)
 
 
 def _g_axis(ax) -> None:
@@ -130,31 +132,68 @@ def figure5(sweeps: dict[str, pd.DataFrame], *, path=None, column: str = "wrist_
     return fig
 
 
+#: the marks a face map can carry (``face_map``'s ``marks``)
+FACE_MARKS = ("feel", "node", "cop", "cor")
+
+
 def face_map(racket: Racket, sweep: pd.DataFrame, spots: SweetSpots | None = None, *,
-             path=None, column: str = "wrist_pp_m_s2"):
-    """Map of the wrist peak-to-peak over the face (a grid sweep at one speed), sweet spots
-    marked: feel (and its 20 % region), first-mode node, centre of percussion, largest COR."""
-    # constrained layout keeps the colour bar beside the face and the legend below both
-    fig, ax = plt.subplots(figsize=(5.2, 7.0), layout="constrained")
+             path=None, column: str = "wrist_pp_m_s2", strokes: pd.DataFrame | None = None,
+             marks=FACE_MARKS):
+    """Map of ``column`` (the wrist peak-to-peak by default) over the face from a grid sweep
+    at one speed, with the sweet spots of ``spots`` named in ``marks`` (``feel``: the least
+    wrist peak-to-peak and the region within 20 % of it, outlined; ``node``: the first mode's
+    node; ``cop``: the centre of percussion; ``cor``: the largest COR) and the impact points
+    of ``strokes`` (``x_mm``, ``y_mm``). The map covers the sweep's points only: the measured
+    area inside the face (the predictor answers nowhere else).
+
+    Layout: the colour bar is as tall as the face's axes and carries m/s^2 on its left and g
+    on its right, so the two scales' ticks never share a side; the legend sits under the
+    axes it explains.
+    """
+    from matplotlib import patheffects
+    from matplotlib.lines import Line2D
+
+    fig, ax = plt.subplots(figsize=(5.6, 7.0))
     values = sweep[column].to_numpy(float)
     art = ax.tricontourf(sweep["y_mm"], sweep["x_mm"], values, levels=20, cmap="viridis")
-    bar = fig.colorbar(art, ax=ax, shrink=0.8, label=_label(column))
-    if column.endswith("_m_s2"):
-        _g_axis(bar.ax)
     xo, yo = racket.face_outline_mm()
     ax.plot(yo, xo, color="k", lw=1)
-    if spots is not None:
-        best = sweep[column].min()
-        region = sweep[sweep[column] <= 1.2 * best]
-        ax.scatter(region["y_mm"], region["x_mm"], s=3, color="w", alpha=0.5,
-                   label="within 20 % of the best feel")
-        ax.plot(spots.feel_y_mm, spots.feel_x_mm, "w*", ms=14, mec="k", label="feel")
-        if np.isfinite(spots.node_x_mm):
-            ax.plot(0, spots.node_x_mm, "rs", ms=8, label="first-mode node")
-        ax.plot(0, spots.cop_x_mm, "c^", ms=8, mec="k", label="centre of percussion (grip)")
-        ax.plot(spots.max_cor_y_mm, spots.max_cor_x_mm, "mo", ms=8, mec="k", label="largest COR")
-        fig.legend(loc="outside lower center", fontsize=7, ncol=2)
     ax.set_aspect("equal")
+    # the bar is an inset of the (aspect-shrunk) axes box, so it is exactly as tall as the map
+    cax = ax.inset_axes([1.04, 0.0, 0.045, 1.0])
+    bar = fig.colorbar(art, cax=cax)
+    if column.endswith("_m_s2"):
+        cax.yaxis.set_ticks_position("left")
+        cax.yaxis.set_label_position("left")
+        bar.set_label(_label(column), labelpad=2)
+        _g_axis(cax)
+    else:
+        bar.set_label(_label(column))
+    handles = []
+    outline = [patheffects.withStroke(linewidth=3.2, foreground="k")]
+    if spots is not None and "feel" in marks:
+        best = float(np.nanmin(values))
+        # the 20 % region outlined (white over a black stroke shows on every colour)
+        ax.tricontour(sweep["y_mm"], sweep["x_mm"], values, levels=[1.2 * best], colors="w",
+                      linewidths=1.6, linestyles="--").set(path_effects=outline)
+        handles.append(Line2D([], [], color="w", lw=1.6, ls="--", path_effects=outline,
+                              label="within 20 % of the best feel"))
+        handles += ax.plot(spots.feel_y_mm, spots.feel_x_mm, "w*", ms=15, mec="k",
+                           label="best feel (least wrist peak-to-peak)")
+    if spots is not None and "node" in marks and np.isfinite(spots.node_x_mm):
+        handles += ax.plot(0, spots.node_x_mm, "rs", ms=8, mec="k", label="first-mode node")
+    if spots is not None and "cop" in marks:
+        handles += ax.plot(0, spots.cop_x_mm, "c^", ms=8, mec="k",
+                           label="centre of percussion (grip)")
+    if spots is not None and "cor" in marks:
+        handles += ax.plot(spots.max_cor_y_mm, spots.max_cor_x_mm, "mo", ms=8, mec="k",
+                           label="largest COR")
+    if strokes is not None and len(strokes):
+        handles += ax.plot(strokes["y_mm"], strokes["x_mm"], "o", mfc="k", mec="w", mew=0.5,
+                           ms=3.5, alpha=0.9, label="measured strokes")
+    if handles:
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2,
+                  fontsize=7, frameon=False)
     ax.set_xlabel("y across the face (mm)")
     ax.set_ylabel("x from the butt (mm)")
     speeds = sweep["speed_m_s"].unique()

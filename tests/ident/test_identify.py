@@ -144,3 +144,24 @@ def test_order_too_high_warns(hammer_recording):
 def test_not_a_source_is_an_error():
     with pytest.raises(IdentError, match="source must be a path"):
         identify(42)
+
+
+def test_the_frf_figure_marks_where_the_model_was_not_fitted(hammer_recording):
+    """The FRF overlay shades the frequencies outside the fitted band, and says the band."""
+    from matplotlib.patches import Rectangle
+
+    from ident import plot as ident_plot
+
+    path, _ = hammer_recording
+    result = identify_detailed(path)
+    fig = ident_plot.plot_frf(result, "G", "G")
+    ax = fig.axes[0]
+    lo, hi = (float(f) for f in result.band_hz)
+    shaded = sorted((p.get_x(), p.get_x() + p.get_width()) for p in ax.patches
+                    if isinstance(p, Rectangle))
+    assert shaded == [(0.0, lo), (hi, max(ax.get_xlim()[1], hi))], (shaded, lo, hi)
+    labels = ax.get_legend_handles_labels()[1]
+    assert f"outside the fitted band ({lo:.0f} to {hi:.0f} Hz)" in labels, labels
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
