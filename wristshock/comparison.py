@@ -168,7 +168,8 @@ def _face_claim(frac: float, words: str) -> str:
     return f"Higher {words} over the face: {verdict} (predicted from the identified models)."
 
 
-def _shock_claim(values: pd.Series, words: str) -> str:
+def _shock_claim(values: pd.Series, words: str, unit: str) -> str:
+    """The claim on one shock measure, each value with its ``unit``."""
     active = values[ACTIVE_RACKET]
     passive = values.drop(ACTIVE_RACKET)
     rank = int((values < active).sum()) + 1
@@ -176,16 +177,16 @@ def _shock_claim(values: pd.Series, words: str) -> str:
     ratio = active / passive.min()
     if abs(ratio - 1.0) <= TIE_TOLERANCE:
         return (f"IS-10 is on a par with the best passive racket on {words} "
-                f"({_fmt(active, 4)} against {_fmt(passive.min(), 4)}, "
+                f"({_fmt(active, 4)} against {_fmt(passive.min(), 4)} {unit}, "
                 f"ratio {ratio:.2f}, within {TIE_TOLERANCE:.0%}): consistent with the paper, "
                 "the active racket is not more effective against the wrist shock.")
     if rank == 1:
-        return (f"IS-10 has the least {words} ({_fmt(active, 4)} against the best passive "
-                f"racket's {_fmt(passive.min(), 4)}): on this measure these data do "
-                "not support 'not so effective on the shock'.")
-    return (f"IS-10 ranks {rank} of {len(values)} on {words} ({_fmt(active, 4)}; "
-            f"{best} has the least, {_fmt(values[best], 4)}; ratio to the best passive racket "
-            f"{ratio:.2f}): consistent with the paper, the active racket is not more "
+        return (f"IS-10 has the least {words} ({_fmt(active, 4)} {unit} against the best "
+                f"passive racket's {_fmt(passive.min(), 4)} {unit}): on this measure these data "
+                "do not support 'not so effective on the shock'.")
+    return (f"IS-10 ranks {rank} of {len(values)} on {words} ({_fmt(active, 4)} {unit}; "
+            f"{best} has the least, {_fmt(values[best], 4)} {unit}; ratio to the best passive "
+            f"racket {ratio:.2f}): consistent with the paper, the active racket is not more "
             "effective against the wrist shock.")
 
 
@@ -212,11 +213,12 @@ def conclusion_statements(rackets: Sequence[RacketData],
         if frac is not None:
             statements.append(_face_claim(frac, words))
     rows = table.set_index("racket")
-    for column, words in (("wrist_pp_m_s2_face_mean", "predicted wrist peak-to-peak over the face"),
-                          ("measured_wrist_pp_per_speed",
-                           "measured wrist peak-to-peak per unit speed")):
+    for column, words, unit in (
+            ("wrist_pp_m_s2_face_mean", "predicted wrist peak-to-peak over the face", "m/s^2"),
+            ("measured_wrist_pp_per_speed", "measured wrist peak-to-peak per unit speed",
+             "(m/s^2)/(m/s)")):
         if column in rows and np.isfinite(rows[column]).all():
-            statements.append(_shock_claim(rows[column], words))
+            statements.append(_shock_claim(rows[column], words, unit))
     poor = [r.racket for r in rackets if r.wrist_corr < POOR_CORRELATION]
     if poor:
         statements.append(

@@ -40,6 +40,17 @@ def new_figure(width_in: float = 7.5, height_in: float = 3.6, **subplots: Any):
     return fig, axes
 
 
+def readable_log_axis(ax: Any, which: str = "y") -> None:
+    """Label a log axis at 1, 2 and 5 of each decade as plain numbers: matplotlib labels only
+    the decades, so an axis spanning less than two of them shows one label or none."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    axis = ax.yaxis if which == "y" else ax.xaxis
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    axis.set_minor_formatter(NullFormatter())
+
+
 def block(fig: Any, caption: str) -> Figure:
     """A matplotlib figure rendered into a report block."""
     return Figure.from_matplotlib(fig, caption, dpi=DPI)
@@ -60,7 +71,9 @@ def ident_figures(ident_result) -> list[Figure]:
     for response, point in _frfs_to_show(ident_result):
         figures.append(block(ident_plot.plot_frf(ident_result, response, point), (
             f"{racket}: FRF {response}/{point}, measured (H1) against the identified model, "
-            "with the coherence (right axis).")))
+            "with the coherence (right axis); shaded: outside the band the model was fitted "
+            f"over ({ident_result.band_hz[0]:.0f} to {ident_result.band_hz[1]:.0f} Hz), "
+            "where the model's curve is an extrapolation.")))
     if model.n_modes:
         figures.append(mode_shapes(model, racket))
         figures.append(block(ident_plot.plot_mac(model), mac_caption(model, racket)))
@@ -98,12 +111,38 @@ def mac_caption(model, racket: str) -> str:
             "suggests.")
 
 
+#: a mode whose largest |phi| on the centreline is below this fraction of the largest of any
+#: mode there is "flat" on it (its node line is the long axis)
+FLAT_FRACTION = 0.05
+
+
+def flat_on_centreline(model) -> list[float]:
+    """The frequencies (Hz) of the modes that barely move on the centreline's points."""
+    shapes = model.mode_shapes(model.responses[0])
+    on_axis = [p for p in shapes.index if abs(float(model.points[p].get("y_mm", 0.0))) < 1e-6]
+    if len(on_axis) < 2:
+        return []
+    phi = np.abs(np.nan_to_num(shapes.loc[on_axis].to_numpy(float)))
+    largest = phi.max(axis=0)
+    return [float(model.f_hz[k]) for k in range(model.n_modes)
+            if largest[k] < FLAT_FRACTION * largest.max()]
+
+
 def mode_shapes(model, racket: str) -> Figure:
-    """The mass-normalised mode shapes along the centreline (``ident.plot``)."""
+    """The mass-normalised mode shapes along the centreline (``ident.plot``), the caption
+    naming the modes that are flat there and why."""
     from ident import plot as ident_plot
 
+    flat = flat_on_centreline(model)
+    why = "" if not flat else (
+        f" The modes at {', '.join(f'{f:.1f}' for f in flat)} Hz are flat lines here: they "
+        "barely move on the centreline (less than "
+        f"{FLAT_FRACTION:.0%} of the largest shape), as a torsion mode does, its node line being "
+        "the long axis; they show on the off-axis points (the FRFs across the face) and drive "
+        "off-axis impacts only.")
     return block(ident_plot.plot_mode_shapes(model), (
-        f"{racket}: mass-normalised mode shapes along the centreline, phi = A_Gj / sqrt(A_GG)."))
+        f"{racket}: mass-normalised mode shapes along the centreline, phi = A_Gj / sqrt(A_GG)."
+        + why))
 
 
 def _frfs_to_show(ident_result) -> list:
@@ -142,6 +181,8 @@ def fit_profile(r: RacketResult) -> Figure | None:
     axes[0].set_ylabel("sum of squared NRMSE")
     for ax in axes:
         ax.set_xlabel("damping multiplier")
+        readable_log_axis(ax, "x")
+        readable_log_axis(ax, "y")
     axes[0].legend(fontsize=8)
     return block(fig, (
         f"{r.racket}: the fit's cost over the strokes against the damping multiplier (grip: "
@@ -200,9 +241,55 @@ def stroke_waves(racket: str, w: StrokeWaves) -> Figure:
     return block(fig, (
         f"{racket}, {w.label}: {_fmt(w.speed_m_s)} m/s at x = {_fmt(w.x_mm, 4)} mm, "
         f"y = {_fmt(w.y_mm)} mm. Measured (black) against predicted grip and wrist "
-        "acceleration (first 30 ms; the metrics use the whole window), the analogue of the "
-        "paper's Figure 3. The vertical axes follow the measured signal and the fitted "
+        "acceleration (first 30 ms; the metrics use the whole window), the analogue of "
+        "Kawazoe's Fig. 3. The vertical axes follow the measured signal and the fitted "
         "predictions; a default prediction far off runs out of them."))
+
+
+def held_out_waves(racket: str, w: StrokeWaves, summary, paper_method: str) -> Figure | None:
+    """One stroke measured against the validated (default) method's held-out prediction, and
+    the paper's (``paper_method``), at the grip, the wrist and the elbow: the predictions of
+    the folds' fits that never saw the stroke, each window where its fold placed it.
+    ``summary``: the racket's ``ValidationSummary``; None when it holds no held-out windows of
+    the stroke."""
+    default = summary.default_method
+    waves = summary.waves.get(default)
+    drawn = waves.of(w.stroke) if waves is not None and w.stroke is not None else None
+    if drawn is None:
+        return None
+    t_cut, measured, predicted = drawn
+    signals = [s for s in ("grip", "wrist", "elbow") if s in measured and s in predicted]
+    fig, axes = new_figure(7.5, 1.9 * len(signals) + 0.6, nrows=len(signals), sharex=True,
+                           squeeze=False)
+    axes = axes[:, 0]
+    t_ms = waves.t_s * 1e3
+    paper = summary.waves.get(paper_method) if default != paper_method else None
+    paper_drawn = paper.of(w.stroke) if paper is not None else None
+    for ax, signal in zip(axes, signals):
+        ax.plot(t_ms, measured[signal], color="k", lw=1.3, label="measured")
+        ax.plot(t_ms, predicted[signal], color="C0", lw=1.1,
+                label=f"{default} (validated), held out")
+        if paper_drawn is not None and signal in paper_drawn[2]:
+            # the paper's fold placed the stroke a little apart: on this window's clock
+            shift_ms = (paper_drawn[0] - t_cut) * 1e3
+            ax.plot(t_ms + shift_ms, paper_drawn[2][signal], "--", color="C3", lw=0.9,
+                    label=f"{paper_method} (the paper's), held out")
+        limit = 1.25 * float(np.nanmax(np.abs(np.r_[measured[signal], predicted[signal]])))
+        if np.isfinite(limit) and limit > 0:
+            ax.set_ylim(-limit, limit)
+        ax.set_ylabel(f"{signal} (m/s^2)")
+        ax.axhline(0, color="0.7", lw=0.6)
+    axes[0].legend(fontsize=7, ncol=3, loc="upper right")
+    axes[-1].set_xlim(t_ms[0], min(t_ms[-1], WAVEFORM_WINDOW_S * 1e3))
+    axes[-1].set_xlabel("time from the window's cut at the grip's onset (ms)")
+    return block(fig, (
+        f"{racket}, {w.label}: {_fmt(w.speed_m_s)} m/s at x = {_fmt(w.x_mm, 4)} mm, "
+        f"y = {_fmt(w.y_mm)} mm. Measured (black) against the validated method {default}, "
+        "predicted by the fit of the folds that did not hold this stroke (held out, as the "
+        f"verdict scores it), and the paper's method {paper_method} held out the same way "
+        "(dashed; it predicts no elbow); the analogue of Kawazoe's Fig. 3 with the elbow. "
+        "First 30 ms; the metrics use the whole window. The vertical axes follow the measured "
+        "signal and the validated prediction; a prediction far off runs out of them."))
 
 
 def metrics_over_face(results: Sequence[RacketResult]) -> Figure | None:
@@ -253,7 +340,7 @@ def figure4(r: RacketResult) -> Figure | None:
         how = f"{p.method} method, fitted multipliers, no wrist gain"
     return block(fig, (
         f"{r.racket}: predicted wrist acceleration for impacts along the long axis at "
-        f"{speed:g} m/s ({how}), the analogue of the paper's Figure 4."))
+        f"{speed:g} m/s ({how}), the analogue of Kawazoe's Fig. 4."))
 
 
 def axis_profile(r: RacketResult) -> Figure | None:
@@ -289,11 +376,12 @@ def axis_profile(r: RacketResult) -> Figure | None:
     ax.set_xlabel("impact location x from the butt (mm)")
     ax.set_ylabel("wrist peak-to-peak (m/s^2)")
     ax.set_yscale("log")
+    readable_log_axis(ax)
     ax.legend(fontsize=7)
     return block(fig, (
         f"{r.racket}: wrist peak-to-peak against impact location, predicted along the long "
-        f"axis at {p.speed_m_s:g} m/s with each method's fitted multipliers (the analogue of the "
-        "paper's Figure 5; with a fit, the wrist's fitted transmission phase is applied to its "
+        f"axis at {p.speed_m_s:g} m/s with each method's fitted multipliers (the analogue of "
+        "Kawazoe's Fig. 5; with a fit, the wrist's fitted transmission phase is applied to its "
         "first-mode band; dotted: times the fitted wrist gain), with the measured strokes near "
         "the axis drawn on it (colour: their speed, which differs from the curve's; hollow: the "
         "prediction with gain for each of those strokes at its own speed and place). Log scale; "
@@ -312,25 +400,24 @@ def face_maps(r: RacketResult) -> list[Figure]:
     from predict import plot as predict_plot
 
     speed = sw["speed_m_s"].iloc[0] if "speed_m_s" in sw.columns else float("nan")
+    strokes = (r.strokes if r.strokes is not None and {"x_mm", "y_mm"} <= set(r.strokes.columns)
+               else None)
+    how = r.sweep_method or "the fitted multipliers"
     out = []
     for column, words in _FACE_MAPS:
         if column not in sw:
             continue
-        # The sweet spots (and predict.plot's "within 20 % of the best feel" region) belong on
-        # the wrist map; the COR map marks only its own best point.
-        spots = r.spots if column == "wrist_pp_m_s2" else None
-        fig = predict_plot.face_map(r.racket_spec, sw, spots, column=column)
-        ax = fig.axes[0]
-        if spots is None and r.spots is not None:
-            ax.plot(r.spots.max_cor_y_mm, r.spots.max_cor_x_mm, "mo", ms=8, mec="k",
-                    label="largest COR")
-        if r.strokes is not None and {"x_mm", "y_mm"} <= set(r.strokes.columns):
-            ax.plot(r.strokes["y_mm"], r.strokes["x_mm"], "o", mfc="k", mec="w", mew=0.4,
-                    ms=3.5, alpha=0.9, label="measured strokes")
-        how = r.sweep_method or "the fitted multipliers"
+        # the sweet spots belong on the wrist map; the COR map marks only its own best point
+        marks = predict_plot.FACE_MARKS if column == "wrist_pp_m_s2" else ("cor",)
+        fig = predict_plot.face_map(r.racket_spec, sw, r.spots, column=column, strokes=strokes,
+                                    marks=marks)
         out.append(block(fig, (
             f"{r.racket}: {words} over the face swept at {_fmt(speed)} m/s by the method "
-            f"{how}; the sweet spots marked; black dots: where the measured strokes hit.")))
+            f"{how}; the sweet spots marked; black dots: where the measured strokes hit. The "
+            "map covers the measured area inside the face (the ellipse) only: an impact's "
+            "modal constants are interpolated between the hammer test's measured points, and "
+            "beyond the outermost of them the predictor would extrapolate, so it does not "
+            "answer there.")))
     return out
 
 
@@ -351,12 +438,24 @@ def rackets_along_axis(rackets: Sequence[comparison.RacketData]) -> Figure | Non
         for r in usable:
             ax.plot(dx, comparison.centreline(r.sweep, r.face_centre_mm, q, dx),
                     color=RACKET_COLOURS.get(r.racket), label=r.racket)
-        ax.set_title(q, fontsize=9)
+        title, unit = _ALONG_AXIS[q]
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel(unit)
         ax.set_xlabel("x from face centre (mm)")
     axes[0][0].legend(fontsize=8)
-    return block(fig, "The three rackets along the long axis of the face (y = 0), from the sweeps.")
+    return block(fig, (
+        "The rackets along the long axis of the face (y = 0), from the sweeps: the coefficient "
+        "of restitution (ball and racket), the rebound power (the ball's rebound speed over its "
+        "incident speed, the racket at rest) and the predicted wrist peak-to-peak."))
+
+
+#: the along-axis panels: title and axis label (a ratio has no unit)
+_ALONG_AXIS = {"cor": ("coefficient of restitution", "COR (ratio)"),
+               "rebound_power": ("rebound power", "rebound / incident speed"),
+               "wrist_pp_m_s2": ("wrist peak-to-peak", "wrist peak-to-peak (m/s^2)")}
 
 
 __all__ = ["METHOD_STYLES", "RACKET_COLOURS", "axis_profile", "block", "face_maps", "figure4",
-           "fit_profile", "ident_figures", "metrics_over_face", "mode_shapes", "new_figure",
-           "nrmse_boxes", "rackets_along_axis", "stroke_waves"]
+           "fit_profile", "flat_on_centreline", "held_out_waves", "ident_figures",
+           "metrics_over_face", "mode_shapes", "new_figure", "nrmse_boxes",
+           "rackets_along_axis", "readable_log_axis", "stroke_waves"]

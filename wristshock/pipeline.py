@@ -553,9 +553,10 @@ def _validate(stroke_set: StrokeSet, fits: dict, racket, model, sweep: pd.DataFr
                                      sweep["y_mm"].to_numpy(float),
                                      sweep["speed_m_s"].to_numpy(float)).items():
             validated[f"{signal}_pp_m_s2"] = values
+    waves = {m: result.waves[m] for m in drawn if result is not None and m in result.waves}
     summary = ValidationSummary(data=data, strokes=scores,
                                 axis=AxisPeaks(speed_m_s=speed, x_mm=x_mm, pp=pp),
-                                sweep=validated, source=str(given or source))
+                                sweep=validated, source=str(given or source), waves=waves)
     return result, summary, view
 
 

@@ -178,8 +178,14 @@ class Code:
     caption: str = ""
 
 
-Block = Heading | Paragraph | Table | Figure | Code
-_BLOCK_TYPES = (Heading, Paragraph, Table, Figure, Code)
+@dataclass(frozen=True)
+class Contents:
+    """Where the table of contents goes (after the blocks a reader must see first, such as
+    the verdict at a glance); without one, it follows the title."""
+
+
+Block = Heading | Paragraph | Table | Figure | Code | Contents
+_BLOCK_TYPES = (Heading, Paragraph, Table, Figure, Code, Contents)
 
 
 @dataclass(frozen=True)
@@ -194,7 +200,8 @@ class Report:
         for i, block in enumerate(self.blocks):
             if not isinstance(block, _BLOCK_TYPES):
                 raise ReportError(
-                    f"report block {i} must be one of Heading, Paragraph, Table, Figure, Code; "
+                    f"report block {i} must be one of Heading, Paragraph, Table, Figure, Code, "
+                    "Contents; "
                     f"got {type(block).__name__}"
                 )
 
@@ -222,13 +229,12 @@ h1{font-size:1.9rem;margin:.2rem 0}h2{border-bottom:2px solid #d0d7de;padding-bo
 margin-top:2.4rem}h3{margin-top:1.8rem}h4{margin-top:1.2rem}
 .subtitle{color:#57606a;margin:0 0 1rem}
 nav.toc{background:#f6f8fa;border:1px solid #d0d7de;border-radius:6px;padding:.6rem 1.2rem;
-margin:1rem 0}nav.toc ul{margin:.2rem 0;padding-left:1.2rem}nav.toc li.l3{margin-left:1.2rem;
-font-size:.92em}
+margin:1rem 0}nav.toc ul{margin:.2rem 0;padding-left:1.2rem}nav.toc .l3{font-size:.92em}
 table{border-collapse:collapse;margin:.5rem 0 .2rem;font-size:.86rem;font-variant-numeric:
 tabular-nums}th,td{border:1px solid #d0d7de;padding:.2rem .5rem;text-align:left}
 th{background:#f6f8fa}.num{text-align:right}
 .tablewrap{overflow-x:auto;max-width:100%}td{max-width:30rem;min-width:2.5rem}
-td:not(.num){overflow-wrap:anywhere}
+td.num,.nw{white-space:nowrap}
 figure{margin:1rem 0}figure img,figure svg{max-width:100%;height:auto}
 figcaption,.caption{color:#57606a;font-size:.88rem;margin-top:.2rem}
 pre{background:#f6f8fa;border:1px solid #d0d7de;border-radius:6px;padding:.6rem;
@@ -301,7 +307,7 @@ def _render_table(block: Table) -> str:
     rows = []
     for values in frame.itertuples(index=False, name=None):
         cells = "".join(
-            f'<td{" class=num" if n else ""}>{html.escape(_format_cell(v, d))}</td>'
+            f'<td{" class=num" if n else ""}>{_cell_text(_format_cell(v, d))}</td>'
             for v, n, d in zip(values, numeric, digits))
         rows.append(f"<tr>{cells}</tr>")
     caption = f'<div class="caption">{html.escape(block.caption)}</div>' if block.caption else ""
@@ -309,10 +315,64 @@ def _render_table(block: Table) -> str:
             f'<tbody>{"".join(rows)}</tbody></table></div>{caption}')
 
 
+#: column-name words that read differently in a header (the rest are kept as they are)
+_WORDS = {"f": "f", "zeta": "\u03b6", "pp": "peak-to-peak", "ci95": "95 %", "lo": "low",
+          "hi": "high", "nrmse": "NRMSE", "cor": "COR", "corr": "correlation", "err": "error",
+          "pred": "predicted", "mpc": "MPC", "paper": "Kawazoe's", "alpha": "\u03b1",
+          "hh": "hand-held", "fs": "sampling rate", "n": "number of", "pct": "%",
+          "centre": "at the centre", "mean": "mean"}
+#: unit suffixes of the project's names (``_m_s2``: m/s^2), the longest first
+_UNITS = (("_m_s2", "m/s\u00b2"), ("_m_s", "m/s"), ("_kg_m2", "kg m\u00b2"), ("_per_kg", "1/kg"),
+          ("_hz", "Hz"), ("_mm", "mm"), ("_ms", "ms"), ("_kg", "kg"), ("_deg", "\u00b0"),
+          ("_n", "N"), ("_g", "g"), ("_s", "s"))
+
+
+def column_words(column: Any) -> str:
+    """A column's name as a header in words with its unit: ``f_ci95_lo_hz`` -> ``f 95 % low
+    (Hz)``, ``wrist_pp_m_s2_face_mean`` -> ``wrist peak-to-peak mean over the face (m/s^2)``,
+    ``zeta1`` -> ``zeta1`` in Greek. A name that already has a space (``hits (rejected)``) is
+    taken as words and kept."""
+    name = str(column)
+    if " " in name or "_" not in name and name not in _WORDS and name[:-1] not in _WORDS:
+        return name
+    unit = ""
+    for suffix, words in _UNITS:
+        # a unit is a suffix, or sits before a trailing qualifier (``_m_s2_face_mean``)
+        at = name.find(suffix + "_") if suffix + "_" in name else (
+            len(name) - len(suffix) if name.endswith(suffix) else -1)
+        if at > 0:
+            unit, name = words, name[:at] + name[at + len(suffix):]
+            break
+    tokens = []
+    for token in name.split("_"):
+        stem, digit = (token[:-1], token[-1]) if token[-1:].isdigit() and token[:-1] in _WORDS \
+            else (token, "")
+        tokens.append(_WORDS.get(stem, stem) + digit)
+    text = " ".join(t for t in tokens if t).replace("face mean", "mean over the face")
+    return f"{text} ({unit})" if unit else text
+
+
 def _header_text(column: Any) -> str:
-    """A column name, escaped, that may break after its underscores (``f_ci95_lo_hz``): a
-    wide table then narrows its headers to its numbers' width before it has to scroll."""
-    return html.escape(str(column)).replace("_", "_<wbr>")
+    """A column's header in words (:func:`column_words`), escaped."""
+    return html.escape(column_words(column))
+
+
+#: a hyphen that is not between two letters (``IS-10``, ``2025-12-06``, ``--kind``, ``-1.5``)
+_NUMBER_HYPHEN = re.compile(r"-(?![A-Za-z])|(?<![A-Za-z])-")
+
+
+def _cell_text(text: str) -> str:
+    """A text cell, escaped, that may break at spaces, after the underscores and commas of a
+    code name (``grip_pitch_c_n_m_s_rad``, ``low_force,not_decayed``) and at the hyphens of
+    words (``peak-to-peak``), nowhere else: a token with another hyphen (a racket's name,
+    a date, an option, a negative number) is kept whole."""
+    out = []
+    for token in re.split(r"(\s+)", text):
+        if _NUMBER_HYPHEN.search(token):
+            out.append(f'<span class="nw">{html.escape(token)}</span>')
+        else:
+            out.append(html.escape(token).replace("_", "_<wbr>").replace(",", ",<wbr>"))
+    return "".join(out)
 
 
 def _render_paragraph(block: Paragraph) -> str:
@@ -343,9 +403,10 @@ def render_html(report: Report, *, generated: str | None = None) -> str:
         raise ReportError(f"render_html needs a Report, got {type(report).__name__}")
     generated = generated or _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
     body: list[str] = []
-    toc: list[str] = []
+    toc: list[tuple[str, list[str]]] = []  # a level-2 entry and its level-3 entries
     used_anchors: set[str] = set()
     figure_number = 0
+    contents_at = 0  # where in ``body`` the contents go: after the title unless placed
     for block in report.blocks:
         if isinstance(block, Heading):
             anchor = block.anchor or _slug(block.text)
@@ -355,9 +416,11 @@ def render_html(report: Report, *, generated: str | None = None) -> str:
             used_anchors.add(anchor)
             body.append(f'<h{block.level} id="{html.escape(anchor)}">{html.escape(block.text)}'
                         f"</h{block.level}>")
-            if block.level in (2, 3):
-                toc.append(f'<li class="l{block.level}"><a href="#{html.escape(anchor)}">'
-                           f"{html.escape(block.text)}</a></li>")
+            link = f'<a href="#{html.escape(anchor)}">{html.escape(block.text)}</a>'
+            if block.level == 2 or block.level == 3 and not toc:
+                toc.append((link, []))
+            elif block.level == 3:
+                toc[-1][1].append(link)
         elif isinstance(block, Paragraph):
             body.append(_render_paragraph(block))
         elif isinstance(block, Table):
@@ -368,7 +431,14 @@ def render_html(report: Report, *, generated: str | None = None) -> str:
         elif isinstance(block, Code):
             caption = f'<div class="caption">{html.escape(block.caption)}</div>' if block.caption else ""
             body.append(f"<pre>{html.escape(block.text)}</pre>{caption}")
-    toc_html = f'<nav class="toc"><strong>Contents</strong><ul>{"".join(toc)}</ul></nav>' if toc else ""
+        elif isinstance(block, Contents):
+            contents_at = len(body)
+    # the level-3 entries run on after their section's, so that the list stays short
+    entries = "".join(f'<li>{link}{": " if subs else ""}<span class="l3">{" · ".join(subs)}'
+                      "</span></li>" for link, subs in toc)
+    if toc:
+        body.insert(contents_at,
+                    f'<nav class="toc"><strong>Contents</strong><ul>{entries}</ul></nav>')
     subtitle = f'<p class="subtitle">{html.escape(report.subtitle)}</p>' if report.subtitle else ""
     title = html.escape(report.title)
     return (
@@ -380,7 +450,7 @@ def render_html(report: Report, *, generated: str | None = None) -> str:
         "img-src data:; style-src 'unsafe-inline'\">"
         f'<meta name="generator" content="wristshock {html.escape(__version__)}">'
         f"<title>{title}</title><style>{_CSS}</style></head>\n<body><main>"
-        f"<h1>{title}</h1>{subtitle}{toc_html}\n" + "\n".join(body) +
+        f"<h1>{title}</h1>{subtitle}\n" + "\n".join(body) +
         f"\n<footer>Written by wristshock {html.escape(__version__)} on {html.escape(generated)}. "
         "Self-contained: every figure is embedded; the page fetches nothing.</footer>"
         "</main></body></html>\n"
@@ -397,5 +467,6 @@ def write_html(report: Report, path: str | os.PathLike, *, generated: str | None
     return write_text_atomic(path, render_html(report, generated=generated))
 
 
-__all__ = ["Block", "Code", "Figure", "Heading", "Paragraph", "Report", "ReportError", "Table",
-           "format_number", "render_html", "separating_digits", "write_html"]
+__all__ = ["Block", "Code", "Contents", "Figure", "Heading", "Paragraph", "Report", "ReportError",
+           "Table", "column_words", "format_number", "render_html", "separating_digits",
+           "write_html"]

@@ -8,10 +8,10 @@ PlayerView` holds what the player predicts for it. :func:`players_section` lays 
 - the held-out table: per racket and method (``player``, the paper's ``kawazoe`` and the
   ``convolution`` at the default multipliers, and the per-session ``handarm`` of the racket's
   own K-fold, held out by stroke) the NRMSE of the grip, the wrist and the elbow and the
-  median wrist peak-to-peak ratio, each judged against :data:`TARGETS` (issue 20's);
+  median wrist peak-to-peak ratio, each judged against :data:`TARGETS`;
 - the ranking of the rackets by mean wrist peak-to-peak, measured against predicted;
 - the held racket's predicted modes (the coupling's) beside Kawazoe's multipliers 2.5 and 3.0;
-- the analogue of the paper's Figures 4 and 5 across rackets: the wrist peak-to-peak along
+- the analogue of Kawazoe's Figs. 4 and 5 across rackets: the wrist peak-to-peak along
   the long axis at the sweep's speed (30 m/s) for each racket by its player, beside its
   measured strokes at their own speeds, each with the player's prediction at its speed and
   place (a measured stroke is not scaled to 30 m/s: the contact law is nonlinear in speed,
@@ -34,7 +34,7 @@ from wristshock.report import Block, Figure, Heading, Paragraph, Table
 from wristshock.report import format_number as _fmt
 from wristshock.results import PlayerView, RacketResult
 
-#: issue 20's targets, held out by racket: NRMSE at most ``nrmse``, the median wrist
+#: the player's targets, held out by racket: NRMSE at most ``nrmse``, the median wrist
 #: peak-to-peak ratio within ``pp_ratio``
 TARGETS = {"grip": {"nrmse": 0.30}, "wrist": {"nrmse": 0.30, "pp_ratio": (0.85, 1.2)},
            "elbow": {"nrmse": 0.35}}
@@ -56,6 +56,21 @@ def _mark(value, verdict) -> str:
         return ""
     text = _fmt(float(value), 3)
     return text if verdict is None else f"{text} {'pass' if verdict else 'FAIL'}"
+
+
+def failures(figures) -> list[str]:
+    """``"grip NRMSE 0.316 (target <= 0.3)"`` for each of the player's figures (a racket's
+    ``PlayerView.figures["player"]``) that misses its :data:`TARGETS`."""
+    out = []
+    for signal, target in TARGETS.items():
+        value = (figures.get(signal) or {}).get("nrmse")
+        if value is not None and math.isfinite(value) and value > target["nrmse"]:
+            out.append(f"{signal} NRMSE {_fmt(value, 3)} (target <= {_fmt(target['nrmse'])})")
+    ratio = (figures.get("wrist") or {}).get("pp_ratio")
+    lo, hi = TARGETS["wrist"]["pp_ratio"]
+    if ratio is not None and math.isfinite(ratio) and not lo <= ratio <= hi:
+        out.append(f"wrist peak-to-peak ratio {_fmt(ratio, 3)} (target {_fmt(lo)} to {_fmt(hi)})")
+    return out
 
 
 def held_out_table(views: Sequence[PlayerView]) -> pd.DataFrame:
@@ -87,7 +102,7 @@ def held_out_table(views: Sequence[PlayerView]) -> pd.DataFrame:
 
 def targets_text() -> str:
     lo, hi = TARGETS["wrist"]["pp_ratio"]
-    return ("Targets (issue 20, each racket held out, judged for the player): grip NRMSE <= "
+    return ("Targets (each racket held out, judged for the player): grip NRMSE <= "
             f"{_fmt(TARGETS['grip']['nrmse'])}, wrist <= {_fmt(TARGETS['wrist']['nrmse'])}, "
             f"elbow <= {_fmt(TARGETS['elbow']['nrmse'])}, the median wrist peak-to-peak ratio "
             f"(predicted / measured) {_fmt(lo)} to {_fmt(hi)}, and the rackets ranked by mean "
@@ -189,7 +204,7 @@ def rackets_along_axis(views: Sequence[PlayerView]) -> Figure | None:
     racket's line from its face centre."""
     from matplotlib.ticker import FuncFormatter
 
-    from wristshock.figures import RACKET_COLOURS, block, new_figure
+    from wristshock.figures import RACKET_COLOURS, block, new_figure, readable_log_axis
 
     usable = [v for v in views if v.axis is not None and len(v.axis)]
     if not usable:
@@ -216,6 +231,7 @@ def rackets_along_axis(views: Sequence[PlayerView]) -> Figure | None:
         if centre:
             ax.axvline(centre, color="0.6", lw=0.8, ls=":")
         ax.set_yscale("log")
+        readable_log_axis(ax)
         ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
         ax.yaxis.set_minor_formatter(FuncFormatter(lambda value, _: ""))
         ax.set_title(f"{v.racket}: {v.label}", fontsize=8)
@@ -229,18 +245,19 @@ def rackets_along_axis(views: Sequence[PlayerView]) -> Figure | None:
             ax.plot(v.axis["x_mm"] - centre, v.axis["wrist_pp_m_s2"],
                     color=RACKET_COLOURS.get(v.racket), label=v.racket)
         ax.set_yscale("log")
+        readable_log_axis(ax)
         ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
         ax.yaxis.set_minor_formatter(FuncFormatter(lambda value, _: ""))
         ax.set_xlabel("x from the face centre (mm)")
         ax.set_ylabel("wrist p-p (m/s^2)")
         ax.set_title(f"the rackets along the long axis at {_fmt(speed)} m/s, each by its "
-                     "player (the paper's Figure 5)", fontsize=8)
+                     "player (Kawazoe's Fig. 5)", fontsize=8)
         ax.legend(fontsize=7)
     return block(fig, (
         f"Wrist peak-to-peak against impact location along the long axis (y = 0) at "
         f"{_fmt(speed)} m/s, each racket predicted by the player method (the player fitted on "
-        "the other rackets' strokes where the racket is held out), the analogue of the "
-        "paper's Figures 4 and 5 across rackets; dots: the racket's measured strokes at "
+        "the other rackets' strokes where the racket is held out), the analogue of "
+        "Kawazoe's Figs. 4 and 5 across rackets; dots: the racket's measured strokes at "
         "their own speeds (colour) and places, whatever their y, not scaled to the line's "
         "speed (the contact law is nonlinear in speed, so a stroke's peak-to-peak does not "
         "scale with it); rings: the player's prediction for each stroke at its own speed and "
@@ -278,12 +295,13 @@ def players_section(results: Sequence[RacketResult], run=None) -> list[Block]:
             "and the elbow, and the median wrist peak-to-peak ratio; the player's judged "
             "against the targets. Methods: " + "; ".join(f"{k}: {w}" for k, w in
                                                            METHODS.items()) + ".")))
-        for _, row in table[table["method"] == "player"].iterrows():
-            failed = [f"{k} {row[k].split()[0]}" for k in table.columns
-                      if k != "verdict" and isinstance(row[k], str) and row[k].endswith("FAIL")]
+        for v in views:
+            if "player" not in v.figures:
+                continue
+            failed = failures(v.figures["player"])
             blocks.append(Paragraph(
-                f"{row['racket']}, player: " + ("every target met." if not failed else
-                                                "fails " + ", ".join(failed) + "."),
+                f"{v.racket}, player: " + ("every target met." if not failed else
+                                           "fails " + "; ".join(failed) + "."),
                 "verdict" if not failed else "warning"))
     order = ranking(views, run)
     paragraph = ranking_paragraph(order)
@@ -318,5 +336,5 @@ def players_section(results: Sequence[RacketResult], run=None) -> list[Block]:
     return blocks
 
 
-__all__ = ["METHODS", "TARGETS", "hand_held_table", "held_out_table", "player_table",
+__all__ = ["METHODS", "TARGETS", "failures", "hand_held_table", "held_out_table", "player_table",
            "players_section", "rackets_along_axis", "ranking", "spots_table", "targets_text"]

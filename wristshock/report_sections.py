@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from wristshock import __version__, comparison, figures, report_validation
-from wristshock.report import Block, Code, Figure, Heading, Paragraph, Report, Table
+from wristshock.report import Block, Code, Contents, Figure, Heading, Paragraph, Report, Table
 from wristshock.report import format_number as _fmt
 from wristshock.report import separating_digits
 from wristshock.results import (
@@ -63,9 +63,17 @@ def _count_text(frame: pd.DataFrame | None) -> str:
 # ------------------------------------------------------------------------------ all rackets
 def summary_section(results: Sequence[RacketResult]) -> list[Block]:
     """One table: per racket what went in and the headline numbers."""
-    rows = []
+    rows, digits = [], {"f1_hz": 3, "zeta1": 2}
     for r in results:
         estimates = r.fit.estimates if r.fit is not None else {}
+        modes = r.model.modes if r.model.n_modes else None
+        for column, (est, lo, hi) in (("f1_hz", ("f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz")),
+                                      ("zeta1", ("zeta", "zeta_ci95_lo", "zeta_ci95_hi"))):
+            # the first mode's figures to the digits its interval supports, no more
+            if modes is not None and {est, lo, hi} <= set(modes.columns):
+                first = modes.iloc[0]
+                digits[column] = max(digits[column], separating_digits(
+                    first[est], first[lo], first[hi], minimum=digits[column]))
         rows.append({
             "racket": r.racket,
             "hits (rejected)": _count_text(r.hits),
@@ -85,7 +93,10 @@ def summary_section(results: Sequence[RacketResult]) -> list[Block]:
             "predicts each stroke; the hand-held and wrist damping multipliers are fitted to "
             "the measured strokes."
         ),
-        Table(pd.DataFrame(rows), caption="The rackets of this report.", significant=4),
+        Table(pd.DataFrame(rows), caption=(
+            "The rackets of this report: the first mode's frequency and damping ratio to the "
+            "digits their 95 % intervals tell apart (the intervals under 'Modal "
+            "identification')."), significant=3, digits=digits),
     ]
     infos = [info for r in results for info in r.recordings]
     if infos and all(info.synthetic for info in infos):
@@ -211,12 +222,15 @@ def provenance_section(results: Sequence[RacketResult], settings: Mapping, input
 
     blocks: list[Block] = [Heading("Provenance")]
     if inputs:
+        # as ``sha256sum`` prints them, so that ``sha256sum -c`` checks a copy of the inputs
+        checksums = "\n".join(f"{info.get('sha256')}  {name}" for name, info in inputs.items())
+        blocks.append(Code(checksums, caption="Input files and their SHA-256 checksums."))
         blocks.append(Table(pd.DataFrame(
-            [{"file": str(name), "bytes": info.get("bytes"), "sha256": info.get("sha256"),
+            [{"file": str(name), "bytes": info.get("bytes"),
               **({"generator": info["generator"]} if info.get("generator") else {})}
              for name, info in inputs.items()]), caption=(
-                "Input files, their SHA-256 checksums and, for synthetic data, the command "
-                "that made them.")))
+                "Input files, their sizes and, for synthetic data, the command that made "
+                "them.")))
     versions = {
         "wristshock": __version__, "python": platform.python_version(), "numpy": np.__version__,
         "scipy": scipy.__version__, "pandas": pd.__version__, "matplotlib": matplotlib.__version__,
@@ -385,11 +399,21 @@ def fit_section(r: RacketResult) -> list[Block]:
 
 
 def waveform_section(r: RacketResult) -> list[Block]:
-    """Measured against predicted grip and wrist waveforms for chosen strokes (Figure 3)."""
+    """Measured against predicted waveforms for chosen strokes (Kawazoe's Fig. 3): with a
+    held-out validation, the validated method's held-out prediction of the grip, the wrist and
+    the elbow beside the paper's; without, each method fitted on all the strokes (in sample)."""
     blocks: list[Block] = [Heading(f"{r.racket}: measured and predicted strokes", level=3)]
     if not r.waveforms:
         return blocks + [Paragraph("No strokes to show.", "note")]
-    return blocks + [figures.stroke_waves(r.racket, w) for w in r.waveforms]
+    held = [figures.held_out_waves(r.racket, w, r.validation, report_validation.PAPER_METHOD)
+            for w in r.waveforms] \
+        if r.validation is not None and r.validation.waves else []
+    if held and all(f is not None for f in held):
+        return blocks + held
+    return blocks + [Paragraph(
+        "No held-out prediction of these strokes: the methods drawn are fitted on all the "
+        "strokes, these included (in sample).", "note")] + [
+        figures.stroke_waves(r.racket, w) for w in r.waveforms]
 
 
 def along_face_section(r: RacketResult) -> list[Block]:
@@ -466,8 +490,12 @@ def build_report(results: Sequence[RacketResult], *, settings: Mapping, inputs: 
     report = Report(title, subtitle=f"Rackets: {names}. wristshock {__version__}.")
     from wristshock import report_players
 
+    from wristshock.report_glance import glance_section
+
     run = next((v for v in (runs or {}).values() if v is not None), None)
-    report = report.add(summary_section(results), report_validation.verdict_section(results),
+    # the verdict at a glance first, then the contents, then the sections
+    report = report.add(glance_section(results, run), Contents(), summary_section(results),
+                        report_validation.verdict_section(results),
                         report_players.players_section(results, run),
                         recordings_section(results))
     rendered = {r.racket: (sections or {}).get(r.racket) or racket_sections(r) for r in results}

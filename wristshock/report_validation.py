@@ -4,12 +4,12 @@
 :class:`wristshock.results.ValidationSummary`) into one row a racket, signal and method, with
 the held-out figures beside the in-sample NRMSE and the floor, and a pass or fail for each
 figure that has a target; :func:`verdict_statements` says in words what passes and where the
-model fails; :func:`measured_along_face` draws the analogue of the paper's Figure 5 with the
+model fails; :func:`measured_along_face` draws the analogue of Kawazoe's Fig. 5 with the
 measured strokes and their held-out predictions; :func:`validated_racket_data` gives the
 rackets' comparison the default (validated) method's sweep. :func:`verdict_section` lays them
 out as the report's first section after the summary.
 
-Targets (:data:`TARGETS`, issue 12's, held out, each racket):
+Targets (:data:`TARGETS`, the project's, held out by stroke, each racket):
 
 - NRMSE: grip <= 0.25 or within 0.05 above the floor (the annotation errors and the sensor
   noise set a floor no model can beat; a floor above the held-out NRMSE is no lower bound,
@@ -186,7 +186,7 @@ def thresholds_text() -> str:
         t = _target_text(signal)
         parts.append(f"{signal} NRMSE {t['nrmse']}")
     lo, hi = TARGETS["wrist"]["pp_ratio"]
-    return ("Targets (issue 12, held out, each racket): " + ", ".join(parts)
+    return ("Targets (held out by stroke, each racket): " + ", ".join(parts)
             + f"; peak-to-peak ratio (median predicted / measured) {_fmt(lo)} to {_fmt(hi)} and "
             f"its rank correlation over strokes >= {_fmt(TARGETS['wrist']['pp_spearman'])}, "
             "stated for the wrist and applied here to every signal. The correlation has no "
@@ -196,7 +196,7 @@ def thresholds_text() -> str:
 
 
 # ------------------------------------------------------------------------------ in words
-def _failures(rows: pd.DataFrame) -> list[str]:
+def failures(rows: pd.DataFrame) -> list[str]:
     """``"wrist NRMSE 0.94 (target <= 0.35)"`` for each failed figure of ``rows``."""
     out = []
     for _, r in rows.iterrows():
@@ -218,7 +218,7 @@ def verdict_statements(table: pd.DataFrame) -> list[tuple[str, str]]:
         if default_rows.empty:
             continue
         method = default_rows["method"].iloc[0]
-        failed = _failures(default_rows)
+        failed = failures(default_rows)
         if failed:
             out.append(("warning", f"{racket}, default method {method} (held out): the model "
                         f"fails {len(failed)} of its targets: " + "; ".join(failed) + "."))
@@ -252,7 +252,7 @@ def verdict_statements(table: pd.DataFrame) -> list[tuple[str, str]]:
         paper = rows[rows["method"] == PAPER_METHOD]
         if len(paper) and method != PAPER_METHOD:
             wrist = paper[paper["signal"] == "wrist"]
-            failed = _failures(paper)
+            failed = failures(paper)
             text = (f"{racket}, the paper's method ({PAPER_METHOD}): "
                     + (f"fails {len(failed)} targets" if failed else "meets every target"))
             if len(wrist):
@@ -289,7 +289,7 @@ def ablation_table(validations: Mapping[str, Mapping]) -> pd.DataFrame | None:
 def measured_along_face(racket: str, summary: ValidationSummary,
                         measured: pd.DataFrame | None = None,
                         face_centre_mm: float | None = None) -> Figure | None:
-    """The analogue of the paper's Figure 5 with measured strokes: the wrist (and elbow)
+    """The analogue of Kawazoe's Fig. 5 with measured strokes: the wrist (and elbow)
     peak-to-peak of each measured stroke against its impact location along the face, with its
     held-out prediction by the default method and by the paper's, and the two methods
     (fitted on all the strokes) along the long axis at the strokes' median speed.
@@ -300,7 +300,7 @@ def measured_along_face(racket: str, summary: ValidationSummary,
     """
     from matplotlib.ticker import FuncFormatter
 
-    from wristshock.figures import block, new_figure
+    from wristshock.figures import block, new_figure, readable_log_axis
 
     scores = summary.strokes
     default = summary.default_method
@@ -344,6 +344,7 @@ def measured_along_face(racket: str, summary: ValidationSummary,
         if face_centre_mm:
             ax.axvline(face_centre_mm, color="0.6", lw=0.8, ls=":")
         ax.set_yscale("log")
+        readable_log_axis(ax)
         # plain numbers on the log axis (6, 10, 40), not 6 x 10^0
         ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
         ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
@@ -356,8 +357,8 @@ def measured_along_face(racket: str, summary: ValidationSummary,
                   "the measured strokes (black; the given VALIDATION.json holds no per-stroke "
                   "predictions)")
     return block(fig, (
-        f"{racket}: peak-to-peak against impact location along the face, the analogue of the "
-        f"paper's Figure 5 with measured strokes: {per_stroke}; lines: {default} (solid) and "
+        f"{racket}: peak-to-peak against impact location along the face, the analogue of "
+        f"Kawazoe's Fig. 5 with measured strokes: {per_stroke}; lines: {default} (solid) and "
         f"{PAPER_METHOD} (dashed), fitted on all the strokes, along the long axis (y = 0) at "
         "the strokes' median speed. Log scale; "
         "the dotted line is the face centre."))
@@ -451,6 +452,7 @@ def verdict_section(results: Sequence[RacketResult]) -> list[Block]:
     return blocks
 
 
-__all__ = ["PAPER_METHOD", "TARGETS", "ablation_table", "display_table", "measured_along_face",
+__all__ = ["PAPER_METHOD", "TARGETS", "ablation_table", "display_table", "failures",
+           "measured_along_face",
            "thresholds_text", "validated_racket_data", "verdict_section", "verdict_statements",
            "verdict_table"]

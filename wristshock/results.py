@@ -162,6 +162,7 @@ class StrokeWaves:
     speed_m_s: float = math.nan
     x_mm: float = math.nan
     y_mm: float = 0.0
+    stroke: object = None  # the stroke's label in the stroke table
 
 
 @dataclass(frozen=True)
@@ -243,6 +244,9 @@ class ValidationSummary:
     axis: AxisPeaks | None = None
     sweep: pd.DataFrame | None = None
     source: str = ""
+    #: method -> ``predict.validation.crossval.HeldOutWaves`` of the default method and the
+    #: paper's (every used stroke held out); empty when only the file was given
+    waves: Mapping = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         missing = [k for k in ("methods", "floor", "default_method") if k not in self.data]

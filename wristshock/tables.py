@@ -67,7 +67,7 @@ def metrics_wide(long: pd.DataFrame) -> pd.DataFrame:
 
 def choose_strokes(table: pd.DataFrame, centre_mm: float, n: int) -> list:
     """Up to ``n`` strokes (index labels of ``table``) to draw: the one nearest the face
-    centre, then the farthest towards the tip and towards the throat (the paper's Figure 3
+    centre, then the farthest towards the tip and towards the throat (Kawazoe's Fig. 3
     shows one stroke; several show the spread)."""
     if table.empty or n <= 0:
         return []
@@ -94,7 +94,8 @@ def stroke_waves(aligned, predictions: Mapping[tuple[str, str], tuple], chosen: 
         out.append(StrokeWaves(
             label=f"stroke {stroke}", t_s=aligned.t_s, grip_m_s2=aligned.grip_m_s2[i],
             wrist_m_s2=aligned.wrist_m_s2[i], predicted=predicted,
-            speed_m_s=float(row["speed_m_s"]), x_mm=float(row["x_mm"]), y_mm=float(row["y_mm"])))
+            speed_m_s=float(row["speed_m_s"]), x_mm=float(row["x_mm"]), y_mm=float(row["y_mm"]),
+            stroke=stroke))
     return tuple(out)
 
 

@@ -88,14 +88,15 @@ def _three(wrist_is10: float, wrist_tsl: float = 100.0, wrist_eos: float = 120.0
 
 
 @pytest.mark.parametrize("wrist_is10, expected", [
-    (150.0, ("IS-10 ranks 3 of 3 on predicted wrist peak-to-peak over the face (150; TSL has "
-             "the least, 100; ratio to the best passive racket 1.50)")),
-    (110.0, ("IS-10 ranks 2 of 3 on predicted wrist peak-to-peak over the face (110; TSL has "
-             "the least, 100; ratio to the best passive racket 1.10)")),
-    (80.0, ("IS-10 has the least predicted wrist peak-to-peak over the face (80 against the "
-            "best passive racket's 100): on this measure these data do not support")),
+    (150.0, ("IS-10 ranks 3 of 3 on predicted wrist peak-to-peak over the face (150 m/s^2; "
+             "TSL has the least, 100 m/s^2; ratio to the best passive racket 1.50)")),
+    (110.0, ("IS-10 ranks 2 of 3 on predicted wrist peak-to-peak over the face (110 m/s^2; "
+             "TSL has the least, 100 m/s^2; ratio to the best passive racket 1.10)")),
+    (80.0, ("IS-10 has the least predicted wrist peak-to-peak over the face (80 m/s^2 "
+            "against the best passive racket's 100 m/s^2): on this measure these data do not "
+            "support")),
     (98.0, ("IS-10 is on a par with the best passive racket on predicted wrist peak-to-peak "
-            "over the face (98 against 100, ratio 0.98, within 5%)")),
+            "over the face (98 against 100 m/s^2, ratio 0.98, within 5%)")),
     (104.9, "IS-10 is on a par with the best passive racket"),
 ])
 def test_wrist_shock_is_ranked_with_a_tie_band(wrist_is10, expected):
@@ -119,8 +120,9 @@ def test_measured_shock_per_speed_uses_only_the_used_strokes():
     np.testing.assert_allclose(table["wrist_pp_m_s2_face_mean"], [100.0, 100.0, 120.0], rtol=1e-12)
     np.testing.assert_allclose(table["cor_centre"], [0.47, 0.45, 0.44], rtol=1e-12)
     text = " ".join(cmp.conclusion_statements(with_strokes))
-    assert ("IS-10 ranks 3 of 3 on measured wrist peak-to-peak per unit speed (12; TSL has the "
-            "least, 6; ratio to the best passive racket 2.00)") in text, text
+    assert ("IS-10 ranks 3 of 3 on measured wrist peak-to-peak per unit speed (12 (m/s^2)/(m/s); "
+            "TSL has the least, 6 (m/s^2)/(m/s); ratio to the best passive racket 2.00)"
+            ) in text, text
 
 
 def test_a_prediction_that_does_not_follow_is_cautioned():

@@ -118,7 +118,7 @@ def test_demo_sweeps_and_face_maps_come_from_the_validated_method(demo_run, demo
         np.testing.assert_allclose(sweep["wrist_pp_m_s2"],
                                    r.player_view.sweep["wrist_pp_m_s2"], rtol=1e-8)
         assert "elbow_pp_m_s2" in sweep.columns, list(sweep.columns)
-    for text in ("One player, every racket: each racket held out", "Figures 4 and 5",
+    for text in ("One player, every racket: each racket held out", "Kawazoe's Figs. 4 and 5",
                  "by the method player (", "Kawazoe"):
         assert text in html.replace("&#x27;", "'"), text
 

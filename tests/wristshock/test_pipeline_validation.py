@@ -44,7 +44,12 @@ def test_the_report_leads_with_the_verdict(demo_run):
     verdict = html.index("The verdict: held-out validation")
     assert verdict < html.index("Recordings, hits and strokes"), "the verdict comes first"
     assert "wrist NRMSE &lt;= 0.35" in html and "pass" in html, "the targets are stated"
-    assert "analogue of the paper&#x27;s Figure 5 with measured strokes" in html
+    assert "analogue of Kawazoe&#x27;s Fig. 5 with measured strokes" in html
+    # the first screen: the verdict at a glance, before the contents
+    assert html.index('id="at-a-glance"') < html.index('<nav class="toc">'), "glance first"
+    # the validated method's held-out waveforms drawn, with the elbow
+    assert ("Measured (black) against the validated method handarm, predicted by the fit of "
+            "the folds that did not hold this stroke") in html
     # the comparison names the validated method it used: with the leave-one-racket-out, the
     # player that did not see the racket
     assert ("Predicted wrist figures by the method: the player method, each racket by the "

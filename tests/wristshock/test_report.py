@@ -220,7 +220,7 @@ def test_validation_report_has_every_section(stand_in_report):
             assert f"{racket}: {part}" in headings, (racket, part)
     # rejected hits and strokes with their reasons
     for reason in ("overload", "low_force", "double_hit", "clipped"):
-        assert f"<td>{reason}</td>" in html, reason
+        assert f"<td>{reason}</td>" in html.replace("<wbr>", ""), reason
     assert "ab" * 32 in html  # checksum
     n_figures = len(stand_in_report.figures)
     # per racket: mode shapes, NRMSE, waveforms, Fig 4, Fig 5, two face maps; plus metrics over
@@ -468,6 +468,8 @@ def test_browser_renders_demo_report(chromium, demo_outputs):
     page = demo_outputs / "report.html"
     state = load_in_browser(chromium, page)
     _assert_page_is_clean(state, page)
+    assert boxes_that_overflow(chromium, page) == []
+    _assert_reads_at_a_glance(chromium, page)
     assert len(state["images"]) + state["svgs"] >= 10, state
     assert state["figures"] == len(state["images"]) + state["svgs"], state
 
@@ -525,12 +527,13 @@ def test_intervals_have_the_digits_that_tell_them_from_the_estimate(stand_in_res
     r = _wide_model_result(stand_in_results)
     table = next(b for b in rs.modal_section(r) if isinstance(b, rp.Table))
     html_text = rp.render_html(rp.Report("t").add(table))
-    head = re.findall(r"<th[^>]*>(.*?)</th>", html_text)
-    cells = dict(zip([h.replace("<wbr>", "") for h in head], _cells(html_text, 0)))
-    f, lo, hi = cells["f_hz"], cells["f_ci95_lo_hz"], cells["f_ci95_hi_hz"]
+    head = re.findall(r"<th(?: [^>]*)?>(.*?)</th>", html_text)
+    cells = dict(zip(head, _cells(html_text, 0)))
+    words = rp.column_words
+    f, lo, hi = (cells[words(c)] for c in ("f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz"))
     assert len({f, lo, hi}) == 3, (f, lo, hi)
     assert (lo, f, hi) == ("204.999", "205.002", "205.004"), (lo, f, hi)
-    z, zlo, zhi = cells["zeta"], cells["zeta_ci95_lo"], cells["zeta_ci95_hi"]
+    z, zlo, zhi = (cells[words(c)] for c in ("zeta", "zeta_ci95_lo", "zeta_ci95_hi"))
     assert len({z, zlo, zhi}) == 3, (z, zlo, zhi)
     # the paper's values sit beside the identified ones, the selection's figures elsewhere
     columns = list(table.frame.columns)
@@ -552,19 +555,36 @@ def test_separating_digits(values, expected):
     assert rp.separating_digits(*values) == expected, values
 
 
-def test_headers_may_break_after_underscores_and_checksums_wrap():
-    table = rp.Table(pd.DataFrame({"f_ci95_lo_hz": [1.0], "sha256": ["ab" * 32]}))
+def test_headers_are_words_with_units_and_cells_break_only_between_words():
+    table = rp.Table(pd.DataFrame({"f_ci95_lo_hz": [1.0], "wrist_pp_m_s2_face_mean": [2.0],
+                                   "drop_reason": ["low_force,not_decayed"],
+                                   "note": ["IS-10 at peak-to-peak --kind"]}))
     html_text = rp.render_html(rp.Report("t").add(table, rp.Code("sha256: " + "cd" * 32)))
-    assert "f_<wbr>ci95_<wbr>lo_<wbr>hz" in html_text
+    head = re.findall(r"<th(?: [^>]*)?>(.*?)</th>", html_text)
+    assert head == ["f 95 % low (Hz)", "wrist peak-to-peak mean over the face (m/s²)",
+                    "drop reason", "note"], head
+    assert "<td>low_<wbr>force,<wbr>not_<wbr>decayed</td>" in html_text, html_text
+    # a racket's name and an option stay whole; a word's hyphens may break
+    assert ('<td><span class="nw">IS-10</span> at peak-to-peak <span class="nw">--kind</span>'
+            "</td>") in html_text, html_text
     css = html_text.split("<style>", 1)[1].split("</style>", 1)[0]
-    assert "td:not(.num){overflow-wrap:anywhere}" in css, css
-    assert "white-space:pre-wrap;overflow-wrap:anywhere" in css, css
+    assert "overflow-wrap:anywhere}" not in css.split("pre{", 1)[0], css  # cells: no
+    assert "td.num,.nw{white-space:nowrap}" in css, css
+    assert "white-space:pre-wrap;overflow-wrap:anywhere" in css, css  # checksums in <pre>
 
 
-def boxes_that_overflow(executable: str, page: Path, width_px: int = 1280) -> list[dict]:
-    """Every table wrapper and preformatted block of ``page`` whose content is wider than its
-    box (it would have to scroll), at a window ``width_px`` wide, and the columns of the
-    modal tables that start beyond the box's right edge."""
+@pytest.mark.parametrize("name, words", [
+    ("f1_hz", "f1 (Hz)"), ("zeta1", "\u03b61"), ("pulse_width_s", "pulse width (s)"),
+    ("paper_zeta", "Kawazoe's \u03b6"), ("speed_m_s", "speed (m/s)"),
+    ("hits (rejected)", "hits (rejected)"), ("racket", "racket")])
+def test_column_words(name, words):
+    assert rp.column_words(name) == words, rp.column_words(name)
+
+
+def evaluate_at_width(executable: str, page: Path, expression: str, width_px: int = 1280,
+                      height_px: int = 800):
+    """The JSON value of the JavaScript ``expression`` (it returns ``JSON.stringify(...)``) on
+    ``page`` loaded in headless Chromium with a window ``width_px`` x ``height_px``."""
     with tempfile.TemporaryDirectory(prefix="wristshock-chromium-") as profile:
         browser = PipeBrowser(executable, profile)
         try:
@@ -573,19 +593,79 @@ def boxes_that_overflow(executable: str, page: Path, width_px: int = 1280) -> li
                                                              "flatten": True})["sessionId"]
             browser.send("Page.enable", session=session)
             browser.send("Emulation.setDeviceMetricsOverride", {
-                "width": width_px, "height": 900, "deviceScaleFactor": 1, "mobile": False},
-                session=session)
+                "width": width_px, "height": height_px, "deviceScaleFactor": 1,
+                "mobile": False}, session=session)
             browser.send("Page.navigate", {"url": page.resolve().as_uri()}, session=session)
             browser.wait_for("Page.loadEventFired")
-            result = browser.send("Runtime.evaluate", {"expression": (
-                "JSON.stringify(Array.from(document.querySelectorAll('.tablewrap, pre'))"
-                ".filter(e => e.scrollWidth > e.clientWidth + 1)"
-                ".map(e => ({tag: e.tagName, scroll: e.scrollWidth, client: e.clientWidth,"
-                " text: e.textContent.slice(0, 60)})))"), "returnByValue": True},
-                session=session)
+            result = browser.send("Runtime.evaluate", {"expression": expression,
+                                                       "returnByValue": True},
+                                  session=session, timeout_s=120)
         finally:
             browser.close()
     return json.loads(result["result"]["value"])
+
+
+def boxes_that_overflow(executable: str, page: Path, width_px: int = 1280) -> list[dict]:
+    """Every table wrapper and preformatted block of ``page`` whose content is wider than its
+    box (it would have to scroll), at a window ``width_px`` wide."""
+    return evaluate_at_width(executable, page, (
+        "JSON.stringify(Array.from(document.querySelectorAll('.tablewrap, pre'))"
+        ".filter(e => e.scrollWidth > e.clientWidth + 1)"
+        ".map(e => ({tag: e.tagName, scroll: e.scrollWidth, client: e.clientWidth,"
+        " text: e.textContent.slice(0, 60)})))"), width_px)
+
+
+#: every table cell's text, character by character: where a new line starts, the characters
+#: either side must be a break between words (a space, or after an underscore, a comma, a
+#: slash, or a hyphen between letters), never inside a word or a number
+_BROKEN_WORDS_JS = r"""JSON.stringify((() => {
+  const bad = [];
+  for (const cell of document.querySelectorAll('td, th')) {
+    const chars = [];  // every character, with its line's top (null: not drawn, as a space
+    const walker = document.createTreeWalker(cell, NodeFilter.SHOW_TEXT);  // at a line end)
+    for (let n = walker.nextNode(); n; n = walker.nextNode()) {
+      for (let i = 0; i < n.length; i++) {
+        const r = document.createRange(); r.setStart(n, i); r.setEnd(n, i + 1);
+        const rects = r.getClientRects();
+        chars.push([n.data[i], rects.length ? rects[0].top : null]);
+      }
+    }
+    let lastTop = null;
+    for (let i = 0; i < chars.length; i++) {
+      const top = chars[i][1];
+      if (top === null) continue;
+      if (lastTop !== null && top > lastTop + 2) {
+        const before = i > 0 ? chars[i - 1][0] : '', after = chars[i][0];
+        const ok = /\s/.test(before) || /\s/.test(after) || '_,/'.includes(before) ||
+          (before === '-' && i > 1 && /[A-Za-z]/.test(chars[i - 2][0]) && /[A-Za-z]/.test(after));
+        if (!ok) bad.push(cell.textContent.slice(0, 50) + ' | between ' + before + ' and ' + after);
+      }
+      lastTop = top;
+    }
+  }
+  return bad;
+})())"""
+
+#: where the verdict at a glance ends on the page (px from the top), and the first screen
+_GLANCE_JS = r"""JSON.stringify((() => {
+  const h = document.getElementById('at-a-glance');
+  if (!h) return {found: false};
+  let e = h.nextElementSibling;
+  while (e && !e.classList.contains('tablewrap')) e = e.nextElementSibling;
+  return {found: true, heading_top: h.getBoundingClientRect().top,
+          table_bottom: e ? e.getBoundingClientRect().bottom : null,
+          screen: window.innerHeight};
+})())"""
+
+
+def _assert_reads_at_a_glance(executable: str, page: Path) -> None:
+    broken = evaluate_at_width(executable, page, _BROKEN_WORDS_JS)
+    assert broken == [], f"{page}: table cells broken inside a word at 1280 px: {broken[:10]}"
+    glance = evaluate_at_width(executable, page, _GLANCE_JS)
+    assert glance["found"] and glance["table_bottom"] is not None, glance
+    assert glance["table_bottom"] <= glance["screen"], (
+        f"{page}: the verdict at a glance ends at {glance['table_bottom']:.0f} px, below the "
+        f"first screen ({glance['screen']} px at 1280 px wide)")
 
 
 @pytest.mark.browser
@@ -597,6 +677,22 @@ def test_browser_wide_tables_and_checksums_fit_their_boxes(chromium, stand_in_re
     page = rp.write_html(report, tmp_path / "report.html")
     overflowing = boxes_that_overflow(chromium, page)
     assert overflowing == [], overflowing
+    _assert_reads_at_a_glance(chromium, page)
+
+
+@pytest.mark.browser
+def test_browser_word_check_can_fail(chromium, tmp_path):
+    """The check sees a word broken by overflow-wrap in a narrow cell, and a verdict below
+    the first screen."""
+    page = tmp_path / "broken.html"
+    page.write_text('<!DOCTYPE html><html><body><div style="height:900px"></div>'
+                    '<h2 id="at-a-glance">At a glance</h2><div class="tablewrap"><table><tr>'
+                    '<td style="max-width:3em;overflow-wrap:anywhere">convolution</td></tr>'
+                    "</table></div></body></html>", encoding="utf-8")
+    broken = evaluate_at_width(chromium, page, _BROKEN_WORDS_JS)
+    assert broken and "convolution" in broken[0], broken
+    glance = evaluate_at_width(chromium, page, _GLANCE_JS)
+    assert glance["table_bottom"] > glance["screen"], glance
 
 
 def test_mac_caption_flags_off_diagonal_values_above_one_half():

@@ -152,7 +152,7 @@ def test_the_figure5_analogue_is_drawn(with_scores):
     measured = pd.DataFrame({"x_mm": [500.0, 550.0], "wrist_pp_m_s2": [900.0, 950.0]})
     figure = rv.measured_along_face("TSL", _summary(with_scores), measured, 520.0)
     assert isinstance(figure, Figure) and figure.data.startswith(b"\x89PNG"), figure
-    assert "Figure 5" in figure.caption and "handarm" in figure.caption, figure.caption
+    assert "Kawazoe's Fig. 5" in figure.caption and "handarm" in figure.caption, figure.caption
     if with_scores:
         assert "held-out prediction" in figure.caption, figure.caption
     else:
