@@ -413,7 +413,8 @@ def face_maps(r: RacketResult) -> list[Figure]:
                                     marks=marks)
         out.append(block(fig, (
             f"{r.racket}: {words} over the face swept at {_fmt(speed)} m/s by the method "
-            f"{how}; the sweet spots marked; black dots: where the measured strokes hit. The "
+            f"{how}; {'the sweet spots' if column == 'wrist_pp_m_s2' else 'its largest value'} "
+            "marked; black dots: where the measured strokes hit. The "
             "map covers the measured area inside the face (the ellipse) only: an impact's "
             "modal constants are interpolated between the hammer test's measured points, and "
             "beyond the outermost of them the predictor would extrapolate, so it does not "
