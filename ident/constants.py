@@ -2,7 +2,7 @@
 
 Notes
 -----
-Receptance convention of PHYSICS.md: ``H_ij(s) = sum_k R_k/(s-lambda_k) + conj(R_k)/(s -
+Receptance convention of docs/physics.rst: ``H_ij(s) = sum_k R_k/(s-lambda_k) + conj(R_k)/(s -
 conj(lambda_k))``, ``R_k = A_ijk / (2 i w_dk)`` for a real mode, ``A = phi_i phi_j`` in 1/kg.
 Data of kind ``s^p H`` (p = 2 accelerance, 1 mobility, 0 receptance) that carry an
 exponential window ``exp(-t/tau)`` are ``H_w(s) = s'^p H(s')`` with ``s' = s + 1/tau``: the

@@ -4,10 +4,10 @@ Notes
 -----
 Time dependence e^{+i w t}; spectra are the one-sided ``numpy.fft.rfft`` of the windowed
 records (``X(w) = sum_n x_n e^{-i w n dt}``), so an FRF sample is ``H(i w)`` of the Laplace
-transfer function of PHYSICS.md. The response is the row (an accelerometer), the force the
+transfer function of docs/physics.rst. The response is the row (an accelerometer), the force the
 column (the roving hammer's point). Estimators over the accepted hits of one point:
 
-    H1 = G_fx / G_ff,   H2 = G_xx / G_xf,   coherence = |G_fx|^2 / (G_ff G_xx)
+    H1 = G_fx / G_ff,   H2 = G_xx / G_xf,   coherence = ``|G_fx|^2 / (G_ff G_xx)``
 
 with ``G_fx = sum conj(F) X`` (the conjugate on the force), ``G_ff = sum |F|^2``.
 

@@ -55,7 +55,8 @@ from threadpoolctl import threadpool_limits
 from ident.constants import _design
 from ident.frf import FRFSet, frf_estimates, poles_to_f_zeta
 
-ZETA_GRID = np.geomspace(0.001, 0.03, 6)  # trial damping ratios: each trial keeps its best
+#: trial damping ratios: each trial keeps its best
+ZETA_GRID = np.geomspace(0.001, 0.03, 6)
 SMOOTH_LINES = 9  # the noise variance is smooth in frequency (sensor noise, hammer spectrum)
 
 

@@ -1,11 +1,11 @@
 """The modal model of one racket: what a hammer test reduces to, and what the predictor reads.
 
 The file form is MODEL.json with ``format`` = ``wristshock-modal/1`` (a contract with other
-programs, fixed in DESIGN.md).
+programs, fixed in docs/guide/files.md).
 
 Notes
 -----
-Receptance convention (PHYSICS.md section 1), time dependence e^{+i w t}::
+Receptance convention (docs/physics.rst section 1), time dependence e^{+i w t}::
 
     H_ij(w) = sum_k A_ijk / (w_k^2 - w^2 + 2 i zeta_k w_k w)
 
@@ -84,7 +84,7 @@ class ModalModel:
         Racket id (``IS-10``, ``TSL``, ``EOS120A`` or a user's own).
     points : dict
         Point id -> ``{"x_mm": float, "y_mm": float, "label": str}`` in the racket frame of
-        RECORDING_FORMAT.md (x from the butt, y across the face).
+        docs/recording_format.rst (x from the butt, y across the face).
     responses : list of str
         The accelerometer points (rows of the FRF matrix), e.g. ``["G", "T"]``.
     modes : DataFrame

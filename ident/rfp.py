@@ -26,9 +26,9 @@ Orthonormal ``p`` eliminates each FRF's numerator analytically, leaving the smal
 every lower order uses their leading sub-blocks (and cumulative sums of their products), so
 a stabilization diagram over many orders costs little more than the highest order alone.
 
-Accuracy at high order. The linearised error carries the factor |D|, which varies by many
+Accuracy at high order. The linearised error carries the factor ``|D|``, which varies by many
 decades over the band at high order; one or more Sanathanan-Koerner re-weightings (lines
-weighted by 1/|D_prev|^2, with the bases re-orthonormalised under that weight) remove it, so a
+weighted by ``1/|D_prev|^2``, with the bases re-orthonormalised under that weight) remove it, so a
 synthetic set with 40 modes comes back to 1e-9 at order 80 (tests/ident/test_rfp.py).
 
 Speed. The FRFs are first replaced by their principal FRFs (real orthogonal combinations
@@ -95,7 +95,7 @@ def orthonormal_basis(z: np.ndarray, start: np.ndarray, rho: np.ndarray, degree:
 
     The inner product is ``<u, v> = Re sum_f rho_f u_f conj(v_f)`` on the *scaled* values
     ``u_k = start * q_k(z)`` (``start = sqrt(w)``, the square root of the line weights), so a
-    weight with a huge range (the Sanathanan-Koerner weight 1/|D|^2) never under- or
+    weight with a huge range (the Sanathanan-Koerner weight ``1/|D|^2``) never under- or
     overflows.
 
     On the imaginary axis a real-coefficient polynomial orthogonal to all lower degrees has
@@ -377,8 +377,8 @@ def build_system(frfs: FRFSet, max_order: int, *, line_weights: np.ndarray | Non
 
 
 def sk_weights(freq_hz: np.ndarray, poles: np.ndarray) -> np.ndarray:
-    """Sanathanan-Koerner line weights 1/|D(i w)|^2 from the roots of D, scaled to max 1
-    (computed in logarithms: |D| spans hundreds of decades at high order)."""
+    """Sanathanan-Koerner line weights ``1/|D(i w)|^2`` from the roots of D, scaled to max 1
+    (computed in logarithms: ``|D|`` spans hundreds of decades at high order)."""
     s = 2j * np.pi * np.asarray(freq_hz, float)
     log_d = np.sum(np.log(np.abs(s[:, None] - np.asarray(poles)[None, :])), axis=1)
     return np.exp(-2.0 * (log_d - log_d.min()))
@@ -421,9 +421,9 @@ def build_system_sk(frfs: FRFSet, max_order: int, *, iterations: int = 1, rtol: 
                     first_order: int | None = None) -> RFPSystem:
     """:func:`build_system` with Sanathanan-Koerner iterations at ``max_order``.
 
-    The linearised error ``N - H D`` carries the factor |D|, which at high order varies by
+    The linearised error ``N - H D`` carries the factor ``|D|``, which at high order varies by
     many decades across the band, so that part of the band drops out of the fit; weighting the
-    lines by 1/|D_prev|^2 (D of the previous iteration) makes the error that of the FRF itself.
+    lines by ``1/|D_prev|^2`` (D of the previous iteration) makes the error that of the FRF itself.
     The first D comes from an unweighted fit at ``first_order`` (default a third of
     ``max_order``: its poles only have to put the weights' peaks at the resonances; on every
     second or fourth line when the band has lines to spare), the
@@ -547,8 +547,10 @@ class RFP:
     compress_tol : fit the principal FRFs that keep all but this fraction of the energy
         (see :func:`compress`; 0: fit every FRF as it is).
 
-    Attributes (after ``fit``)
-    --------------------------
+    Attributes
+    ----------
+    (set by ``fit``)
+
     modes_ : DataFrame ``f_hz``, ``zeta`` (window-corrected), ``f_spread_hz``, ``zeta_spread``,
         ``n_stable``, ``pole_re``, ``pole_im`` (measured, windowed-data pole in rad/s).
     poles_ : complex poles of the structure (rad/s, window-corrected), one per mode.

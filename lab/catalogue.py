@@ -3,7 +3,7 @@
 Source: Kawazoe, "Performance prediction and estimation system for tennis racket in terms of
 player's wrist joint shock vibrations" (the project's reference paper), Table 1 (specification
 and physical properties), Table 2 (frequencies of the vibration modes) and Table 3 (damping
-ratios). The face centres are not in the paper; they are the values the project's PHYSICS.md
+ratios). The face centres are not in the paper; they are the values the project's docs/physics.rst
 derives from the tabulated reduced mass at the centre (1/M_r = 1/M_R + b^2/I_GY).
 
 The virtual lab keeps its own copy on purpose: it must not import ``predict`` (whose catalogue
@@ -42,7 +42,7 @@ class CatalogueRacket:
     I_GX_kg_m2: float
     string_tension_lb: float | None
     reduced_mass_centre_kg: float | None
-    face_centre_from_butt_m: float  # PHYSICS.md, derived from the reduced mass
+    face_centre_from_butt_m: float  # docs/physics.rst, derived from the reduced mass
     f_hz: tuple[float, ...]  # Table 2 (the catalogue's four modes), in order of frequency
     zeta: tuple[float, ...]  # Table 3
     #: the kind of each mode of f_hz ("bending", "torsion", "string_bed") for a racket of a
@@ -63,7 +63,8 @@ class CatalogueRacket:
         return abs(self.I_GR_kg_m2 / self.I_GR_parallel_axis_kg_m2 - 1.0) < 0.02
 
     def properties_for_recording(self) -> dict[str, float]:
-        """The ``racket`` metadata record of RECORDING_FORMAT.md (catalogue values, table units)."""
+        """The ``racket`` metadata record of docs/recording_format.rst (catalogue values, table
+        units)."""
         out = {
             "length_mm": self.length_m * 1e3,
             "mass_g": self.mass_kg * 1e3,

@@ -16,7 +16,7 @@ at first contact (a constant within one impact, so the law stays conservative on
 and the energy balance closes). ``beta`` and ``K_30`` are solved in closed form so that the
 clamped-head contact times are 3.8 ms at 20 m/s and 2.8 ms at 30 m/s.
 
-Closed forms on a clamped head (ball mass m, approach speed V):
+Closed forms on a clamped head (ball mass m, approach speed V)::
 
     delta_m = (m (p + 1) V^2 / (2 K))^(1/(p+1))
     T_c = delta_m / V * (J(p + 1) + J(q + 1) / e),   J(s) = int_0^1 (1 - u^s)^(-1/2) du

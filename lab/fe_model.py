@@ -75,8 +75,8 @@ from lab.catalogue import get as get_racket
 #: and 480 Hz. Row 3 is then the 2nd bending mode (ratios 2.40, 2.79, 2.85, inside the beam
 #: range). Row 4: for IS-10 and TSL (532 and 581 Hz, only 8 % and 4 % above row 3) it is the
 #: string-bed ("drum") mode, strings moving against the frame, which racket tests find between
-#: 500 and 600 Hz (PHYSICS.md); the strings' mass couples it to the 2nd bending mode, so rows 3
-#: and 4 are the two modes of that coupled pair (the truth's ``kind`` says which one carries
+#: 500 and 600 Hz (docs/physics.rst); the strings' mass couples it to the 2nd bending mode, so
+#: rows 3 and 4 are the two modes of that coupled pair (the truth's ``kind`` says which one carries
 #: more string energy). For EOS120A, 605/322 = 1.88 is just the ratio of the second to the
 #: first torsion mode of this frame (1.88 to 1.90 whatever the torsion stiffness profile), so
 #: row 4 is the 2nd torsion mode; its string bed, strung at 79 lb against 55 lb, sits higher,
@@ -108,7 +108,8 @@ HEAD_GJ_RATIO = 3.0  # the closed hoop is torsionally stiffer than the open thro
 PSI_ZERO = 2.404825557695773  # first zero of J0: psi = J0(PSI_ZERO * rho)
 
 #: Free-free damping ratios given to the modes that Table 3 does not list (graphite frames: 0.2
-#: to 2 %, PHYSICS.md). Out-of-band modes keep them so an identification meets realistic poles.
+#: to 2 %, docs/physics.rst). Out-of-band modes keep them so an identification meets realistic
+#: poles.
 OUT_OF_BAND_ZETA = {"bending": 0.006, "torsion": 0.008, "string_bed": 0.004}
 
 

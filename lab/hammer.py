@@ -4,7 +4,7 @@ The racket hangs on elastic cords (:func:`fe_model.suspension_stiffness`, rigid-
 2 to 5 Hz). Two accelerometers stay put: ``G`` on a bevel of the handle at x = 70 mm, 8 mm off
 the axis so that the torsion modes show, and ``T`` on the frame near the tip, off the axis. A
 hammer strikes, three times each, the driving point G, points ``P01``.. along the centre line
-from butt to tip, and points ``F01``.. across the face at |y| >= 40 mm. The hammer moves to the
+from butt to tip, and points ``F01``.. across the face at ``|y| >= 40 mm``. The hammer moves to the
 next point after the last hit has decayed; ``/events/point`` marks each move. Everything is
 one continuous recording.
 
@@ -87,7 +87,8 @@ def sensor_positions(geom: fm.Geometry) -> dict[str, tuple[float, float]]:
 
 
 def test_points(geom: fm.Geometry) -> tuple[Point, ...]:
-    """G, the centre-line points P01.. (butt to tip) and the face points F01.. (|y| >= 40 mm)."""
+    """G, the centre-line points P01.. (butt to tip) and the face points F01..
+    (``|y| >= 40 mm``)."""
     pts = [Point("G", *G_POINT_M, "driving point: grip accelerometer (bevel)")]
     xs = np.linspace(0.010, geom.length_m - 0.008, N_CENTRELINE)
     for i, x in enumerate(xs, 1):

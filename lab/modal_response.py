@@ -1,6 +1,6 @@
 """Exact responses of a modal model to half-sine force pulses (the virtual lab's engine).
 
-Convention (PHYSICS.md section 1): mode k of the mass-normalised model obeys
+Convention (docs/physics.rst section 1): mode k of the mass-normalised model obeys
 ``q_k'' + 2 zeta_k w_k q_k' + w_k^2 q_k = phi_jk f(t)`` for a force f at point j (+z), and the
 acceleration at point i is ``a_i = sum_k phi_ik q_k''`` (+z). With the pole
 ``lam = -zeta w + i w_d`` the unit impulse response of the displacement is

@@ -1,6 +1,6 @@
 """The virtual lab's players: a hand, an arm and two strapped sensors, in physical units.
 
-A :class:`Player` is the second structure of a stroke (PHYSICS.md, section 4): a rigid hand
+A :class:`Player` is the second structure of a stroke (docs/physics.rst, section 4): a rigid hand
 (translation normal to the face, pitch, roll) on springs and dampers spread over the grip, the
 forearm's and the upper arm's effective masses behind the wrist's and the elbow's springs and
 dampers, and the two accelerometers strapped over the wrist joint and the lateral epicondyle,

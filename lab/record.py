@@ -5,7 +5,7 @@ its events, its points and racket properties (all written into the recording) an
 truth (written only to ``X.truth.json``). The truth helpers here are those that the hammer test
 (:mod:`lab.session`) and the strokes (:mod:`lab.strokes`) both use: the rigid-body properties,
 Table 1's parallel-axis note, the modes and the modal constants. Modal constants follow
-PHYSICS.md: ``A_ijk = phi_ik phi_jk`` in 1/kg, receptance convention, for mass-normalised
+docs/physics.rst: ``A_ijk = phi_ik phi_jk`` in 1/kg, receptance convention, for mass-normalised
 modes, response i = the sensor (measuring +z), reference j = the point (force +z).
 
 Both session modules import this one and it imports neither, so that no two modules of the lab

@@ -2,7 +2,7 @@
 and the ground truth ``X.truth.json`` beside it.
 
 The entry points are :func:`make_session` (the hammer test is assembled here, the strokes in
-:mod:`lab.strokes`) and :func:`write_session`. The truth (format in INTERFACES.md, extended)
+:mod:`lab.strokes`) and :func:`write_session`. The truth (its format in lab/README.md)
 is written only to the JSON file, never into the recording; its shared parts and their
 conventions (modal constants ``A = phi_i phi_j`` in 1/kg, receptance, response = sensor) are in
 :mod:`lab.record`. Both files are written through ``recordings`` (temporary file, rename, mode

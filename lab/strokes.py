@@ -177,8 +177,8 @@ def hand_held_modes(system: CoupledSystem) -> tuple[np.ndarray, np.ndarray]:
     """Frequency and damping ratio of each racket mode in the coupled system.
 
     From the complex eigenvalues of the state matrix: for racket mode k, the eigenvector whose
-    kinetic energy is most in racket mode k (|v_k|^2 over v^H M v) is that mode held in the
-    hand; zeta = -Re(lambda)/|lambda|. Rigid-body columns get NaN.
+    kinetic energy is most in racket mode k (``|v_k|^2`` over ``v^H M v``) is that mode held in the
+    hand; ``zeta = -Re(lambda)/|lambda|``. Rigid-body columns get NaN.
     """
     lam, vec = scipy.linalg.eig(system.state_matrix())
     n = system.n
@@ -498,7 +498,7 @@ def arm_apparent_mass(system: CoupledSystem, f_hz: float) -> complex:
 
 
 def arm_apparent_mass_kg(system: CoupledSystem, f_hz: float) -> float:
-    """|F / a| of hand and arm at the grip (:func:`arm_apparent_mass`)."""
+    """``|F / a|`` of hand and arm at the grip (:func:`arm_apparent_mass`)."""
     return abs(arm_apparent_mass(system, f_hz))
 
 

@@ -1,6 +1,6 @@
 """Published measurements of real hands, arms and strokes, and the lab's counterparts.
 
-The virtual lab answers to measurements of the real thing (PHYSICS.md, section 3): this
+The virtual lab answers to measurements of the real thing (docs/physics.rst, section 3): this
 module holds the reference figures with their sources and computes the same quantities from
 the lab's model, so that tests/lab/test_world.py can hold the lab to them and lab/README.md
 can tabulate them (``python -m lab.world`` prints the table's numbers).
@@ -100,13 +100,13 @@ def lab_impedance(system: st.CoupledSystem, f_hz: float) -> complex:
 
 def impedance_ratios(system: st.CoupledSystem,
                      bands_hz: tuple[float, ...] = THIRD_OCTAVES_HZ) -> np.ndarray:
-    """|Z_lab| / |Z_Dong| at each band centre."""
+    """``|Z_lab| / |Z_Dong|`` at each band centre."""
     return np.array([abs(lab_impedance(system, f)) / abs(dong_2013_impedance(f))
                      for f in bands_hz])
 
 
 def elbow_peaks_g(system: st.CoupledSystem, law=None) -> dict[str, float]:
-    """The lab's elbow-sensor peak |a| (g) at 11.1 m/s: at the face centre and 100 mm beyond
+    """The lab's elbow-sensor peak ``|a|`` (g) at 11.1 m/s: at the face centre and 100 mm beyond
     it (the published measurement's two impact points)."""
     law = st.tuned_contact_law() if law is None else law
     xc = system.basis.model.geom.face_centre_m
@@ -119,7 +119,7 @@ def elbow_peaks_g(system: st.CoupledSystem, law=None) -> dict[str, float]:
 
 
 def wrist_figures(system: st.CoupledSystem, law=None, fs_hz: float = 51200.0) -> dict:
-    """The wrist sensor's peak |a| (g) and its dominant frequency (Hz: the largest line of its
+    """The wrist sensor's peak ``|a|`` (g) and its dominant frequency (Hz: the largest line of its
     amplitude spectrum above 10 Hz) at the face centre at 27 m/s, noise-free, over 0.2 s."""
     law = st.tuned_contact_law() if law is None else law
     res = st.reference_stroke(system, law, fs_hz=fs_hz, speed_m_s=WRIST_SPEED_M_S)

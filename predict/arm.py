@@ -2,7 +2,7 @@
 
 Notes
 -----
-Kawazoe's arm model (PHYSICS.md section 2): racket, forearm and arm are freely hinged, so
+Kawazoe's arm model (docs/physics.rst section 2): racket, forearm and arm are freely hinged, so
 during the few milliseconds of impact the arm acts as a point mass ``M_H`` at the grip axis
 ``x_H``. The system then has::
 

@@ -11,7 +11,7 @@ Units are the table's units at the edge (mm, g, g m^2, cm^2), with SI properties
 
 *Face centre.* Table 1 does not give it; it follows from the tabulated reduced mass at the
 centre (no arm): ``1/M_r = 1/M_R + b^2/I_GY`` with ``b`` the distance beyond the centre of
-gravity (PHYSICS.md section 2). This gives IS-10 509 mm, TSL 532 mm, EOS120A 504 mm.
+gravity (docs/physics.rst section 2). This gives IS-10 509 mm, TSL 532 mm, EOS120A 504 mm.
 
 *Face outline.* An ellipse centred on the face centre on the long axis, whose area is the
 tabulated face area, with a length/width ratio ``face_aspect_ratio`` (default 1.25, typical
@@ -253,7 +253,7 @@ class Racket:
     @property
     def reduced_mass_at_face_centre_g(self) -> float:
         """The free racket's reduced mass at the face centre it uses, g: ``1/M_r = 1/M +
-        b^2/I_GY``, ``b`` the face centre's distance beyond the centre of mass (PHYSICS.md
+        b^2/I_GY``, ``b`` the face centre's distance beyond the centre of mass (docs/physics.rst
         section 2); the stated ``reduced_mass_centre_g`` when only that is given."""
         b_m = self.face_centre_m - self.cg_m
         return 1e3 / (1.0 / self.mass_kg + b_m ** 2 / self.I_GY_kg_m2)
@@ -445,7 +445,7 @@ class Racket:
         return {k: v for k, v in asdict(self).items() if v is not None}
 
     def recording_properties(self) -> dict[str, float]:
-        """The ``racket`` metadata record of a recording (RECORDING_FORMAT.md): the numeric
+        """The ``racket`` metadata record of a recording (docs/recording_format.rst): the numeric
         fields, Nones left out. The id is the session's ``racket`` key; the name and the source
         are text, which the record (decimal numbers only) does not hold."""
         return {k: float(v) for k, v in self.to_properties().items() if k not in _TEXT}

@@ -41,7 +41,7 @@ def wh_analog_zpk() -> tuple[np.ndarray, np.ndarray, float]:
 
 
 def wh_weight(freq_hz) -> np.ndarray:
-    """|W_h(f)| of the analog weighting (the values ISO 5349-1 tabulates)."""
+    """``|W_h(f)|`` of the analog weighting (the values ISO 5349-1 tabulates)."""
     z, p, k = wh_analog_zpk()
     _, h = signal.freqs_zpk(z, p, k, worN=2 * np.pi * np.asarray(freq_hz, float))
     return np.abs(h)

@@ -1,6 +1,6 @@
 """The model's defaults, in one home that the library and the command line both read.
 
-Sources in PHYSICS.md section 2 (the table of defaults). The names are the Python knobs of
+Sources in docs/physics.rst section 2 (the table of defaults). The names are the Python knobs of
 ``predict.predict_stroke`` and of ``predict.Predictor``; FIT.json stores the hand-held
 multiplier under the key ``hand_held_multiplier`` (the file format's name for the same knob).
 """

@@ -6,7 +6,7 @@ The racket's free-free accelerance between two points a, b (time dependence e^{+
 
 with the rigid-body modes from the racket record (translation 1/sqrt(M_R), pitch about the
 centre of gravity (x - x_G)/sqrt(I_GY), roll y/sqrt(I_GX)) and the flexible ones from the
-hammer test's MODEL.json (``phi_jk = A_Gjk / sqrt(A_GGk)``, PHYSICS.md section 1). The player
+hammer test's MODEL.json (``phi_jk = A_Gjk / sqrt(A_GGk)``, docs/physics.rst section 1). The player
 (``predict.player``) holds the handle at the grip's centre through its translation, slope and
 roll, c = (u, theta, psi), with the apparent mass ``M_H(w)`` (3 x 3): the handle exerts
 ``M_H a_c`` on the hand, so the hand exerts ``-M_H a_c`` on the racket. For a force F at the
@@ -321,7 +321,7 @@ def held_spectra(modes: RacketModes, player: Player, x_mm, y_mm, freq_hz) -> dic
 
 
 def effective_arm_mass_kg(player: Player, f_hz: float) -> float:
-    """The player's translational apparent mass at ``f_hz`` (|M_uu|, kg): the arm's share of the
+    """The player's translational apparent mass at ``f_hz`` (``|M_uu|``, kg): the arm's share of the
     reduced mass at the impact's frequencies (``predict.arm``'s point mass at the grip)."""
     return float(abs(player.apparent_mass([f_hz])[0, 0, 0]))
 

@@ -1,6 +1,6 @@
 """The ball/racket impact: contact time, impulse, half-sine force, its spectrum, COR, power.
 
-Kawazoe's approximate nonlinear impact (PHYSICS.md section 2). Every function works on numpy
+Kawazoe's approximate nonlinear impact (docs/physics.rst section 2). Every function works on numpy
 arrays element-wise, so a whole sweep is one call.
 
 Notes
@@ -37,7 +37,7 @@ MAX_SPEED_M_S = 80.0
 class Ball:
     """Ball and string bed: mass, head-clamped COR and the speed law of the stiffness.
 
-    Defaults from PHYSICS.md: ``m_B`` 57 g (ITF 56.0-59.4 g), ``e_BG`` 0.82 (Kawazoe),
+    Defaults from docs/physics.rst: ``m_B`` 57 g (ITF 56.0-59.4 g), ``e_BG`` 0.82 (Kawazoe),
     ``K_GB = 55.2 kN/m (V / 30 m/s)^1.51`` (fitted to 3.8 ms at 20 m/s and 2.8 ms at 30 m/s).
     """
 
@@ -91,10 +91,10 @@ def half_sine_force(t_s, peak_force_n, contact_time_s) -> np.ndarray:
 
 
 def half_sine_spectrum(freq_hz, peak_force_n, contact_time_s) -> np.ndarray:
-    """|S_0(f)| of the half-sine pulse (N s), continuous through f = 1/(2 T_c).
+    """``|S_0(f)|`` of the half-sine pulse (N s), continuous through f = 1/(2 T_c).
 
     Written as ``F_max T_c / 2 |sinc((1-u)/2) + sinc((1+u)/2)|`` with ``u = 2 f T_c``, which is
-    the PHYSICS.md form ``2 F_max T_c |cos(pi u/2)| / (pi |1 - u^2|)`` without its 0/0.
+    the docs/physics.rst form ``2 F_max T_c |cos(pi u/2)| / (pi |1 - u^2|)`` without its 0/0.
     """
     u = 2.0 * np.asarray(freq_hz, float) * np.asarray(contact_time_s, float)
     return (0.5 * np.asarray(peak_force_n, float) * np.asarray(contact_time_s, float)

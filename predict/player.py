@@ -1,7 +1,7 @@
 """The player as a substructure: what the hand and arm put on the handle, and how the wrist and
 the elbow follow it. The model knows no racket.
 
-The model (PHYSICS.md section 4) is a lumped, passive hand-arm chain in the manner of the
+The model (docs/physics.rst section 4) is a lumped, passive hand-arm chain in the manner of the
 driving-point models of ISO 10068 (masses, springs and dampers, every parameter positive),
 joined to the racket's handle at the grip's centre ``x_H`` (``GRIP_CENTRE_MM`` from the butt)
 through three coordinates of the handle (``HANDLE_DOFS``): its translation normal to the face

@@ -12,7 +12,7 @@ knob but the frequency scale.
 Knobs (defaults in ``predict.defaults``)
 ----------------------------------------
 - ``hand_multiplier`` a, ``wrist_multiplier`` b: modal damping ``zeta' = a zeta`` at the grip
-  and ``zeta'' = b zeta'`` at the wrist (PHYSICS.md section 2);
+  and ``zeta'' = b zeta'`` at the wrist (docs/physics.rst section 2);
 - ``arm_mass_kg``: the arm's equivalent mass at the grip axis;
 - ``frequency_scale``: every modal frequency times this (the racket held in the hand rings a
   little off its free-free frequencies, and an identified frequency is never exact);

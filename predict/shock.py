@@ -255,7 +255,7 @@ def shock_waveforms(t_s, peak_force_n, contact_time_s, rigid_per_n, a_per_kg, f_
     zeta_grip, zeta_wrist : ndarray (n_modes,)
         Damping ratios at the grip (hand-held) and at the wrist.
     spectrum_n_s : ndarray (n, n_modes), optional
-        |S_0(f_k)| (kawazoe method); computed from the pulse when not given.
+        ``|S_0(f_k)|`` (kawazoe method); computed from the pulse when not given.
     method : ``"kawazoe"`` or ``"convolution"``
 
     Returns

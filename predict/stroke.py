@@ -1,8 +1,8 @@
 """One stroke, or many at once: impact -> force pulse -> grip and wrist shock.
 
-``predict_stroke`` is the name scripts rely on (DESIGN.md); ``predict_strokes`` is the same
-for arrays of strokes on one common time axis, which is what sweeps and the fit of the
-damping multipliers call (many times).
+``predict_stroke`` is the name scripts rely on (docs/guide/python.md); ``predict_strokes`` is
+the same for arrays of strokes on one common time axis, which is what sweeps and the fit of
+the damping multipliers call (many times).
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ take a racket, a model and the modal knobs; ``..._of(predictor, ...)`` take a
 ``energy_capped``: True where the vibration energy reached the energy available and was capped
 (``predict.impact``: COR 0 there, the modal constants implausibly large for that point).
 
-Sweet spots (PHYSICS.md section 2):
+Sweet spots (docs/physics.rst section 2):
 
 - feel: the point of smallest wrist peak-to-peak, and the area (grid) or span (line) where it
   is within 20 % of that minimum;

@@ -40,6 +40,7 @@ from recordings._container import (
 from recordings.errors import RecordingError
 from recordings.index import ChunkRef, Container
 
+#: the message entries of a chunk without the channel: ``(log_time, offset)`` pairs, none
 NO_ENTRIES = np.empty((0, 2), dtype=np.uint64)
 _NO_ENTRIES3 = np.empty((0, 3), dtype=np.uint64)
 # opcode, record length, then the Message fields before the payload

@@ -14,7 +14,7 @@ What is counted is that a facade package, one whose ``__init__`` gathers its sub
 whose ``__init__`` imports none of its own modules (``wristshock``: only ``__version__``) is a
 plain module here.
 
-The contract (DESIGN.md, "Data flow"):
+The contract (docs/design.rst, "Layers and data flow"):
 
 - layering: ``recordings`` imports no other layer; ``ident`` only ``recordings``; ``predict``
   only ``recordings`` and ``ident``; ``wristshock`` anything, and nothing imports it; ``lab``

@@ -3,8 +3,8 @@
 WAVE.csv columns: t_s, force_n, grip_m_s2, wrist_m_s2 (and elbow_m_s2 where the fit's
 hand-arm model has an elbow). SWEEP.csv columns: x_mm, y_mm, speed_m_s, reduced_mass_kg,
 contact_time_s, cor, rebound_power, grip_pp_m_s2, wrist_pp_m_s2, wrist_wh_rms_m_s2 (and
-elbow_pp_m_s2 likewise), energy_capped (DESIGN.md; True where the vibration energy was capped
-at the energy available: COR 0 there).
+elbow_pp_m_s2 likewise), energy_capped (docs/guide/files.md; True where the vibration energy was
+capped at the energy available: COR 0 there).
 
 The method: with ``--player PLAYER.json`` (from ``wristshock player fit``) the racket coupled to
 that player (the ``player`` method: any racket with a MODEL.json and a racket record); with

@@ -11,7 +11,7 @@ what follows from the properties:
 - the face centre and the face ellipse the predictor uses;
 - the centre of percussion for the grip axis, ``x_c + I_c / (M (x_c - x_grip))``, with the
   default arm (``predict.defaults.ARM_MASS_KG`` at the grip axis), and the reduced mass at the
-  face centre, free and with the arm (PHYSICS.md section 2);
+  face centre, free and with the arm (docs/physics.rst section 2);
 - with ``--model``, the node of the first mode on the face's centre line
   (:func:`predict.first_mode_node_mm`).
 """

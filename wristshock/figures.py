@@ -111,7 +111,7 @@ def mac_caption(model, racket: str) -> str:
             "suggests.")
 
 
-#: a mode whose largest |phi| on the centreline is below this fraction of the largest of any
+#: a mode whose largest ``|phi|`` on the centreline is below this fraction of the largest of any
 #: mode there is "flat" on it (its node line is the long axis)
 FLAT_FRACTION = 0.05
 

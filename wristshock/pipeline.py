@@ -80,7 +80,7 @@ class PipelineError(ValueError):
 
 @dataclass(frozen=True)
 class Settings:
-    """Every parameter of the pipeline, with the defaults of PHYSICS.md and DESIGN.md.
+    """Every parameter of the pipeline, with the defaults of docs/physics.rst and docs/design.rst.
 
     The predictor's defaults are those of ``predict.defaults``, the fit's those of
     ``predict.validation.FitOptions``.

@@ -6,7 +6,7 @@
   test), and the prediction then carries a warning.
 - Speeds outside the ball model's range are warned: the stiffness law K_GB(V) is fitted to
   Kawazoe's contact times at 20 and 30 m/s and e_BG is quoted above about 20 m/s
-  (PHYSICS.md), so outside 10 to 50 m/s the contact time and force are extrapolated.
+  (docs/physics.rst), so outside 10 to 50 m/s the contact time and force are extrapolated.
 - A waveform window shorter than the contact is refused: the peak-to-peak and the force
   shown would be those of the first part of the pulse only (``--fs-hz 1e12`` gives a 2 ns
   window and a peak-to-peak of 0).
@@ -75,7 +75,7 @@ def check_window(t_s, contact_time_s, *, fs_hz: float) -> None:
 
 
 def contact_time_s(racket, arm_mass_kg: float, speed_m_s, x_mm, y_mm=0.0) -> np.ndarray:
-    """The contact time the predictor will find (PHYSICS.md: pi sqrt(m / K_GB(V)) with the
+    """The contact time the predictor will find (docs/physics.rst: pi sqrt(m / K_GB(V)) with the
     default ball), before any waveform is computed: at a crawling speed the waveforms
     themselves overflow, so the window is checked first."""
     from predict.arm import racket_arm

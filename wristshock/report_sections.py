@@ -322,7 +322,7 @@ def modal_section(r: RacketResult, ident_figures: Sequence[Figure] = ()) -> list
     return blocks
 
 
-#: the modal table's columns in reading order (those present), then the mpc_ of each row
+#: the modal table's columns in reading order (those present), then the ``mpc_`` of each row
 MODAL_COLUMNS = ("mode", "f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz", "paper_f_hz", "zeta",
                  "zeta_ci95_lo", "zeta_ci95_hi", "paper_zeta")
 MODAL_INTERVALS = (("f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz"),

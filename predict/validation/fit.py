@@ -1,6 +1,6 @@
 """The hand-held damping multiplier and the wrist multiplier fitted to measured strokes.
 
-Model (PHYSICS.md section 2): the grip signal is the predictor's with every mode's damping
+Model (docs/physics.rst section 2): the grip signal is the predictor's with every mode's damping
 ``zeta' = a zeta`` (``a`` the hand-held multiplier), the wrist signal the same model with
 ``zeta'' = b zeta'`` (``b`` the wrist multiplier), optionally scaled by a wrist gain ``g``
 and turned by a transmission phase ``phi``: the wrist prediction is

@@ -2,7 +2,7 @@
 
 Every fitted quantity is an ``Estimate(value, ci95, fitted)``; ``FitResult.predictor()`` gives
 back the fitted ``predict.Predictor``, and ``FitResult.to_dict()`` is FIT.json
-(``wristshock-fit/2``, DESIGN.md): the hand-held multiplier under the key
+(``wristshock-fit/2``, docs/guide/files.md): the hand-held multiplier under the key
 ``hand_held_multiplier``, each quantity as ``{"value", "ci95", "fitted"}``, and from version 2
 the hand-arm transmissions under ``hand_arm`` (null when none was fitted). ``read_fit`` reads
 versions 1 and 2; ``fitted_predictor`` makes the predictor a FIT.json describes.

@@ -6,8 +6,8 @@ time, the location and speed, whether it is used, and if not, why (``drop_reason
 Notes
 -----
 Sign convention: the windows are returned *in the direction of the force on the racket*, the
-predictor's convention (PHYSICS.md section 2: "positive in the direction of the force on the
-racket"). The ball comes from the +z side (RECORDING_FORMAT.md), so the force on the racket
+predictor's convention (docs/physics.rst section 2: "positive in the direction of the force on the
+racket"). The ball comes from the +z side (docs/recording_format.rst), so the force on the racket
 points along -z; a channel whose ``direction`` is ``+z`` is therefore multiplied by -1, a
 ``-z`` channel is kept as is.
 

@@ -3,15 +3,15 @@
 One header row, then one row an event; lines starting with ``#`` and blank lines are skipped;
 the delimiter is sniffed (``,``, ``;``, tab) unless given.
 
-=============  ==============================================================================
-kind           columns
-=============  ==============================================================================
-``strokes``    ``t_s``, ``relative_speed_m_s``, ``impact_x_mm``, ``impact_y_mm`` (required);
-               ``label``, ``ball_speed_m_s``, ``racket_speed_m_s``, ``notes`` (optional, a
-               cell may be empty) -> ``/events/stroke``, ``log_time`` the annotated impact
-``hammer_test`` ``t_s``, ``point`` -> ``/events/point``: from ``t_s`` on the hammer strikes
-               ``point`` (one of the recording's points)
-=============  ==============================================================================
+===============  ============================================================================
+kind             columns
+===============  ============================================================================
+``strokes``      ``t_s``, ``relative_speed_m_s``, ``impact_x_mm``, ``impact_y_mm`` (required);
+                 ``label``, ``ball_speed_m_s``, ``racket_speed_m_s``, ``notes`` (optional, a
+                 cell may be empty) -> ``/events/stroke``, ``log_time`` the annotated impact
+``hammer_test``  ``t_s``, ``point`` -> ``/events/point``: from ``t_s`` on the hammer strikes
+                 ``point`` (one of the recording's points)
+===============  ============================================================================
 
 Notes
 -----

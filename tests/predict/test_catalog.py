@@ -9,7 +9,7 @@ from predict import CATALOG, Racket, RacketError, racket_arm
 
 # Table 1 of Kawazoe's paper: reduced mass at the face centre (g), no arm.
 TABLE1_REDUCED_MASS_G = {"IS-10": 179.0, "TSL": 152.0, "EOS120A": 206.0}
-# Face centres derived from it (PHYSICS.md section 2), mm from the butt.
+# Face centres derived from it (docs/physics.rst section 2), mm from the butt.
 DERIVED_FACE_CENTRE_MM = {"IS-10": 509.0, "TSL": 532.0, "EOS120A": 504.0}
 
 
@@ -19,7 +19,7 @@ def test_reduced_mass_at_the_face_centre_reproduces_table1(racket_id):
     free = racket_arm(racket, arm_mass_kg=0.0)
     m_r_g = float(free.reduced_mass_kg(racket.face_centre_m)) * 1e3
     np.testing.assert_allclose(m_r_g, TABLE1_REDUCED_MASS_G[racket_id], rtol=0.01)
-    # with the catalogue's face centre rounded to the mm as PHYSICS.md quotes it, too
+    # with the catalogue's face centre rounded to the mm as docs/physics.rst quotes it, too
     m_r_rounded = float(free.reduced_mass_kg(DERIVED_FACE_CENTRE_MM[racket_id] * 1e-3)) * 1e3
     np.testing.assert_allclose(m_r_rounded, TABLE1_REDUCED_MASS_G[racket_id], rtol=0.01)
 

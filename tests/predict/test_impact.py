@@ -31,7 +31,7 @@ def test_integral_of_the_force_is_the_impulse(is10, models, speed_m_s):
 
 
 def test_peak_force_is_in_the_published_range_at_speeds_of_play(is10, models):
-    # 100 to 150 kgf at the speeds of play (PHYSICS.md sanity figures)
+    # 100 to 150 kgf at the speeds of play (docs/physics.rst sanity figures)
     stroke = predict_stroke(is10, models.line(), 30.0, is10.face_centre_mm)
     assert 100.0 <= stroke.peak_force_n / 9.80665 <= 150.0, stroke.peak_force_n / 9.80665
 
@@ -44,7 +44,7 @@ def test_spectrum_formula_matches_the_fourier_integral(contact_time_s):
     numeric = np.abs(np.trapezoid(force[None, :] * np.exp(-2j * np.pi * f[:, None] * t), t, axis=1))
     formula = half_sine_spectrum(f, 1000.0, contact_time_s)
     np.testing.assert_allclose(formula, numeric, rtol=1e-5, atol=1e-9)
-    # PHYSICS.md's written form where it has no 0/0
+    # docs/physics.rst's written form where it has no 0/0
     u = 2 * f * contact_time_s
     ok = np.abs(1 - u**2) > 1e-6
     u = u[ok]

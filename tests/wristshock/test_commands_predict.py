@@ -1,4 +1,5 @@
-"""`wristshock predict` and `wristshock sweep`: the files DESIGN.md fixes, and the errors."""
+"""`wristshock predict` and `wristshock sweep`: the files docs/guide/files.md fixes, and the
+errors."""
 
 from __future__ import annotations
 

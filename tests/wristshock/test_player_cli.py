@@ -5,7 +5,8 @@ One player is fitted once for the module (``player fit`` on the sample sessions 
 EOS120A), each racket known by a beam model of its Tables 2 and 3 modes (``predict.beam_model``,
 with the grip accelerometer off the axis so that the torsion modes have a driving point): the
 figures depend on the sample recordings, which are regenerated from time to time, so the
-tests assert that they are finite and that the files have the keys of DESIGN.md, not values.
+tests assert that they are finite and that the files have the keys of docs/guide/files.md, not
+values.
 """
 
 from __future__ import annotations

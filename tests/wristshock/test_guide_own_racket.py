@@ -1,6 +1,6 @@
-"""The README's own-racket parts do what they say: the LabVIEW example makes a recording that
-``ident`` accepts, the racket TOML's worked example checks as printed, and the events file
-example is read as documented."""
+"""The user guide's own-racket parts (docs/guide/own_racket.md, docs/guide/cli.md) do what they
+say: the LabVIEW example makes a recording that ``ident`` accepts, the racket TOML's worked example checks as
+printed, and the events file example is read as documented."""
 
 from __future__ import annotations
 
@@ -15,7 +15,9 @@ from recordings.importers import read_events_file
 from wristshock import cli
 
 ROOT = Path(__file__).resolve().parents[2]
-README = (ROOT / "README.md").read_text(encoding="utf-8")
+#: the user guide's pages (the LabVIEW example is on the command line's page, cli.md)
+README = "\n".join(p.read_text(encoding="utf-8")
+                   for p in sorted((ROOT / "docs" / "guide").glob("*.md")))
 
 
 def _blocks(language: str) -> list[str]:

@@ -1,0 +1,68 @@
+"""The documentation's promises that hold without building it: no docstring, comment or page
+cites a document that is not in the repository, and every public name of the five packages
+has a place in the API reference (``docs/_ext/wristshock_docs.py`` decides which module
+page documents it). ``make docs`` builds the pages themselves, warnings as errors."""
+
+from __future__ import annotations
+
+import importlib
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: a cited document: a path or a name ending in .md or .rst
+CITED = re.compile(r"[\w./-]*[A-Za-z_]\w*\.(?:md|rst)\b")
+
+
+def _tracked(*patterns: str) -> list[str]:
+    out = subprocess.run(["git", "ls-files", *patterns], cwd=ROOT, capture_output=True,
+                         text=True, check=False)
+    if out.returncode != 0:
+        pytest.skip(f"not a git checkout ({out.stderr.strip()})")
+    return out.stdout.split()
+
+
+def test_every_cited_document_is_in_the_repository():
+    everything = set(_tracked())
+    names = {Path(f).name for f in everything}
+    missing = []
+    for name in _tracked("*.py", "*.md", "*.rst", "*.ipynb", "*.toml"):
+        path = ROOT / name
+        if path.is_symlink() or name == "tests/test_docs.py":  # this file cites examples
+            continue
+        for lineno, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            for cited in CITED.findall(line):
+                if "/" not in cited and cited.count(".") > 1:  # a module: docutils.parsers.rst
+                    continue
+                here = (path.parent / cited).resolve()
+                known = (cited in everything or cited in names
+                         or (here.is_relative_to(ROOT) and str(here.relative_to(ROOT)) in everything))
+                if not known:
+                    missing.append(f"{name}:{lineno}: {cited}")
+    assert missing == [], "documents cited but not in the repository:\n" + "\n".join(missing)
+
+
+def test_the_citation_check_can_fail(tmp_path):
+    assert CITED.findall("the defaults of PHYSICS.md, section 2") == ["PHYSICS.md"]
+    assert CITED.findall("see docs/physics.rst section 2") == ["docs/physics.rst"]
+
+
+def test_every_public_name_has_a_page_in_the_api_reference():
+    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+    try:
+        docs = importlib.import_module("wristshock_docs")
+    finally:
+        sys.path.remove(str(ROOT / "docs" / "_ext"))
+    documented = {(module, name) for module, entries in docs.api_names().items()
+                  for _, name in entries}
+    undocumented = []
+    for package in docs.PACKAGES:
+        for name in getattr(importlib.import_module(package), "__all__", []):
+            home = docs.home_of(package, name)
+            if (home, name) not in documented:
+                undocumented.append(f"{package}.{name} (defined in {home})")
+    assert undocumented == [], undocumented
