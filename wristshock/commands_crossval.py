@@ -32,7 +32,8 @@ from wristshock import __version__, options
 def register(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "validate", help="held-out validation of the predictor against measured strokes",
-        description=__doc__.split("\n\n")[1] + "\n\n" + __doc__.split("\n\n")[2],
+        description=options.plain_text(__doc__.split("\n\n")[1] + "\n\n"
+                                       + __doc__.split("\n\n")[2]),
         parents=[options.model_files(), options.output("VALIDATION.json", "where to write it"),
                  options.racket_files(),
                  options.player_file(what="score every stroke with this player coupled to "

@@ -44,7 +44,7 @@ def register(subparsers) -> None:
         "fit", help="identify the player from strokes of one racket or several -> PLAYER.json",
         parents=[options.model_files(), options.racket_files(),
                  options.output("PLAYER.json", "where to write the player"), options.progress()],
-        description=__doc__.split("\n\n")[1])
+        description=options.plain_text(__doc__.split("\n\n")[1]))
     fit.add_argument("strokes", nargs="+", metavar="STROKES.mcap", type=options.input_file(),
                      help="strokes recordings (one racket or several; one --model each)")
     fit.add_argument("--name", default=None,

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import fields
 from pathlib import Path
@@ -82,6 +83,15 @@ class OutputFile(FileOption):
         if self.is_folder(args):
             return _matching(value, self.writes) if value.is_dir() else []
         return list(self.names(value)) if self.names is not None else [value]
+
+
+_REST_ROLE = re.compile(r":(?:func|mod|class|meth|data|attr|doc|ref):`~?([^`]+)`")
+
+
+def plain_text(text: str) -> str:
+    """A module docstring's paragraph as plain ``--help`` text: reST literals and roles
+    (double backquotes, ``:func:`x```) reduced to their words."""
+    return _REST_ROLE.sub(r"\1", text).replace("``", "")
 
 
 def _matching(folder: Path, patterns: Sequence[str]) -> list[Path]:

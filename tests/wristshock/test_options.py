@@ -200,3 +200,26 @@ def test_synth_seed_is_refused_by_its_name(tmp_path, capsys):
 ])
 def test_help_says_what_is_used(argv, words, capsys):
     assert words in _help(argv, capsys)
+
+
+def _parsers(parser, prog=""):
+    """Every parser of the command line with its program name."""
+    import argparse
+
+    yield parser.prog, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in dict.fromkeys(action.choices.values()):
+                yield from _parsers(sub)
+
+
+def test_no_help_text_shows_rest_markup(monkeypatch):
+    """``--help`` is read in a terminal: no double backquotes or :func: roles in it."""
+    from wristshock.cli import build_parser
+
+    monkeypatch.setenv("COLUMNS", "100")
+    marked = {prog: [line for line in p.format_help().splitlines()
+                     if "``" in line or ":func:`" in line or ":mod:`" in line]
+              for prog, p in _parsers(build_parser())}
+    marked = {k: v for k, v in marked.items() if v}
+    assert marked == {}, marked
