@@ -64,7 +64,7 @@ import pandas as pd
 from scipy.linalg.lapack import dgeev as _dgeev
 from scipy.linalg.lapack import dgesv as _dgesv
 
-from ident.frf import FRFSet, correct_poles, poles_to_f_zeta
+from ident.frf import FRFSet, correct_poles
 from ident.roots import Roots, three_term_roots
 
 
@@ -666,8 +666,3 @@ class RFP:
         p = evaluate_basis(self.system_.p_hess, self.system_.p_q0, z, m)
         q = evaluate_basis(self.system_.q_hess, self.system_.q_q0, z, m)
         return self.components_ @ ((b @ p.T) / (q @ a)[None, :])
-
-
-def modes_table(poles: np.ndarray) -> pd.DataFrame:
-    f_hz, zeta = poles_to_f_zeta(poles)
-    return pd.DataFrame({"f_hz": f_hz, "zeta": zeta})

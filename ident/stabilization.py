@@ -260,11 +260,3 @@ def select_modes(diagram, shapes=None, *, min_fraction: float = 0.4,
     return modes_frame(select_mode_arrays(
         diagram, min_fraction=min_fraction, cluster_tol=cluster_tol, min_count=min_count,
         decay_rate_1_s=decay_rate_1_s, statuses=statuses, estimate=estimate))
-
-
-def attach_measured_poles(modes: pd.DataFrame, decay_rate_1_s: float) -> pd.DataFrame:
-    """Add ``pole_re``, ``pole_im``: the windowed data's pole (rad/s) of each mode's medians."""
-    omega = 2 * np.pi * modes["f_hz"].to_numpy(float)
-    zeta = modes["zeta"].to_numpy(float)
-    pole = -zeta * omega + 1j * omega * np.sqrt(1 - zeta**2) - decay_rate_1_s
-    return modes.assign(pole_re=pole.real, pole_im=pole.imag)

@@ -340,11 +340,6 @@ class BeamParameters:
     k_string_bed_n_m: float
 
 
-def _ei_profile(x_m: np.ndarray, geom: Geometry, ei0: float, ratio: float) -> np.ndarray:
-    frac = np.clip((x_m - HANDLE_END_M) / (geom.bridge_m - HANDLE_END_M), 0, 1)
-    return ei0 * (1.0 + (ratio - 1.0) * frac)
-
-
 def _gj_profile(x_m: np.ndarray, geom: Geometry, gj0: float) -> np.ndarray:
     return np.where(x_m < geom.bridge_m, gj0, gj0 * HEAD_GJ_RATIO)
 
