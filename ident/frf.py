@@ -26,6 +26,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 FRF_KINDS = {"receptance": 0, "mobility": 1, "accelerance": 2}
+#: the fraction of the sample rate below which a channel is taken as clean of its acquisition's
+#: anti-alias filter (a delta-sigma converter's pass band ends near 0.45 fs): no band, pole or
+#: fit reaches above it
+PASSBAND_FRACTION = 0.45
 """FRF kind -> power p of s in H_kind = s^p H_receptance."""
 
 

@@ -53,6 +53,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ident.robust import robust_sd
+
 REASONS = ("no_point", "short_pretrigger", "overload", "double_hit", "low_force", "not_decayed")
 HIT_COLUMNS = ["hit", "t_s", "point", "start_sample", "n_samples", "pretrigger_s",
                "peak_force_n", "pulse_width_s", "second_peak_n", "overloaded", "decay_ratio",
@@ -189,9 +191,8 @@ def _pulses(force_p: np.ndarray, trigger: float, merge_gap: int, seg_starts: np.
 
 
 def noise_sigma(x: np.ndarray) -> float:
-    """Robust standard deviation of a mostly quiet channel (median absolute deviation)."""
-    x = np.asarray(x, float)
-    return float(1.4826 * np.median(np.abs(x - np.median(x))))
+    """Robust standard deviation of a mostly quiet channel (:func:`ident.robust.robust_sd`)."""
+    return robust_sd(x)
 
 
 def _opt(name: str, value) -> str:

@@ -23,7 +23,7 @@ import pandas as pd
 
 from ident import hits as hits_mod
 from ident.constants import ConstantsFit, fit_constants
-from ident.frf import FRFSet, frfs_from_hits
+from ident.frf import PASSBAND_FRACTION, FRFSet, frfs_from_hits
 from ident.missing import MissingModeCheck, second_look
 from ident.model import ModalModel
 from ident.rfp import RFP, check_band
@@ -332,7 +332,7 @@ def _fit_band(frfs: FRFSet, band, from_recording: bool) -> tuple[float, float]:
     outside the reported band is then a mode of the fit, not a residual term it cannot be."""
     top = float(frfs.freq_hz[-1])
     if from_recording:
-        top = min(top, 0.45 * float(frfs.meta.get("fs_hz", 2 * top)))
+        top = min(top, PASSBAND_FRACTION * float(frfs.meta.get("fs_hz", 2 * top)))
     return band[0] / FIT_BAND_MARGIN, max(band[1], min(band[1] * FIT_BAND_MARGIN, top))
 
 

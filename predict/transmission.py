@@ -44,6 +44,8 @@ from scipy.signal import lfilter
 from scipy.special import expit
 from threadpoolctl import threadpool_limits
 
+from ident.frf import PASSBAND_FRACTION
+
 #: the largest damping ratio a pole of a transmission may have (beyond it a pair is two real
 #: poles in all but name, and a nonlinear fit could wander there)
 MAX_ZETA = 0.95
@@ -452,7 +454,7 @@ def _stable_upper(poles: np.ndarray, band_hz, fs_hz: float) -> np.ndarray:
     is the same), one at the origin moved to the band's lower edge."""
     out = []
     for p in np.asarray(poles, complex):
-        if p.imag < 0 or abs(p) >= 2 * np.pi * 0.45 * fs_hz or abs(p) < np.pi * band_hz[0]:
+        if p.imag < 0 or abs(p) >= 2 * np.pi * PASSBAND_FRACTION * fs_hz or abs(p) < np.pi * band_hz[0]:
             continue
         if p.real >= 0:
             p = complex(-abs(p.real), p.imag) if p.real > 0 else complex(
@@ -510,7 +512,7 @@ def _refine_poles(u, y, upper, fs_hz, weights, band_hz, nfev_per_param: int = 40
     # for its alias at this clock and for something else at any other; and above half the
     # band's lower edge: a pole near 0 Hz fits the drift of a short window with huge,
     # cancelling residues that blow up on any other window
-    log_wn_max = np.log(2 * np.pi * 0.45 * fs_hz)
+    log_wn_max = np.log(2 * np.pi * PASSBAND_FRACTION * fs_hz)
     log_wn_min = np.log(2 * np.pi * 0.5 * max(float(band_hz[0]), 1e-3))
     x0, lo, hi = [], [], []
     for p in upper:

@@ -23,9 +23,9 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
-
 from scipy.signal import sosfiltfilt
 
+from ident.frf import PASSBAND_FRACTION
 from predict.filters import bandpass_sos, quadrature
 from predict.validation.options import BOUNDS, FitError
 from predict.validation.strokes import StrokeError, StrokeSet
@@ -127,8 +127,8 @@ class SessionCost:
         self.raw_grip, self.raw_wrist = measured_grip, measured_wrist
         if band_hz is not None:
             lo, hi = float(band_hz[0]), float(band_hz[1])
-            if not (0 <= lo < hi < 0.45 * self.fs_fit):
-                raise FitError(f"band_hz must satisfy 0 <= low < high < 0.45 x the fit rate "
+            if not (0 <= lo < hi < PASSBAND_FRACTION * self.fs_fit):
+                raise FitError(f"band_hz must satisfy 0 <= low < high < {PASSBAND_FRACTION:g} x the fit rate "
                                f"{self.fs_fit:g} Hz, got {band_hz}")
             # measured and predicted go through the same steps: taken at the fit rate, then
             # filtered there (the same filter, the same edge handling). What the subsampling

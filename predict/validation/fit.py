@@ -59,13 +59,16 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
+from ident.frf import PASSBAND_FRACTION
+from ident.robust import robust_sd
 from predict.validation.compare import (
     align_to_prediction,
     compare_strokes,
     predict_for,
     reject_uncovered,
 )
-from predict.validation.cost import SessionCost, gain_phase, wrap_deg
+from predict.validation.cost import SessionCost, wrap_deg
+from predict.validation.handarm import aligned_strokes, fit_hand_arm
 from predict.validation.options import (
     BOUNDS,
     DECAY_BAND,
@@ -78,7 +81,6 @@ from predict.validation.options import (
     FitError,
     FitOptions,
 )
-from predict.validation.handarm import aligned_strokes, fit_hand_arm
 from predict.validation.result import Estimate, FitResult
 from predict.validation.strokes import StrokeSet, free_decay
 
@@ -312,7 +314,7 @@ def _outliers(nrmse: np.ndarray) -> np.ndarray:
     clearly worse in absolute terms (an exact model has tiny NRMSEs whose spread is only the
     noise)."""
     med = np.median(nrmse)
-    mad = 1.4826 * np.median(np.abs(nrmse - med))
+    mad = robust_sd(nrmse)
     z = (nrmse - med) / max(mad, 1e-12)
     return (z > OUTLIER_Z) & (nrmse > 2.0 * med) & (nrmse > med + 0.1)
 
@@ -357,7 +359,7 @@ def _setting_variants(plan: _Plan, fs_fit_hz: float) -> list:
     bands = [(lo_b, hi_b), (lo_b * 7 / 6, hi_b * 0.9), (lo_b * 5 / 6, hi_b * 17 / 15)]
     spec = [(band, max(0.004, plan.grip_window_s[0] + d), max(0.004, plan.wrist_window_s[0] + d))
             for band in bands for d in _START_SHIFTS_S]
-    return [s for s in spec if s[0][1] < 0.45 * fs_fit_hz]
+    return [s for s in spec if s[0][1] < PASSBAND_FRACTION * fs_fit_hz]
 
 
 def _bootstrap(options: FitOptions, plan: _Plan, cost: SessionCost, curves: dict, est: dict,

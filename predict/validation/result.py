@@ -19,9 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from recordings.files import jsonable, write_text_atomic
+from ident.robust import robust_sd
 from predict.predictor import Knobs
 from predict.validation.options import FitError, FitOptions
+from recordings.files import jsonable, write_text_atomic
 
 FORMAT = "wristshock-fit/2"
 #: the versions ``read_fit`` accepts (version 1 has no hand-arm models)
@@ -45,7 +46,7 @@ def onset_alignment(strokes: pd.DataFrame) -> tuple[float, float]:
     if lag.size == 0:
         return 0.0, 0.0
     offset = float(np.median(lag))
-    return offset, float(1.4826 * np.median(np.abs(lag - offset)))
+    return offset, robust_sd(lag)
 
 
 @dataclass(frozen=True)

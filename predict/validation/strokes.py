@@ -27,6 +27,9 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import make_interp_spline
 
+from ident.frf import PASSBAND_FRACTION
+from ident.robust import robust_sd
+
 #: drop reasons, in the order they are checked
 DROP_REASONS = (
     "impossible_annotation",  # a relative speed that is not positive, an impact off the racket
@@ -347,7 +350,7 @@ def _impact_in_grip(g: np.ndarray, raw_t_s: np.ndarray, t_s: np.ndarray, fs_hz: 
     (robust standard deviation, m/s^2). Rejects ``no_impact`` and ``double_impact``."""
     shift_s = 0.0
     noise_part = g[raw_t_s < -search_s]
-    noise = 1.4826 * float(np.median(np.abs(noise_part - np.median(noise_part))))
+    noise = robust_sd(noise_part)
     in_search = np.abs(raw_t_s) <= search_s
     peak = float(np.max(np.abs(g[in_search]))) if in_search.any() else 0.0
     if peak <= 8.0 * max(noise, 1e-30):
@@ -558,8 +561,8 @@ def free_decay(strokes: StrokeSet, f_hz: float, *, signal: str = "grip",
         raise StrokeError(f"signal must be 'grip' or 'wrist', got {signal!r}")
     fs = strokes.fs_hz
     lo, hi = band[0] * f_hz, band[1] * f_hz
-    if not (0 < lo < hi < 0.45 * fs):
-        raise StrokeError(f"band {band} around f_hz={f_hz} must lie in (0, 0.45 fs={0.45 * fs:g})")
+    if not (0 < lo < hi < PASSBAND_FRACTION * fs):
+        raise StrokeError(f"band {band} around f_hz={f_hz} must lie in (0, {PASSBAND_FRACTION:g} fs={PASSBAND_FRACTION * fs:g})")
     used = strokes.select(strokes.used)
     x = used.grip_m_s2 if signal == "grip" else used.wrist_m_s2
     t = used.t_s
