@@ -7,22 +7,24 @@ multiplier under the key ``hand_held_multiplier`` (the file format's name for th
 
 from __future__ import annotations
 
+from predict.methods import Method
+
 #: the modal methods (``predict.predict_strokes``): the paper's equation 2 as written, and the
 #: exact modal convolution
-MODAL_METHODS = ("kawazoe", "convolution")
+MODAL_METHODS = (Method.KAWAZOE.value, Method.CONVOLUTION.value)
 #: the predictor's methods: the modal ones, the convolution with the hand-arm transmissions
 #: identified from a session's strokes, and the racket coupled to a player's substructure
 #: (``predict.Predictor``)
-METHODS = (*MODAL_METHODS, "handarm", "player")
+METHODS = (*MODAL_METHODS, Method.HANDARM.value, Method.PLAYER.value)
 #: the method that validates best (held-out, README "Which method"): the default wherever a
 #: fit with hand-arm models is given (``predict --fit``, ``sweep --fit``, the report)
-PREDICT_METHOD = "handarm"
+PREDICT_METHOD = Method.HANDARM.value
 #: the default without hand-arm models (a racket with no strokes measured), and the method of
 #: ``predict_stroke``: the best of the modal methods held out (README "Which method")
-MODAL_METHOD = "convolution"
+MODAL_METHOD = Method.CONVOLUTION.value
 #: the modal method the damping multipliers are fitted for (``fit-damping``, the demo, the
 #: report); the fit then identifies the hand-arm models on top of it
-FIT_METHOD = "convolution"
+FIT_METHOD = Method.CONVOLUTION.value
 
 #: the arm's equivalent mass at the grip axis, kg (Kawazoe's reduced-mass figures)
 ARM_MASS_KG = 1.0
@@ -49,7 +51,7 @@ PLAYER_FS_HZ = 12800.0
 
 
 #: the method with a player's substructure (PLAYER.json): the racket coupled to it
-PLAYER_METHOD = "player"
+PLAYER_METHOD = Method.PLAYER.value
 
 
 def default_method(has_hand_arm: bool, has_player: bool = False) -> str:

@@ -56,6 +56,7 @@ from predict import defaults
 from predict.catalog import Racket
 from predict.filters import phase_rotate
 from predict.handarm import HandArm, excitation
+from predict.methods import Method
 from predict.player import Player
 from predict.shock import FaceModes
 from predict.stroke import StrokeBatch, predict_strokes, time_axis
@@ -182,7 +183,7 @@ class Predictor:
             method = defaults.default_method(hand_arm is not None, player is not None)
         if method not in defaults.METHODS:
             raise ValueError(f"method must be one of {defaults.METHODS}, got {method!r}")
-        if method == "handarm" and hand_arm is None:
+        if method == Method.HANDARM and hand_arm is None:
             raise ValueError("the handarm method needs hand-arm models (hand_arm=...): they "
                              "come with a fit to measured strokes (FIT.json from "
                              "`wristshock fit-damping`, or FitResult.hand_arm)")
@@ -237,7 +238,7 @@ class Predictor:
     def modal_method(self) -> str:
         """The method of the racket's modal response (``handarm`` and ``player`` rest on
         ``convolution``: the impact and the batch's scalars)."""
-        return "convolution" if self.method in ("handarm", "player") else self.method
+        return Method.CONVOLUTION if self.method in (Method.HANDARM, Method.PLAYER) else self.method
 
     def held_modes(self, *, where: str = "MODEL.json"):
         """The racket's modes where the coupling to a player needs them
@@ -264,7 +265,7 @@ class Predictor:
         hand-arm model has one."""
         if self.method == defaults.PLAYER_METHOD:
             return ("grip", *self.player.sensors)
-        extra = () if self.method != "handarm" else tuple(
+        extra = () if self.method != Method.HANDARM else tuple(
             s for s in self.hand_arm.signals if s not in ("grip", "wrist"))
         return ("grip", "wrist", *extra)
 
@@ -353,7 +354,7 @@ class Predictor:
         if self.method == defaults.PLAYER_METHOD:
             fs = defaults.PLAYER_FS_HZ
             return time_axis(fs, int(np.ceil(defaults.HANDARM_WINDOW_S * fs))), fs
-        if self.method == "handarm":
+        if self.method == Method.HANDARM:
             n = max(n, int(np.ceil(defaults.HANDARM_WINDOW_S * defaults.FS_HZ)))
         return time_axis(defaults.FS_HZ, n), defaults.FS_HZ
 
@@ -380,7 +381,7 @@ class Predictor:
                                 batch.y_mm, batch.t_s, fs_hz=fs_hz,
                                 **{k: v for k, v in self.options.items() if k == "ball"})
             return {name: held.signals[name] for name in self.signal_names}
-        if self.method == "handarm":
+        if self.method == Method.HANDARM:
             out = {"grip": grip}
             out.update(self.hand_arm.respond(excitation(batch, self.racket.cg_from_butt_mm),
                                              fs_hz))

@@ -50,6 +50,7 @@ from scipy.spatial import cKDTree
 from ident.model import ModalModel, ModelError
 from predict.defaults import MODAL_METHODS as METHODS
 from predict.impact import half_sine_spectrum
+from predict.methods import Method
 
 _CHUNK = 64  # strokes per block: keeps the (block x samples) arrays in cache
 
@@ -281,7 +282,7 @@ def shock_waveforms(t_s, peak_force_n, contact_time_s, rigid_per_n, a_per_kg, f_
     bases = {}
     for name, zeta in (("grip", np.asarray(zeta_grip, float)), ("wrist", np.asarray(zeta_wrist, float))):
         sigma = zeta * omega
-        if method == "kawazoe":
+        if method == Method.KAWAZOE:
             with np.errstate(over="ignore"):
                 basis = np.exp(-np.outer(sigma, np.where(started, t, 0.0))) * np.sin(np.outer(omega, t))
             bases[name] = (np.where(started, basis, 0.0), sigma)
@@ -300,14 +301,14 @@ def shock_waveforms(t_s, peak_force_n, contact_time_s, rigid_per_n, a_per_kg, f_
         force_w *= fm[:, None]
         force_w[~inside] = 0.0
         force[s0:s1, win] = force_w
-        if method == "kawazoe":
+        if method == Method.KAWAZOE:
             if spectrum_n_s is None:
                 spec = half_sine_spectrum(f[None, :], fm[:, None], tcc[:, None])
             else:
                 spec = np.asarray(spectrum_n_s, float)[s0:s1]
             amp = -(omega[None, :] * ac * spec)
         for name, out in (("grip", grip), ("wrist", wrist)):
-            if method == "kawazoe":
+            if method == Method.KAWAZOE:
                 basis, _ = bases[name]
                 np.matmul(amp, basis, out=out[s0:s1])
                 out[s0:s1, win] += gc[:, None] * force_w

@@ -32,6 +32,7 @@ from predict.arm import racket_arm
 from predict.catalog import Racket
 from predict.comfort import uniform_fs_hz, wh_rms
 from predict.impact import check_speed
+from predict.methods import Method
 from predict.stroke import DEFAULT_ARM_MASS_KG, face_modes, predict_strokes
 
 SWEEP_COLUMNS = ("x_mm", "y_mm", "speed_m_s", "reduced_mass_kg", "contact_time_s", "cor",
@@ -259,7 +260,7 @@ def spots_arm_mass_kg(predictor, speed_m_s: float) -> float:
     percussion's): its knob ``arm_mass_kg``, and with the ``player`` method the player's
     apparent mass at the contact's frequency of an impact at the face centre
     (``predict.held.contact_arm_mass_kg``), the arm its impacts see."""
-    if getattr(predictor, "player", None) is not None and predictor.method == "player":
+    if getattr(predictor, Method.PLAYER, None) is not None and predictor.method == Method.PLAYER:
         from predict.held import contact_arm_mass_kg
 
         racket = predictor.racket

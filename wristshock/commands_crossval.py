@@ -24,6 +24,7 @@ import os
 import warnings
 from pathlib import Path
 
+from predict.methods import Method
 from predict.validation.options import ValidationOptions
 from recordings.files import sha256_file, write_text_atomic
 from wristshock import __version__, options
@@ -80,6 +81,8 @@ def run(args) -> int:
     if len(args.racket_file) > 1:
         raise ValueError(f"give one --racket-file for the one STROKES.mcap: got "
                          f"{len(args.racket_file)}")
+    import pandas as pd
+
     import predict
     import recordings
     from ident import ModalModel
@@ -87,8 +90,6 @@ def run(args) -> int:
     from predict.catalog import racket_of_recordings
     from predict.validation import extract_strokes
     from predict.validation.crossval import cross_validate, score_fit
-    import pandas as pd
-
     from predict.validation.result import fitted_predictor, onset_alignment, read_fit
 
     strokes_path, model_path = Path(args.strokes[0]), Path(args.model[0])
@@ -239,12 +240,12 @@ def _first_mode(entry: dict, method: str) -> str:
     if not modes:
         return ""
     first = next(iter(modes.values()))
-    if method == "player":
+    if method == Method.PLAYER:
         f_ci, z_ci = first.get("f_ci95_hz"), first.get("zeta_ci95")
         f = f"{first['f_hz']:.1f}" + ("" if f_ci is None else f" [{f_ci[0]:.1f}, {f_ci[1]:.1f}]")
         z = f"{first['zeta']:.4f}" + ("" if z_ci is None else f" [{z_ci[0]:.4f}, {z_ci[1]:.4f}]")
         return f"{f} Hz, zeta {z}"
-    if method in ("kawazoe", "convolution"):
+    if method in (Method.KAWAZOE, Method.CONVOLUTION):
         return (f"{first['f_free_hz']:.1f} Hz, zeta "
                 f"{defaults.HAND_MULTIPLIER * first['zeta_free']:.4f} "
                 f"(free-free x {defaults.HAND_MULTIPLIER:g})")

@@ -26,13 +26,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from predict.methods import Method
 from wristshock import options
 from wristshock.outputs import write_csv
 from wristshock.predict_guards import (
     check_model_racket,
     check_speeds,
-    contact_time_s,
     check_window,
+    contact_time_s,
     model_racket_option,
 )
 
@@ -89,7 +90,7 @@ def _given_knobs(args) -> list[str]:
 def _player(args):
     """``--player``'s PLAYER.json (None without it); ``--method player`` needs it."""
     if args.player is None:
-        if args.method == "player":
+        if args.method == Method.PLAYER:
             raise ValueError("--method player needs --player PLAYER.json (a player's "
                              "substructure, from wristshock player fit)")
         return None
@@ -103,7 +104,7 @@ def _predictor(args, racket, model):
     else the knob options, and ``--player``'s player; ``--method`` None: the default for what
     there is (``player`` with a player)."""
     predictor = _knob_predictor(args, racket, model)
-    if predictor.method == "player":
+    if predictor.method == Method.PLAYER:
         if _given_knobs(args) and args.fit is None:
             raise ValueError(f"{', '.join(_given_knobs(args))}: the player method's damping and "
                              "arm follow from the player's substructure, not from the paper's "
@@ -124,7 +125,7 @@ def _knob_predictor(args, racket, model):
                               wrist_multiplier=args.wrist_multiplier,
                               arm_mass_kg=args.arm_mass_kg)
         method = args.method or defaults.default_method(False, player is not None)
-        if method == "handarm":
+        if method == Method.HANDARM:
             raise ValueError("--method handarm needs --fit FIT.json: the hand-arm models come "
                              "from a fit to measured strokes (wristshock fit-damping)")
         return predict.Predictor(racket, model, method=method, knobs=knobs, player=player,
@@ -140,9 +141,9 @@ def _knob_predictor(args, racket, model):
                              **options)
     fitted, hand_arm = fitted_predictor(data, base, where=str(args.fit))
     method = args.method or defaults.default_method(hand_arm is not None, player is not None)
-    if method == "player":
+    if method == Method.PLAYER:
         return fitted.with_player(player)
-    if method == "handarm":
+    if method == Method.HANDARM:
         if hand_arm is None:
             raise ValueError(f"--method handarm: {args.fit} has no hand-arm models (a "
                              "wristshock-fit/1 file, or a fit without them); fit again")
@@ -153,7 +154,7 @@ def _knob_predictor(args, racket, model):
 def _warn_player_ranges(predictor, speed_m_s, x_mm=None) -> None:
     """With the player method: a warning when the racket, the speeds or the impact points lie
     outside what the player was fitted on (``predict.validation.racket_out.outside_ranges``)."""
-    if predictor.method != "player":
+    if predictor.method != Method.PLAYER:
         return
     from predict.validation.racket_out import warn_outside
 
@@ -298,7 +299,7 @@ def run_sweep(args) -> int:
         speed = args.speed[0]
         line = centreline_sweep_of(predictor, speed, t_s=t_s, fs_hz=fs_hz)
         out = Path(args.plots)
-        if predictor.method in ("handarm", "player"):
+        if predictor.method in (Method.HANDARM, Method.PLAYER):
             # the method's own wrist, not the modal model's under its name
             waves = plot.figure4_of(predictor, speed_m_s=speed, path=out / "figure4.png")
         else:

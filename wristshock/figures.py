@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from predict.methods import Method
 from wristshock import comparison
 from wristshock.report import Figure
 from wristshock.report import format_number as _fmt
@@ -225,7 +226,7 @@ def stroke_waves(racket: str, w: StrokeWaves) -> Figure:
         span = [np.nanmax(np.abs(measured))]
         for i, (label, waves) in enumerate(w.predicted.items()):
             t_pred, pred = waves[0], waves[index]
-            style = "--" if "convolution" in label else "-"
+            style = "--" if Method.CONVOLUTION in label else "-"
             ax.plot(np.asarray(t_pred) * 1e3, pred, style, lw=1.0, color=f"C{i}", label=label)
             if "fitted" in label:
                 span.append(np.nanmax(np.abs(pred)))
@@ -331,7 +332,7 @@ def figure4(r: RacketResult) -> Figure | None:
     from predict import plot as predict_plot
 
     speed = r.profile.speed_m_s if r.profile is not None else 30.0
-    if p.method in ("handarm", "player"):
+    if p.method in (Method.HANDARM, Method.PLAYER):
         fig = predict_plot.figure4_of(p, speed_m_s=speed)
         how = r.sweep_method or p.method
     else:

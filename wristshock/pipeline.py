@@ -47,6 +47,7 @@ import numpy as np
 import pandas as pd
 
 from predict import defaults
+from predict.methods import Method
 from predict.validation.options import FitError, FitOptions, ValidationOptions
 from recordings.files import sha256_file, write_json_atomic, write_text_atomic
 from wristshock import __version__, report_validation, tables
@@ -360,7 +361,7 @@ def _clock_of(shown, strokes) -> dict:
     """The clock a sweep of ``shown`` is predicted on: with the ``handarm`` method the
     strokes' (``t_s``, ``fs_hz``; the clock its models were identified on and its held-out
     scores are measured on), else the predictor's default."""
-    if shown.method == "handarm" and strokes is not None:
+    if shown.method == Method.HANDARM and strokes is not None:
         return {"t_s": strokes.t_s, "fs_hz": strokes.fs_hz}
     return {}
 
@@ -371,7 +372,7 @@ def _sweep_of(shown, settings: Settings, strokes=None) -> pd.DataFrame:
     predictor itself (``predict.grid_sweep_of``, on ``_clock_of``)."""
     import predict
 
-    if shown.method in ("handarm", "player"):
+    if shown.method in (Method.HANDARM, Method.PLAYER):
         return predict.grid_sweep_of(shown, settings.speed_m_s, nx=settings.sweep_nx,
                                      ny=settings.sweep_ny, block=_SWEEP_BLOCK,
                                      **_clock_of(shown, strokes))
@@ -401,14 +402,14 @@ def _profile(racket, model, fits: dict | None, settings: Settings,
             pp[label] = predictor.with_knobs(wrist_gain=1.0).wrist_pp_m_s2(settings.speed_m_s,
                                                                            x_mm)
         gains[label] = predictor.knobs.wrist_gain
-    if shown is not None and shown.method in ("handarm", "player"):
+    if shown is not None and shown.method in (Method.HANDARM, Method.PLAYER):
         line = predict.centreline_sweep_of(shown, settings.speed_m_s,
                                            step_mm=settings.profile_step_mm,
                                            block=_SWEEP_BLOCK, **_clock_of(shown, strokes))
         values = line["wrist_pp_m_s2"].to_numpy(float)
         if x_mm is None or values.size == np.size(x_mm):
             x_mm = line["x_mm"].to_numpy(float)
-            label = "player" if shown.method == "player" else "handarm, fitted"
+            label = Method.PLAYER if shown.method == Method.PLAYER else "handarm, fitted"
             pp[label], gains[label] = values, 1.0
     return Profile(speed_m_s=settings.speed_m_s, x_mm=x_mm, pp=pp, gains=gains)
 
@@ -528,14 +529,14 @@ def _validate(stroke_set: StrokeSet, fits: dict, racket, model, sweep: pd.DataFr
         result, scores = None, None
         data = read_validation(given, racket.racket_id)
     view = None
-    if shown is not None and shown.method == "player":
+    if shown is not None and shown.method == Method.PLAYER:
         data, scores, view = _score_player(stroke_set, shown, sweep, settings, source, data,
                                            scores)
     default = str(data["default_method"])
     work = reject_uncovered(stroke_set, base)
     used = work.select(work.used)
     drawn = [m for m in dict.fromkeys((default, "kawazoe")) if m in data["methods"]]
-    fitted = {m: ((shown, None) if m == "player" else
+    fitted = {m: ((shown, None) if m == Method.PLAYER else
                   _validated_predictor(m, fits, used, base, settings)) for m in drawn}
     x_mm = np.linspace(float(np.min(profile.x_mm)), float(np.max(profile.x_mm)), _AXIS_POINTS)
     speed = float(np.median(used.table["speed_m_s"].to_numpy(float)))
@@ -566,7 +567,7 @@ def _validated_predictor(method: str, fits: dict, used: StrokeSet, base, setting
     cross-validation's in-sample fit (``crossval.fit_method``)."""
     from predict.validation.crossval import fit_method
 
-    if method == "handarm":
+    if method == Method.HANDARM:
         fit = next((f for f in fits.values() if getattr(f, "hand_arm", None) is not None), None)
         if fit is not None:
             return fit.predictor(), fit.hand_arm

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from predict.jobs import JobCall, run_jobs
+from predict.methods import Method
 from wristshock.results import LEAVE_RACKET_OUT
 
 #: the long axis of a player's view, a point every this many millimetres
@@ -92,7 +93,7 @@ def held_out_job(job: HeldOutJob) -> HeldOutResult:
     if job.view is not None:
         strokes, predictor = sessions[job.index]
         view = player_view(predictor.with_player(held.player), job.view, strokes=strokes,
-                           scores=held.scores[held.scores["method"] == "player"],
+                           scores=held.scores[held.scores["method"] == Method.PLAYER],
                            figures=held.entry["methods"], hand_held=held.entry["hand_held"],
                            warnings=tuple(held.entry.get("warnings") or ()),
                            trained_on=tuple(held.entry["trained_on"]), held_out=True,
@@ -155,7 +156,7 @@ def score_job(job: ScoreJob) -> HeldOutResult:
     if job.view is not None:
         strokes, predictor = sessions[job.index]
         view = player_view(predictor.with_player(held.player), job.view, strokes=strokes,
-                           scores=held.scores[held.scores["method"] == "player"],
+                           scores=held.scores[held.scores["method"] == Method.PLAYER],
                            figures=held.entry["methods"], hand_held=held.entry["hand_held"],
                            warnings=tuple(held.entry.get("warnings") or ()),
                            trained_on=tuple(held.entry["trained_on"]), held_out=True,

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import pandas as pd
 
+from predict.methods import Method
 from wristshock import report_players, report_validation
 from wristshock.report import Block, Heading, Paragraph, Table
 from wristshock.results import RacketResult
@@ -63,7 +64,7 @@ def glance_section(results: Sequence[RacketResult], run=None) -> list[Block]:
     stroke = _by_stroke(results)
     views = [r.player_view for r in results if r.player_view is not None]
     player = {v.racket: report_players.failures(v.figures.get("player") or {}) for v in views
-              if v.strokes is not None and "player" in v.figures}
+              if v.strokes is not None and Method.PLAYER in v.figures}
     if not stroke and not player:
         return _nothing_held_out(results)
     sentences = []

@@ -30,6 +30,7 @@ from collections.abc import Sequence
 import pandas as pd
 
 from predict import defaults
+from predict.methods import Method
 from wristshock.report import Block, Figure, Heading, Paragraph, Table
 from wristshock.report import format_number as _fmt
 from wristshock.results import PlayerView, RacketResult
@@ -81,7 +82,7 @@ def held_out_table(views: Sequence[PlayerView]) -> pd.DataFrame:
         for method in [m for m in METHODS if m in v.figures] + [
                 m for m in v.figures if m not in METHODS]:
             figures = v.figures[method]
-            judge = method == "player"
+            judge = method == Method.PLAYER
             row = {"racket": v.racket, "method": method}
             passed = []
             for signal, target in TARGETS.items():
@@ -296,7 +297,7 @@ def players_section(results: Sequence[RacketResult], run=None) -> list[Block]:
             "against the targets. Methods: " + "; ".join(f"{k}: {w}" for k, w in
                                                            METHODS.items()) + ".")))
         for v in views:
-            if "player" not in v.figures:
+            if Method.PLAYER not in v.figures:
                 continue
             failed = failures(v.figures["player"])
             blocks.append(Paragraph(

@@ -31,6 +31,7 @@ from dataclasses import replace
 
 import pandas as pd
 
+from predict.methods import Method
 from wristshock.report import Block, Figure, Heading, Paragraph, Table
 from wristshock.report import format_number as _fmt
 from wristshock.results import RacketResult, ValidationSummary
@@ -45,7 +46,7 @@ TARGETS = {
     "elbow": {"nrmse": 0.40, "pp_ratio": (0.8, 1.25), "pp_spearman": 0.9},
 }
 #: the paper's method, drawn beside the validated one for contrast
-PAPER_METHOD = "kawazoe"
+PAPER_METHOD = Method.KAWAZOE.value
 #: a held-out NRMSE this much above the in-sample one is reported as overfitting
 OVERFIT_MARGIN = 0.05
 #: the pipeline's note when a racket's strokes could not be validated (``pipeline``)

@@ -46,6 +46,7 @@ from scipy.stats import spearmanr
 from tqdm import tqdm
 
 from predict.jobs import run_jobs
+from predict.methods import Method
 from predict.validation.compare import reject_uncovered, signals_for, waveform_metrics
 from predict.validation.fit import MultiplierFit
 from predict.validation.handarm import HandArm
@@ -53,7 +54,7 @@ from predict.validation.options import FitError, FitOptions, ValidationOptions
 from predict.validation.strokes import StrokeSet
 
 FORMAT = "wristshock-validation/1"
-METHODS = ("kawazoe", "convolution", "handarm")
+METHODS = (Method.KAWAZOE.value, Method.CONVOLUTION.value, Method.HANDARM.value)
 SIGNALS = ("grip", "wrist", "elbow")
 #: the ablation's steps, each one change on the step before it (``ablation_scores``), scored
 #: held out with the same folds as the methods
@@ -108,12 +109,12 @@ def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int) -> FoldF
     """The fit of ``method`` on ``strokes`` (cut at their onsets): the fitted predictor, for
     ``handarm`` the hand-arm models identified on the strokes as the multiplier fit aligned
     them, and the alignment's offset and scatter about the onsets."""
-    base = predictor.with_hand_arm(None, "convolution" if method == "handarm" else method)
+    base = predictor.with_hand_arm(None, Method.CONVOLUTION if method == Method.HANDARM else method)
     # a fold's intervals are never scored: its bootstrap resamples the strokes only (the
     # fifteen settings variants' curves, a third of the fit's time, are not computed) on the
     # cost curves at the start values (the second pass at the fitted frequency scale, a
     # quarter, is skipped); the point estimates depend on neither
-    options = FitOptions(n_boot=n_boot, fit_hand_arm=method == "handarm", vary_settings=False,
+    options = FitOptions(n_boot=n_boot, fit_hand_arm=method == Method.HANDARM, vary_settings=False,
                          refit_curves=False)
     fit = MultiplierFit(options).fit(strokes, base)
     return FoldFit(fit.predictor(hand_arm=False), fit.hand_arm, *fit.onset_alignment())
@@ -264,7 +265,7 @@ def ablation_scores(test: StrokeSet, predictor, fitted: dict, fold: int) -> pd.D
     frames = []
     for name, _ in ABLATION:
         step = steps[name]
-        if name == "handarm" and step.hand_arm is None:
+        if name == Method.HANDARM and step.hand_arm is None:
             continue
         placed = step.place(test)
         frame = _scores(placed, predictions(placed, step.predictor, step.hand_arm))
@@ -296,7 +297,7 @@ def _method_fit(fitted: dict, fits_for: dict, method: str) -> FoldFit:
     """The fold's fit that ``method`` is scored with (``handarm`` keeps the hand-arm models
     of the convolution's fit, the others drop them)."""
     fold_fit = fitted[fits_for[method]]
-    return fold_fit if method == "handarm" else replace(fold_fit, hand_arm=None)
+    return fold_fit if method == Method.HANDARM else replace(fold_fit, hand_arm=None)
 
 
 def _fold_scores(job: tuple) -> tuple:
@@ -305,7 +306,7 @@ def _fold_scores(job: tuple) -> tuple:
     method's per-stroke frame and, held out (``k`` given), each method's windows."""
     k, test, predictor, fitted, methods, fits_for, ablation = job
     ablated = None
-    if k is not None and ablation and {"kawazoe", "convolution"} <= set(fitted):
+    if k is not None and ablation and {Method.KAWAZOE, Method.CONVOLUTION} <= set(fitted):
         ablated = ablation_scores(test, predictor, fitted, k)
     frames, waves = {}, {}
     for method in methods:
@@ -338,15 +339,15 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
     fold = fold_of(used.n_used, options.folds, options.seed)
     held_out, in_sample, full, ablated, waves = [], {}, {}, [], {}
     # ``handarm`` is the convolution fit with the hand-arm models on top: one fit serves both
-    fits_for = {m: ("convolution" if m == "handarm" else m) for m in methods}
+    fits_for = {m: (Method.CONVOLUTION if m == Method.HANDARM else m) for m in methods}
     modal = list(dict.fromkeys(fits_for.values()))
     folds = [*range(options.folds), None]
     # the fits with the hand-arm models take the longest: they go to the workers first, so
     # that the short ones fill in at the end
     keys = sorted(((k, name) for k in folds for name in modal),
-                  key=lambda key: key[1] != "convolution")
+                  key=lambda key: key[1] != Method.CONVOLUTION)
     jobs = [(used if k is None else used.select(fold != k), predictor,
-             "handarm" if name == "convolution" and "handarm" in methods else name,
+             Method.HANDARM if name == Method.CONVOLUTION and Method.HANDARM in methods else name,
              options.n_boot) for k, name in keys]
     with tqdm(total=len(jobs), desc="validate", unit="fit", disable=not progress,
               leave=False) as bar:

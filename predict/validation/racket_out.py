@@ -35,13 +35,14 @@ import numpy as np
 import pandas as pd
 
 from predict.held import hand_held_modes
+from predict.methods import Method
 from predict.player import Player, PlayerParameters
 from predict.validation.crossval import score_fit
 from predict.validation.options import FitError, ValidationOptions
 from predict.validation.player import fit_player, session_of
 
 FORMAT = "wristshock-validation/2"
-BASELINES = ("kawazoe", "convolution")
+BASELINES = (Method.KAWAZOE.value, Method.CONVOLUTION.value)
 #: how far beyond what a player was fitted on it may be applied without a warning: racket
 #: mass and pitch inertia (relative), length (relative), speed (m/s), impact point along the
 #: face from its centre (mm)
@@ -227,7 +228,7 @@ def held_out_racket(sessions, index: int, options: ValidationOptions | None = No
             result = score_fit(strokes, p, None, options, onset_alignment=timing)
         methods[method] = result.methods[result.default_method]
         frames.append(result.scores.assign(method=method, racket=racket))
-        if method == "player":
+        if method == Method.PLAYER:
             floor = result.floor
     notes = []
     if found:
@@ -270,7 +271,7 @@ def combine(held, options: ValidationOptions | None = None, *,
     for h in held:
         entry = dict(h.entry)
         own = (per_session or {}).get(h.racket)
-        if own is not None and "handarm" in own.methods:
+        if own is not None and Method.HANDARM in own.methods:
             entry["methods"] = {**entry["methods"], "handarm_per_session": own.methods["handarm"]}
         out[h.racket] = entry
         players[h.racket] = h.player
@@ -372,7 +373,7 @@ def score_player(strokes, predictor, options: ValidationOptions | None = None) -
     strokes or the racket lie outside what the player was fitted on, or when its figures are
     far worse than its own in-sample ones (:func:`far_worse`)."""
     player = predictor.player
-    if player is None or predictor.method != "player":
+    if player is None or predictor.method != Method.PLAYER:
         raise ValueError("score_player needs a predictor with the player method (a player)")
     timing = (player.fitted_on or {}).get("timing") or {}
     alignment = (float(timing.get("onset_offset_s") or 0.0),
