@@ -17,6 +17,7 @@ import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -129,9 +130,18 @@ def _common_span(rec, topics: list[str], where: str) -> tuple[dict, float]:
     return out, start / fs_hz
 
 
-def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None):
-    """Hits, checks and H1 FRFs of a ``hammer_test`` recording: ``(frfs, hit_table, points,
-    responses)``."""
+class RecordingFRFs(NamedTuple):
+    """What :func:`frfs_from_recording` finds in a hammer test."""
+
+    frfs: FRFSet             # the H1 FRFs of the accepted hits
+    hit_table: pd.DataFrame  # every hit, accepted or not, with its drop reason
+    points: dict             # point id -> its metadata (``x_mm``, ``y_mm``, ``label``)
+    responses: list          # the response (accelerometer) points
+
+
+def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None
+                        ) -> RecordingFRFs:
+    """Hits, checks and H1 FRFs of a ``hammer_test`` recording (:class:`RecordingFRFs`)."""
     where = str(getattr(rec, "path", "<recording>"))
     if rec.kind != "hammer_test":
         raise IdentError(f"{where}: ident needs a recording of kind 'hammer_test', got {rec.kind!r}")
@@ -199,7 +209,7 @@ def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None
     for r in names:
         if r not in points:
             raise IdentError(f"{where}: response point {r!r} is not in the points metadata")
-    return frfs, table, points, names
+    return RecordingFRFs(frfs, table, points, names)
 
 
 def _default_band(frfs: FRFSet, from_recording: bool) -> tuple[float, float]:
@@ -298,9 +308,20 @@ def missing_mode_note(unexplained_hz) -> str:
             "look at the stabilization diagram there (wristshock ident --plots)")
 
 
-def _read_source(source, hit_settings):
-    """The FRFs of ``source`` and what the model needs about it: ``(frfs, hit table or None,
-    points, responses, racket, where, sha256)``."""
+class _Source(NamedTuple):
+    """The FRFs of a source and what the model needs about it."""
+
+    frfs: FRFSet
+    hit_table: pd.DataFrame | None  # None for FRFs read from a UFF file
+    points: dict
+    responses: list
+    racket: str | None
+    where: str                      # the source's name in messages
+    sha256: str | None
+
+
+def _read_source(source, hit_settings) -> _Source:
+    """The FRFs of ``source`` and what the model needs about it (:class:`_Source`)."""
     import recordings
 
     if isinstance(source, (str, os.PathLike)):
@@ -312,17 +333,17 @@ def _read_source(source, hit_settings):
             from ident.uff import read_frfs
 
             frfs, points = read_frfs(path)
-            return (frfs, None, points, list(dict.fromkeys(frfs.responses)), path.stem,
-                    str(path), sha)
+            return _Source(frfs, None, points, list(dict.fromkeys(frfs.responses)), path.stem,
+                           str(path), sha)
         rec = recordings.read(path)
         frfs, table, points, responses = frfs_from_recording(rec, hit_settings=hit_settings)
-        return frfs, table, points, responses, rec.racket_id, str(path), sha
+        return _Source(frfs, table, points, responses, rec.racket_id, str(path), sha)
     if hasattr(source, "kind") and hasattr(source, "samples"):
         frfs, table, points, responses = frfs_from_recording(source, hit_settings=hit_settings)
         path = getattr(source, "path", None)
         sha = sha256_file(Path(path)) if path is not None and Path(path).is_file() else None
-        return (frfs, table, points, responses, source.racket_id,
-                str(getattr(source, "path", "<recording>")), sha)
+        return _Source(frfs, table, points, responses, source.racket_id,
+                       str(getattr(source, "path", "<recording>")), sha)
     raise IdentError(f"source must be a path (MCAP recording or UFF 58 file) or a "
                      f"recordings.Recording, got {type(source).__name__}")
 

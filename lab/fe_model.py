@@ -54,6 +54,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg
@@ -426,7 +427,16 @@ def _coupling_row(geom: Geometry, mesh: Mesh) -> np.ndarray:
     return row
 
 
-def _stiffness_bases(geom: Geometry, mesh: Mesh) -> tuple[np.ndarray, ...]:
+class _StiffnessBases(NamedTuple):
+    """The four basis matrices of the stiffness (:func:`_stiffness_bases`)."""
+
+    bending: np.ndarray        # K_a: unit EI along the frame
+    bending_taper: np.ndarray  # K_b: EI rising through the throat (frac)
+    torsion: np.ndarray        # K_t: the GJ profile
+    string_bed: np.ndarray     # K_s: the string bed's spring
+
+
+def _stiffness_bases(geom: Geometry, mesh: Mesh) -> _StiffnessBases:
     """K = ei0 K_a + ei0 (ratio - 1) K_b + gj0 K_t + k_sb K_s: the four basis matrices.
 
     The EI profile is ei0 (1 + (ratio - 1) frac(x)) with frac 0 on the handle, rising linearly
@@ -447,7 +457,7 @@ def _stiffness_bases(geom: Geometry, mesh: Mesh) -> tuple[np.ndarray, ...]:
         td = [3 * e + 2, 3 * e + 5]
         Kt[np.ix_(td, td)] += gj[e] / le * np.array([[1, -1], [-1, 1]])
     Ks[mesh.s_dof, mesh.s_dof] = 1.0
-    return Ka, Kb, Kt, Ks
+    return _StiffnessBases(Ka, Kb, Kt, Ks)
 
 
 def _assemble_mass(geom: Geometry, mesh: Mesh, basis: MassBasis, mu_handle: float,

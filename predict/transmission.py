@@ -36,6 +36,7 @@ clock, so a transmission identified at a recording's rate applies at the predict
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
@@ -187,14 +188,24 @@ def pole_responses(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: float) -> np.n
     return out
 
 
-def _hold_coefficients(p: complex, dt: float) -> tuple:
+class _Hold(NamedTuple):
+    """The first-order-hold recursion's coefficients of one pole (module notes)."""
+
+    e: complex   # e^{p dt}
+    i0: complex  # (e - 1) / p
+    i1: complex  # (e - 1 - p dt) / p^2
+    c0: complex  # i0 - c1
+    c1: complex  # i1 / dt
+
+
+def _hold_coefficients(p: complex, dt: float) -> _Hold:
     """The first-order-hold recursion's coefficients of pole ``p`` at step ``dt`` (module
-    notes): e = e^{p dt}, I0, I1, c0 = I0 - c1 and c1 = I1 / dt."""
+    notes, :class:`_Hold`)."""
     e = np.exp(p * dt)
     i0 = (e - 1.0) / p
     i1 = (e - 1.0 - p * dt) / (p * p)
     c1 = i1 / dt
-    return e, i0, i1, i0 - c1, c1
+    return _Hold(e, i0, i1, i0 - c1, c1)
 
 
 def pole_response_derivatives(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: float,
@@ -454,7 +465,8 @@ def _stable_upper(poles: np.ndarray, band_hz, fs_hz: float) -> np.ndarray:
     is the same), one at the origin moved to the band's lower edge."""
     out = []
     for p in np.asarray(poles, complex):
-        if p.imag < 0 or abs(p) >= 2 * np.pi * PASSBAND_FRACTION * fs_hz or abs(p) < np.pi * band_hz[0]:
+        if (p.imag < 0 or abs(p) >= 2 * np.pi * PASSBAND_FRACTION * fs_hz
+                or abs(p) < np.pi * band_hz[0]):
             continue
         if p.real >= 0:
             p = complex(-abs(p.real), p.imag) if p.real > 0 else complex(

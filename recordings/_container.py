@@ -21,6 +21,7 @@ import mmap
 import struct
 import threading
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import lz4.frame
 import zstandard
@@ -178,17 +179,22 @@ def parse_chunk_index(body) -> ChunkIndexRecord:
     return ChunkIndexRecord(start, end, offset, length, mi, compression)
 
 
-def parse_message(buf, pos: int, end: int):
-    """Parse the Message record body ``buf[pos:end]``.
+class Message(NamedTuple):
+    """A Message record's fields; ``data`` a memoryview of the buffer, not a copy."""
 
-    Returns
-    -------
-    (channel_id, sequence, log_time, publish_time, data memoryview)
-    """
+    channel_id: int
+    sequence: int
+    log_time: int       # ns
+    publish_time: int   # ns
+    data: memoryview
+
+
+def parse_message(buf, pos: int, end: int) -> Message:
+    """Parse the Message record body ``buf[pos:end]`` (:class:`Message`)."""
     if end - pos < MESSAGE_HEADER_SIZE:
         raise Malformed(f"message record of {end - pos} bytes is shorter than its header")
     cid, seq, log_time, pub = struct.unpack_from("<HIQQ", buf, pos)
-    return cid, seq, log_time, pub, memoryview(buf)[pos + MESSAGE_HEADER_SIZE:end]
+    return Message(cid, seq, log_time, pub, memoryview(buf)[pos + MESSAGE_HEADER_SIZE:end])
 
 
 def iter_records(buf, pos: int = 0, end: int | None = None):

@@ -9,6 +9,7 @@ raises the first, :func:`recordings.check` lists them all.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from recordings import rules
 from recordings.errors import Violation
@@ -86,7 +87,16 @@ def read_layout(con: Container) -> tuple[Layout, list[Violation]]:
     return layout, out
 
 
-def _channels(con: Container) -> tuple[dict, dict, dict, list[Violation]]:
+class _Channels(NamedTuple):
+    """The channels of a container, by kind, and the violations of the channel rules."""
+
+    sensors: dict       # topic -> channel id
+    events: dict        # topic -> channel id
+    sensor_meta: dict   # topic -> the channel's metadata
+    problems: list      # Violation
+
+
+def _channels(con: Container) -> _Channels:
     """The sensor and event channels, and the violations of the channel rules."""
     sensors, events, sensor_meta, encodings = {}, {}, {}, {}
     out = []
@@ -119,4 +129,4 @@ def _channels(con: Container) -> tuple[dict, dict, dict, list[Violation]]:
             events[topic] = cid
     out += rules.check_topics(encodings)
     out += rules.check_common_rate(sensor_meta)
-    return sensors, events, sensor_meta, out
+    return _Channels(sensors, events, sensor_meta, out)

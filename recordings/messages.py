@@ -23,6 +23,7 @@ from __future__ import annotations
 import heapq
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from google.protobuf.message import DecodeError
@@ -215,6 +216,15 @@ def _clean_piece(layout: Layout, topic: str, collected, lo, hi) -> Piece | None:
     return None if problems else _cut(topic, firsts, lengths, values, lo, hi)
 
 
+class Collected(NamedTuple):
+    """The blocks of one channel, collected in order."""
+
+    log_times: list      # each block's log time, ns
+    firsts: list         # each block's first sample index
+    lengths: np.ndarray  # each block's number of samples
+    values: np.ndarray   # every block's samples, end to end (float32)
+
+
 class _Collector:
     """The decoded blocks of one channel, copied into one growing array."""
 
@@ -259,12 +269,13 @@ class _Collector:
         self.firsts += firsts
         self.lengths.append(lengths)
 
-    def finish(self):
+    def finish(self) -> Collected:
+        """What was collected (:class:`Collected`), the values trimmed to their length."""
         values = self.values[:self.used]
         if len(self.values) - self.used > self.used // 16:
             values = values.copy()   # do not keep a much larger array alive
         lengths = np.concatenate(self.lengths) if self.lengths else np.empty(0, np.int64)
-        return self.log_times, self.firsts, lengths, values
+        return Collected(self.log_times, self.firsts, lengths, values)
 
 
 def _lengths(blocks: list) -> np.ndarray:

@@ -139,8 +139,10 @@ class MultiplierFit:
                 stage(f"frequency scale from the free decay: {plan.x_start['frequency_scale']:.4f}")
             stage(f"aligning {work.n_used} strokes on the predicted grip pulse")
             work = _aligned(work, predictor, plan.x_start)
-            used, cost, curves, est, theta, solution, work = _estimate(
-                options, plan, work, predictor, strokes.path, stage)
+            fitted = _estimate(options, plan, work, predictor, strokes.path, stage)
+            used, cost, curves, est, theta, solution, work = (
+                fitted.used, fitted.cost, fitted.curves, fitted.grid, fitted.theta,
+                fitted.solution, fitted.work)
             theta = _clipped(theta, plan)
             # the fitted multipliers' signals as the cost sees them (the gain and the phase
             # do not change them): for the phase, the amplitudes and the band's NRMSE
@@ -247,11 +249,23 @@ def _aligned(work: StrokeSet, predictor, x_start: dict) -> StrokeSet:
     return work
 
 
-def _estimate(options: FitOptions, plan: _Plan, work: StrokeSet, predictor, path, stage):
+@dataclass(frozen=True)
+class _Estimate:
+    """What :func:`_estimate` hands to the rest of the fit."""
+
+    used: StrokeSet     # the strokes the fit used
+    cost: SessionCost   # their cost
+    curves: dict        # the cost curves at the fitted arm mass and frequency scale
+    grid: dict          # the grid estimates on those curves
+    theta: dict         # the estimate (FIT.json's names)
+    solution: dict      # the optimizer's answer
+    work: StrokeSet     # the stroke set with the rejections
+
+
+def _estimate(options: FitOptions, plan: _Plan, work: StrokeSet, predictor, path,
+              stage) -> _Estimate:
     """The grid, the frequency search and the least squares; with outlier rejection, once
-    more without the outliers. Returns the used strokes, their cost, the cost curves and
-    grid estimates at the fitted arm mass and frequency scale, the estimate, the optimizer's
-    answer and the stroke set with the rejections."""
+    more without the outliers (:class:`_Estimate`)."""
     ln_grid = plan.ln_grid
     x_start = dict(plan.x_start)
     for attempt in range(2):
@@ -300,7 +314,7 @@ def _estimate(options: FitOptions, plan: _Plan, work: StrokeSet, predictor, path
     if est["edge_a"][0] or est["edge_c"][0]:
         warnings.warn(f"{path}: the best damping multiplier lies at the edge of the grid "
                       f"{plan.grid}; the interval is not reliable", stacklevel=3)
-    return used, cost, curves, est, theta, solution, work
+    return _Estimate(used, cost, curves, est, theta, solution, work)
 
 
 def _least_squares_free(plan: _Plan) -> list:

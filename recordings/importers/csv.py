@@ -22,6 +22,7 @@ import csv as _stdlib_csv
 import math
 import re
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -207,9 +208,18 @@ def _time_header(path: Path, headers: list[str], split: dict, time_column) -> st
     return matches[0]
 
 
+class _Clock(NamedTuple):
+    """The sample clock a time column states."""
+
+    fs_hz: float
+    rate_note: str | None    # what was said about the rate (None: nothing to say)
+    t0_s: float              # the column's first time
+    decimal_comma: bool      # the column is written with a decimal comma
+
+
 def _clock(path: Path, cells: pd.Series, time_header: str, name_unit, delimiter: str,
-           rate_hz) -> tuple[float, str | None, float, bool]:
-    """The sample clock a time column states: ``(fs_hz, rate note, t0_s, decimal comma)``.
+           rate_hz) -> _Clock:
+    """The sample clock a time column states (:class:`_Clock`).
 
     The column must increase, in uniform steps (to the resolution it is written with) and
     without drift; ``rate_hz``, when given, must agree with it to 0.1 % and replaces it.
@@ -268,7 +278,7 @@ def _clock(path: Path, cells: pd.Series, time_header: str, name_unit, delimiter:
             rate_note = (f"rate {float(rate_hz):g} Hz as given (the time column "
                          f"{time_header!r} gives {fs_from_time:.9g} Hz)")
         fs_hz = float(rate_hz)
-    return fs_hz, rate_note, float(t[0]), comma
+    return _Clock(fs_hz, rate_note, float(t[0]), comma)
 
 
 def _is_number(text: str) -> bool:

@@ -26,6 +26,7 @@ from __future__ import annotations
 import warnings
 import wave
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from scipy.io import wavfile
@@ -59,13 +60,21 @@ def _pcm_bits(path: Path, container_bits: int) -> int:
         return container_bits
 
 
-def _normalized(path: Path, data: np.ndarray) -> tuple[np.ndarray, float | None, str, str]:
-    """The samples as fractions of full scale, the full scale (None for float data), the
-    encoding and how its numbers were made fractions of full scale."""
+class _Normalized(NamedTuple):
+    """A WAV file's samples as fractions of full scale."""
+
+    values: np.ndarray
+    full_scale: float | None  # the largest positive code as a fraction (None for float data)
+    encoding: str             # how the file stores its numbers
+    how: str                  # how they were made fractions of full scale
+
+
+def _normalized(path: Path, data: np.ndarray) -> _Normalized:
+    """The samples as fractions of full scale (:class:`_Normalized`)."""
     kind = data.dtype.kind
     if kind == "f":
         encoding = f"IEEE float{8 * data.dtype.itemsize}"
-        return data.astype(np.float64), None, encoding, "as written"
+        return _Normalized(data.astype(np.float64), None, encoding, "as written")
     container = 8 * data.dtype.itemsize
     if kind == "u" and data.dtype.itemsize == 1:
         codes = data.astype(np.float64) - 128.0
@@ -77,8 +86,8 @@ def _normalized(path: Path, data: np.ndarray) -> tuple[np.ndarray, float | None,
     else:
         raise ImportFileError(path, f"WAV samples of type {data.dtype} are not understood")
     # the largest positive code, (2^(bits-1) - 1), as a fraction of full scale
-    return (codes / 2.0 ** (container - 1), 1.0 - 2.0 ** (1 - bits),
-            f"{bits}-bit integer PCM", how)
+    return _Normalized(codes / 2.0 ** (container - 1), 1.0 - 2.0 ** (1 - bits),
+                       f"{bits}-bit integer PCM", how)
 
 
 def read_wav(path) -> SourceData:

@@ -65,3 +65,22 @@ def test_members_are_the_plain_names():
     assert all(type(m) is str for m in defaults.METHODS), defaults.METHODS
     with pytest.raises(ValueError, match="'nope' is not a valid Method"):
         Method("nope")
+
+
+def test_no_function_returns_a_bare_tuple_of_more_than_three():
+    """Four values or more go back as a named type (a NamedTuple or a dataclass), whose
+    fields say what each is, not as positions to remember."""
+    out = subprocess.run(["git", "ls-files", "*.py"], cwd=ROOT, capture_output=True, text=True,
+                         check=False)
+    if out.returncode != 0:
+        pytest.skip(f"not a git checkout ({out.stderr.strip()})")
+    found = []
+    for f in out.stdout.split():
+        if f.split("/")[0] not in ("recordings", "ident", "predict", "lab", "wristshock"):
+            continue
+        for node in ast.walk(ast.parse((ROOT / f).read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                found += [f"{f}:{sub.lineno} {node.name}" for sub in ast.walk(node)
+                          if isinstance(sub, ast.Return) and isinstance(sub.value, ast.Tuple)
+                          and len(sub.value.elts) > 3]
+    assert found == [], found
