@@ -36,7 +36,7 @@ INPUTS = ("force_n", "moment_n_m", "roll_n_m", "grip_pred_m_s2")
 SIGNALS = ("grip", "wrist", "elbow")
 
 
-def excitation(batch, cg_from_butt_mm: float) -> dict:
+def batch_inputs(batch, cg_from_butt_mm: float) -> dict:
     """The model's inputs (``INPUTS``) for a ``predict.StrokeBatch`` of the modal predictor
     (its force, impact points and grip acceleration, on its clock)."""
     force = np.asarray(batch.force_n, float)

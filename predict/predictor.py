@@ -55,7 +55,7 @@ from ident.model import ModalModel
 from predict import defaults
 from predict.catalog import Racket
 from predict.filters import phase_rotate
-from predict.handarm import HandArm, excitation
+from predict.handarm import HandArm, batch_inputs
 from predict.methods import Method
 from predict.player import Player
 from predict.shock import FaceModes
@@ -383,7 +383,7 @@ class Predictor:
             return {name: held.signals[name] for name in self.signal_names}
         if self.method == Method.HANDARM:
             out = {"grip": grip}
-            out.update(self.hand_arm.respond(excitation(batch, self.racket.cg_from_butt_mm),
+            out.update(self.hand_arm.respond(batch_inputs(batch, self.racket.cg_from_butt_mm),
                                              fs_hz))
             return {name: out[name] for name in self.signal_names}
         wrist = np.asarray(batch.wrist_m_s2, float)

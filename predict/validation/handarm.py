@@ -24,7 +24,7 @@ from predict.handarm import INPUTS, HandArm
 from predict.transmission import identify_transmission
 from predict.validation.strokes import StrokeSet
 
-__all__ = ["INPUTS", "N_POLES", "BAND_HZ", "RATE_HZ", "HandArm", "excitation", "aligned_strokes",
+__all__ = ["INPUTS", "N_POLES", "BAND_HZ", "RATE_HZ", "HandArm", "stroke_inputs", "aligned_strokes",
            "fit_hand_arm"]
 
 #: poles per signal: the wrist's two hand-arm resonances (the soft tissue and the forearm)
@@ -39,13 +39,13 @@ RATE_HZ = {"wrist": 1600.0, "elbow": 1600.0, "grip": 3200.0}
 MIN_COHERENCE = 0.5
 
 
-def excitation(strokes: StrokeSet, predictor) -> dict:
+def stroke_inputs(strokes: StrokeSet, predictor) -> dict:
     """The model's inputs (``INPUTS``) for every stroke of ``strokes``, on its clock, from the
     modal ``predictor`` (its grip as it predicts it)."""
     table = strokes.table
     batch = predictor.batch(table["speed_m_s"].to_numpy(float), table["x_mm"].to_numpy(float),
                             table["y_mm"].to_numpy(float), strokes.t_s)
-    return _model.excitation(batch, predictor.racket.cg_from_butt_mm)
+    return _model.batch_inputs(batch, predictor.racket.cg_from_butt_mm)
 
 
 def _decimated(x: np.ndarray, fs_hz: float, rate_hz: float) -> tuple[np.ndarray, float]:
@@ -70,7 +70,7 @@ def fit_hand_arm(strokes: StrokeSet, predictor, *,
     ``signals`` the recording lacks are left out."""
     used = strokes.select(strokes.used)
     measured = used.signals
-    inputs = excitation(used, predictor)
+    inputs = stroke_inputs(used, predictor)
     models = {}
     for name in signals:
         if name not in measured:
