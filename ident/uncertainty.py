@@ -41,19 +41,8 @@ No interval is given (NaN, null in MODEL.json, ``n/a`` in tables) from fewer tha
 ``MIN_HITS_PER_POINT`` usable hits a point (:func:`intervals_unavailable` says why): every
 replicate would be the same FRF. An interval is centred on its estimate, so it always holds it.
 
-The rule was chosen on 20 virtual-lab hammer tests of each sample racket at sensor noise x1
-and x10 (seeds 3000 to 3019), among six candidates, by coverage of the truth. The bootstrap
-alone covered 83 % of frequencies, and the lowest bending mode's 0 to 6 times in 20; with the
-spread across orders 97 %, that mode 9 to 14 in 20; this rule 97 % of frequencies and 96 %
-of damping ratios, that mode 17 to 20 in 20. The local band's edges were then kept off the
-neighbouring modes. On 20 more (seeds 4000 to 4019) the rule covered 95.6 % of frequencies
-and 93.8 % of damping ratios. At noise x1 those tests' errors spread 1.3 to 1.7 times as much
-as the bootstrap says, which neither term explains; Student's t was added then. The likely
-cause is the previous hit's ringing: the lab hits again after 4.6 time constants of the
-slowest mode, which leaves 0.18 % of a record's peak in its pre-trigger, about 20 times the
-sensor noise at x1. With the hits twice as far apart, the damping's errors over their
-intervals' half-width / t fell from an RMS of 1.36 to 1.12 (12 TSL tests).
-``benchmarks/bench_ident.py --coverage N`` measures it on other seeds (5000 on).
+How the rule was chosen, and how well it covers the truth: docs/guide/identification.md.
+``benchmarks/bench_ident.py --coverage N`` measures the coverage on new seeds.
 """
 
 from __future__ import annotations
