@@ -24,8 +24,7 @@ class FitError(ValueError):
 GRIP_START_S = 0.010
 #: where the wrist's cost window starts with the decay objective (s after the impact). In a
 #: linear system a mode decays at the same rate wherever it is measured, so the wrist
-#: multiplier of the first mode's late decay is about 1 (the virtual lab's truth
-#: ``wrist_decay_ratio``: 1.05, 1.02, 1.04 for IS-10, TSL, EOS120A). The wrist sensor's own
+#: multiplier of the first mode's late decay is about 1. The wrist sensor's own
 #: transient (its mounting resonance, rung by the shock just below the first mode) lasts some
 #: 30 ms; an earlier window makes the first-mode model absorb that ringing as damping.
 WRIST_START_S = 0.040
