@@ -228,6 +228,22 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
                       n_boot: int = 20, hit_settings=None) -> IdentResult:
     """:func:`identify` returning every intermediate result (FRFs, hits, diagram, fit).
 
+    Parameters
+    ----------
+    source, band_hz, max_order, progress, hit_settings
+        As :func:`identify`.
+    n_boot : int
+        Bootstrap replicates of the 95 % intervals (over each point's hits; 20 by default).
+
+    Returns
+    -------
+    IdentResult
+        The model and what made it: the FRFs, the fitted band (Hz), the RFP fit with its
+        stabilization diagram, the modal-constant fit, the hit table (None for FRFs read
+        from a file) and the missing-mode check.
+
+    Notes
+    -----
     This function owns the progress bar (one step each of ``STEPS``); the numerical steps
     it calls take none.
     """

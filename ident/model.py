@@ -287,11 +287,41 @@ class ModalModel:
         return model
 
     def save(self, path: str | os.PathLike) -> Path:
-        """Write MODEL.json atomically (temporary file in the same folder, then rename)."""
+        """Write MODEL.json (``wristshock-modal/1``, docs/guide/files.md) atomically.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Where to write; a temporary file in the same folder is renamed to it when
+            complete, so an interrupted write leaves no half-written model.
+
+        Returns
+        -------
+        pathlib.Path
+            The path written.
+        """
         return write_text_atomic(path, json.dumps(self.to_dict(), indent=1, allow_nan=False))
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "ModalModel":
+        """Read a MODEL.json (``wristshock-modal/1``), checked as :meth:`from_dict` checks it.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            A MODEL.json written by :meth:`save`, ``wristshock ident`` or another program
+            that follows the format.
+
+        Returns
+        -------
+        ModalModel
+
+        Raises
+        ------
+        ModelError
+            The file is not JSON, not an object, or breaks the format (the message names the
+            file and the rule).
+        """
         path = Path(path)
         try:
             with open(path, encoding="utf-8") as handle:

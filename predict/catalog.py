@@ -344,7 +344,24 @@ class Racket:
     # ------------------------------------------------------------------ constructors
     @classmethod
     def from_catalog(cls, racket_id: str) -> "Racket":
-        """A racket of the catalogue: ``IS-10``, ``TSL`` or ``EOS120A`` (case-insensitive)."""
+        """A racket of the catalogue (Kawazoe's Table 1).
+
+        Parameters
+        ----------
+        racket_id : str
+            ``IS-10``, ``TSL`` or ``EOS120A`` (case-insensitive).
+
+        Returns
+        -------
+        Racket
+            Its properties in the table's units (g, mm, g m^2), the face centre derived from
+            the tabulated reduced mass (docs/physics.rst section 2).
+
+        Raises
+        ------
+        RacketError
+            Not a racket of the catalogue (the message lists the ones there are).
+        """
         key = str(racket_id).strip().upper()
         for known, racket in CATALOG.items():
             if known.upper() == key:

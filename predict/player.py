@@ -300,6 +300,23 @@ class Player:
 
     @classmethod
     def load(cls, path) -> Player:
+        """Read a PLAYER.json (``wristshock-player/1``, docs/guide/files.md).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            A file written by ``wristshock player fit``, :meth:`save` or the demo.
+
+        Returns
+        -------
+        Player
+
+        Raises
+        ------
+        PlayerError
+            The file cannot be read, is not JSON or breaks the format (the message names the
+            file and the rule).
+        """
         import json
 
         try:

@@ -265,7 +265,34 @@ def predict_stroke(racket: Racket, model: ModalModel, speed_m_s: float, x_mm: fl
                    y_mm: float = 0.0, *, arm_mass_kg: float = DEFAULT_ARM_MASS_KG,
                    method: str = defaults.MODAL_METHOD, hand_multiplier: float = DEFAULT_HAND_MULTIPLIER,
                    wrist_multiplier: float = DEFAULT_WRIST_MULTIPLIER, **options) -> Stroke:
-    """Predict one stroke (see :func:`predict_strokes` for the parameters and ``options``)."""
+    """Predict one stroke: the force pulse and the grip and wrist shock.
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket's properties (:meth:`Racket.from_catalog`, :meth:`Racket.from_toml`).
+    model : ident.ModalModel
+        Its free-free modal model from the hammer test.
+    speed_m_s : float
+        The ball's speed relative to the racket before the impact, m/s (0 < V <= 80).
+    x_mm, y_mm : float
+        The impact point: mm from the butt along the long axis, and across the face.
+    arm_mass_kg : float
+        The arm's equivalent mass at the grip axis, kg (0: a free racket).
+    method : str
+        ``"convolution"`` (each mode driven by the pulse exactly) or ``"kawazoe"`` (the
+        paper's equation 2).
+    hand_multiplier, wrist_multiplier : float
+        The hand-held damping over the free-free one, and the wrist's over the hand-held.
+    **options
+        As :func:`predict_strokes` (the ball, the strings, the clock).
+
+    Returns
+    -------
+    Stroke
+        ``t_s`` (s from the contact's start), ``force_n`` (N), ``grip_m_s2`` and
+        ``wrist_m_s2`` (m/s^2, positive in the direction of the force on the racket), and
+        the impact's scalars: ``contact_time_s``, ``reduced_mass_kg``, ``cor``."""
     for name, value in (("speed_m_s", speed_m_s), ("x_mm", x_mm), ("y_mm", y_mm)):
         if np.ndim(value) != 0:
             raise ValueError(f"{name} must be a single number, got shape {np.shape(value)}; "

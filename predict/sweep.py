@@ -108,8 +108,28 @@ def predictor_points(predictor, speed_m_s, x_mm, y_mm, *, t_s=None,
 
 
 def centreline_sweep_of(predictor, speed_m_s, *, step_mm: float = 5.0, **clock) -> pd.DataFrame:
-    """``centreline_sweep`` with a ``predict.Predictor`` (``predictor_points``; ``clock``:
-    its ``t_s`` and ``fs_hz``)."""
+    """:func:`centreline_sweep` with a ``predict.Predictor``, of any method.
+
+    Parameters
+    ----------
+    predictor : predict.Predictor
+        Its racket, model, method and knobs (with ``handarm`` its hand-arm models, with
+        ``player`` its player).
+    speed_m_s : float or array
+        Impact speed(s), m/s; several give one block of rows per speed.
+    step_mm : float
+        The spacing of the points along the centreline, mm.
+    **clock
+        ``t_s`` and ``fs_hz`` of the predicted windows (default the predictor's own clock).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row an impact point and speed, the columns of SWEEP.csv (docs/guide/files.md):
+        ``x_mm``, ``y_mm``, ``speed_m_s``, ``reduced_mass_kg``, ``contact_time_s``, ``cor``,
+        ``rebound_power``, ``grip_pp_m_s2``, ``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2`` (and
+        ``elbow_pp_m_s2`` where the method predicts an elbow), ``energy_capped``.
+    """
     x = _centreline(predictor.racket, predictor.held_model, step_mm, predictor.response)
     speeds = np.atleast_1d(check_speed(speed_m_s))
     vv, xx = np.meshgrid(speeds, x, indexing="ij")
@@ -117,8 +137,27 @@ def centreline_sweep_of(predictor, speed_m_s, *, step_mm: float = 5.0, **clock) 
 
 
 def grid_sweep_of(predictor, speed_m_s, *, nx: int = 100, ny: int = 50, **clock) -> pd.DataFrame:
-    """``grid_sweep`` with a ``predict.Predictor`` (``predictor_points``; ``clock``: its
-    ``t_s`` and ``fs_hz``)."""
+    """:func:`grid_sweep` with a ``predict.Predictor``, of any method.
+
+    Parameters
+    ----------
+    predictor : predict.Predictor
+        As :func:`centreline_sweep_of`.
+    speed_m_s : float or array
+        Impact speed(s), m/s.
+    nx, ny : int
+        Grid points along and across the face's bounding box.
+    **clock
+        ``t_s`` and ``fs_hz`` of the predicted windows (default the predictor's own clock).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row an impact point and speed, the columns of SWEEP.csv (docs/guide/files.md):
+        ``x_mm``, ``y_mm``, ``speed_m_s``, ``reduced_mass_kg``, ``contact_time_s``, ``cor``,
+        ``rebound_power``, ``grip_pp_m_s2``, ``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2`` (and
+        ``elbow_pp_m_s2`` where the method predicts an elbow), ``energy_capped``.
+    """
     gx, gy = _grid(predictor.racket, predictor.held_model, nx, ny, predictor.response)
     speeds = np.atleast_1d(check_speed(speed_m_s))
     return predictor_points(predictor, np.repeat(speeds, gx.size), np.tile(gx, speeds.size),
@@ -132,7 +171,32 @@ def _allowed(racket: Racket, model: ModalModel, x_mm, y_mm, response: str) -> np
 def centreline_sweep(racket: Racket, model: ModalModel, speed_m_s, *, step_mm: float = 5.0,
                      response: str = "G", **options) -> pd.DataFrame:
     """Sweep along the centreline (y = 0), every ``step_mm``, where the face and the
-    measured area overlap; several speeds give one block of rows per speed."""
+    measured area overlap, with the modal methods.
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket's properties.
+    model : ident.ModalModel
+        Its modal model (the measured area is where its points are).
+    speed_m_s : float or array
+        Impact speed(s), m/s; several give one block of rows per speed.
+    step_mm : float
+        The spacing of the points, mm.
+    response : str
+        The model's response point at the grip (``"G"``).
+    **options
+        The knobs and settings of :func:`predict.predict_strokes` (``method``,
+        ``arm_mass_kg``, ``hand_multiplier``, ``wrist_multiplier``, ...).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row an impact point and speed, the columns of SWEEP.csv (docs/guide/files.md):
+        ``x_mm``, ``y_mm``, ``speed_m_s``, ``reduced_mass_kg``, ``contact_time_s``, ``cor``,
+        ``rebound_power``, ``grip_pp_m_s2``, ``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2`` (and
+        ``elbow_pp_m_s2`` where the method predicts an elbow), ``energy_capped``.
+    """
     x = _centreline(racket, model, step_mm, response)
     speeds = np.atleast_1d(check_speed(speed_m_s))
     vv, xx = np.meshgrid(speeds, x, indexing="ij")
@@ -142,7 +206,24 @@ def centreline_sweep(racket: Racket, model: ModalModel, speed_m_s, *, step_mm: f
 def grid_sweep(racket: Racket, model: ModalModel, speed_m_s, *, nx: int = 100, ny: int = 50,
                response: str = "G", **options) -> pd.DataFrame:
     """Sweep an nx x ny grid over the face's bounding box, keeping the points on the face and
-    in the measured area. With odd ``ny`` the centreline is one of the rows."""
+    in the measured area, with the modal methods. With odd ``ny`` the centreline is one of
+    the rows.
+
+    Parameters
+    ----------
+    racket, model, speed_m_s, response, **options
+        As :func:`centreline_sweep`.
+    nx, ny : int
+        Grid points along and across the bounding box.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row an impact point and speed, the columns of SWEEP.csv (docs/guide/files.md):
+        ``x_mm``, ``y_mm``, ``speed_m_s``, ``reduced_mass_kg``, ``contact_time_s``, ``cor``,
+        ``rebound_power``, ``grip_pp_m_s2``, ``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2`` (and
+        ``elbow_pp_m_s2`` where the method predicts an elbow), ``energy_capped``.
+    """
     gx, gy = _grid(racket, model, nx, ny, response)
     speeds = np.atleast_1d(check_speed(speed_m_s))
     vv = np.repeat(speeds, gx.size)
@@ -225,7 +306,28 @@ def first_mode_node_mm(racket: Racket, model: ModalModel, *, response: str = "G"
 def sweet_spots(racket: Racket, model: ModalModel, sweep: pd.DataFrame, *,
                 arm_mass_kg: float = DEFAULT_ARM_MASS_KG, response: str = "G",
                 tolerance: float = FEEL_TOLERANCE) -> SweetSpots:
-    """Sweet spots from a sweep at one speed (see the module notes)."""
+    """Sweet spots from a sweep at one speed (module notes).
+
+    Parameters
+    ----------
+    racket : Racket
+    model : ident.ModalModel
+        The racket and the model the sweep was made with.
+    sweep : pandas.DataFrame
+        A :func:`grid_sweep` (or :func:`centreline_sweep`) at one speed.
+    arm_mass_kg : float
+        The arm's equivalent mass at the grip, kg, for the centre of percussion.
+    response : str
+        The model's response point at the grip.
+    tolerance : float
+        The feel region: the points within this fraction of the least wrist peak-to-peak.
+
+    Returns
+    -------
+    SweetSpots
+        The feel (``feel_x_mm``, ``feel_y_mm``, ``feel_wrist_pp_m_s2`` and the region's size),
+        the first mode's node (``node_x_mm``), the centre of percussion for the grip
+        (``cop_x_mm``) and the largest COR (``max_cor_x_mm``, ``max_cor_y_mm``, ``max_cor``)."""
     speeds = np.unique(sweep["speed_m_s"].to_numpy(float))
     if speeds.size != 1:
         raise ValueError(f"sweet_spots needs a sweep at one speed, got speeds {speeds.tolist()}")
@@ -271,8 +373,21 @@ def spots_arm_mass_kg(predictor, speed_m_s: float) -> float:
 
 def sweet_spots_of(predictor, sweep: pd.DataFrame, *,
                    tolerance: float = FEEL_TOLERANCE) -> SweetSpots:
-    """``sweet_spots`` of a sweep that ``predictor`` made (``grid_sweep_of``), with its model
-    as held and the arm mass of ``spots_arm_mass_kg``."""
+    """:func:`sweet_spots` of a sweep that ``predictor`` made (:func:`grid_sweep_of`), with
+    its model as held and the arm mass of :func:`spots_arm_mass_kg`.
+
+    Parameters
+    ----------
+    predictor : predict.Predictor
+        The predictor that made ``sweep``.
+    sweep : pandas.DataFrame
+        Its sweep at one speed.
+    tolerance : float
+        The feel region's fraction above the least wrist peak-to-peak.
+
+    Returns
+    -------
+    SweetSpots"""
     speeds = np.unique(sweep["speed_m_s"].to_numpy(float))
     speed = float(speeds[0]) if speeds.size else float("nan")
     return sweet_spots(predictor.racket, predictor.held_model, sweep,

@@ -322,11 +322,40 @@ def _fold_scores(job: tuple) -> tuple:
 def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | None = None, *,
                    methods=METHODS, ablation: bool = True, progress: bool = False,
                    workers: int = 1) -> ValidationResult:
-    """K-fold held-out validation of ``methods`` on the used strokes (module notes); with
-    ``ablation`` (and kawazoe and convolution among the methods), the ``ABLATION`` steps
-    scored on the same folds. The folds' fits (and the fit on every stroke) are independent:
-    ``workers`` processes share them (1: in this process, as inside a worker of a run that
-    parallelizes over rackets); the figures do not depend on it."""
+    """K-fold held-out validation of ``methods`` on the used strokes (module notes).
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        One session's strokes (:func:`predict.validation.extract_strokes`).
+    predictor : predict.Predictor
+        The racket's modal predictor (its knobs are not used: every method is fitted).
+    options : ValidationOptions, optional
+        Folds, seed, bootstrap replicates, the annotation's uncertainties for the floor.
+    methods : tuple of str
+        The methods scored (``kawazoe``, ``convolution``, ``handarm``).
+    ablation : bool
+        Also score the ``ABLATION`` steps on the same folds (needs kawazoe and convolution).
+    progress : bool
+        Show the fits' progress on stderr.
+    workers : int
+        Processes sharing the folds' fits, which are independent (1: in this process, as
+        inside a worker of a run that parallelizes over rackets); the figures do not depend
+        on it.
+
+    Returns
+    -------
+    ValidationResult
+        Per method and signal the median held-out NRMSE and correlation, the peak-to-peak
+        ratio and its rank correlation, the in-sample NRMSE beside them; the floor; the
+        default method (the best held out); the per-stroke scores; the held-out windows
+        (``waves``); ``to_dict()`` is VALIDATION.json.
+
+    Raises
+    ------
+    FitError
+        Too few usable strokes for the folds (the message says how many and why).
+    """
     options = options or ValidationOptions()
     work = reject_uncovered(strokes, predictor)
     used = work.select(work.used)

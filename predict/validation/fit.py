@@ -124,8 +124,33 @@ class MultiplierFit:
 
     def fit(self, strokes: StrokeSet, predictor, *, provenance: dict | None = None,
             progress: bool = False) -> FitResult:
-        """Fit the multipliers (and what ``options`` frees) to the used strokes of
-        ``strokes`` (``extract_strokes``). ``progress`` shows the stages on stderr."""
+        """Fit the multipliers (and what ``options`` frees) to the used strokes.
+
+        Parameters
+        ----------
+        strokes : StrokeSet
+            The strokes of one session (:func:`predict.validation.extract_strokes`); the
+            rejected ones stay rejected, with their reasons.
+        predictor : predict.Predictor
+            The modal predictor to fit (``kawazoe`` or ``convolution``; its racket and model);
+            its own knobs are not used, the fit starts from ``options``.
+        provenance : dict, optional
+            Written into FIT.json's ``provenance`` (the strokes' and the model's files).
+        progress : bool
+            Show the fit's stages on stderr.
+
+        Returns
+        -------
+        FitResult
+            Each fitted quantity as an ``Estimate`` (value, 95 % interval, fitted or held),
+            the strokes used and rejected with reasons, per-stroke metrics, the residuals and
+            the hand-arm models (``options.fit_hand_arm``); ``to_dict()`` is FIT.json.
+
+        Raises
+        ------
+        FitError
+            Too few usable strokes, or an option the strokes cannot support (the message
+            names the recording)."""
         options = self.options
         with tqdm(desc="fit", bar_format="{desc} [{elapsed}]", disable=not progress,
                   leave=False) as bar:
