@@ -1,6 +1,6 @@
 """The documentation's promises that hold without building it: no docstring, comment or page
 cites a document that is not in the repository, and every public name of the five packages
-has a place in the API reference (``docs/_ext/wristshock_docs.py`` decides which module
+has a place in the API reference (``docs/_ext/api_names.py`` decides which module
 page documents it). ``make docs`` builds the pages themselves, warnings as errors."""
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def test_the_citation_check_can_fail(tmp_path):
 def test_every_public_name_has_a_page_in_the_api_reference():
     sys.path.insert(0, str(ROOT / "docs" / "_ext"))
     try:
-        docs = importlib.import_module("wristshock_docs")
+        docs = importlib.import_module("api_names")
     finally:
         sys.path.remove(str(ROOT / "docs" / "_ext"))
     documented = {(module, name) for module, entries in docs.api_names().items()
