@@ -62,16 +62,28 @@ from predict.shock import FaceModes
 from predict.stroke import StrokeBatch, predict_strokes, time_axis
 
 
+def _knob(default: float, fit_bounds: tuple[float, float]):
+    """A knob's field: its default and the range a fit searches it in (``fit_bounds``)."""
+    return dataclasses.field(default=default, metadata={"fit_bounds": fit_bounds})
+
+
 @dataclass(frozen=True)
 class Knobs:
-    """The predictor's knobs (module notes); validated on construction."""
+    """The predictor's knobs (module notes); validated on construction.
 
-    hand_multiplier: float = defaults.HAND_MULTIPLIER
-    wrist_multiplier: float = defaults.WRIST_MULTIPLIER
-    arm_mass_kg: float = defaults.ARM_MASS_KG
-    frequency_scale: float = defaults.FREQUENCY_SCALE
-    wrist_gain: float = defaults.WRIST_GAIN
-    wrist_phase_deg: float = defaults.WRIST_PHASE_DEG
+    The six knobs are defined here once: their names (:data:`KNOB_NAMES`), defaults
+    (``predict.defaults``) and the bounds a fit searches them in (:func:`fit_bounds`). The
+    multiplier fit's state, its start values and its estimates carry these names; FIT.json
+    stores the hand-held multiplier as ``hand_held_multiplier``
+    (``predict.validation.result.FIT_KEY_OF``), and nothing else renames them.
+    """
+
+    hand_multiplier: float = _knob(defaults.HAND_MULTIPLIER, (0.05, 200.0))
+    wrist_multiplier: float = _knob(defaults.WRIST_MULTIPLIER, (0.05, 200.0))
+    arm_mass_kg: float = _knob(defaults.ARM_MASS_KG, (0.05, 10.0))
+    frequency_scale: float = _knob(defaults.FREQUENCY_SCALE, (0.8, 1.25))
+    wrist_gain: float = _knob(defaults.WRIST_GAIN, (1e-3, 1e3))
+    wrist_phase_deg: float = _knob(defaults.WRIST_PHASE_DEG, (-180.0, 180.0))
     wrist_phase_band_hz: tuple | None = None
 
     def __post_init__(self) -> None:
@@ -91,11 +103,26 @@ class Knobs:
                 raise ValueError(f"wrist_phase_band_hz must satisfy 0 <= low < high, got {band}")
             object.__setattr__(self, "wrist_phase_band_hz", band)
 
+    def values(self) -> dict:
+        """The six knobs by name (:data:`KNOB_NAMES`), as floats."""
+        return {name: float(getattr(self, name)) for name in KNOB_NAMES}
+
     def stroke_options(self) -> dict:
         """The knobs that ``predict.predict_strokes`` takes."""
         return {"hand_multiplier": float(self.hand_multiplier),
                 "wrist_multiplier": float(self.wrist_multiplier),
                 "arm_mass_kg": float(self.arm_mass_kg)}
+
+
+#: the six knobs, in their order of definition (``wrist_phase_band_hz`` is a setting of the
+#: phase, not a knob)
+KNOB_NAMES = tuple(f.name for f in dataclasses.fields(Knobs) if "fit_bounds" in f.metadata)
+
+
+def fit_bounds() -> dict:
+    """Knob name -> the ``(low, high)`` a fit searches it in."""
+    return {f.name: f.metadata["fit_bounds"] for f in dataclasses.fields(Knobs)
+            if "fit_bounds" in f.metadata}
 
 
 def scaled_model(model: ModalModel, frequency_scale: float) -> ModalModel:

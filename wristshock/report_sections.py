@@ -20,13 +20,22 @@ import numpy as np
 import pandas as pd
 
 from wristshock import __version__, comparison, figures, report_validation
-from wristshock.report import Block, Code, Contents, Figure, Heading, Paragraph, Report, Table
+from wristshock.report import (
+    Block,
+    Code,
+    Contents,
+    Figure,
+    Heading,
+    Paragraph,
+    Report,
+    Table,
+    separating_digits,
+)
 from wristshock.report import format_number as _fmt
-from wristshock.report import separating_digits
 from wristshock.results import (
-    FIT_PARAMETERS,
     RacketResult,
     ci95_or_nan,
+    fit_parameters,
     reason_counts,
     rejected_mask,
 )
@@ -333,7 +342,7 @@ def _fit_table(r: RacketResult) -> pd.DataFrame:
     """One row a method and a fitted parameter: value, interval, fitted or held, default."""
     rows = []
     for method, fit in r.fits.items():
-        for key in FIT_PARAMETERS:
+        for key in fit_parameters():
             estimate = fit.estimates.get(key)
             if estimate is None:
                 continue
@@ -489,7 +498,6 @@ def build_report(results: Sequence[RacketResult], *, settings: Mapping, inputs: 
     names = ", ".join(r.racket for r in results)
     report = Report(title, subtitle=f"Rackets: {names}. wristshock {__version__}.")
     from wristshock import report_players
-
     from wristshock.report_glance import glance_section
 
     run = next((v for v in (runs or {}).values() if v is not None), None)

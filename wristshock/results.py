@@ -37,9 +37,12 @@ if TYPE_CHECKING:  # the types only; importing them here would load ident and pr
     from predict import Predictor, Racket, SweetSpots
     from predict.validation import Estimate
 
-#: the fitted quantities of FIT.json, in the order the report lists them
-FIT_PARAMETERS = ("hand_held_multiplier", "wrist_multiplier", "arm_mass_kg", "wrist_gain",
-                  "wrist_phase_deg", "frequency_scale")
+def fit_parameters() -> tuple[str, ...]:
+    """The fitted quantities under their FIT.json keys (``predict.validation.result``'s, the
+    knobs' order); imported on first use, so that importing this module loads no predictor."""
+    from predict.validation.result import FIT_KEY_OF
+
+    return tuple(FIT_KEY_OF.values())
 
 
 def is_rejected(reason: object) -> bool:
@@ -90,7 +93,7 @@ def ci95_or_nan(est: Estimate) -> tuple[float, float]:
 class FitSummary:
     """What the report shows of one fit of the damping multipliers (one predictor method).
 
-    ``estimates``: parameter name (of :data:`FIT_PARAMETERS`) -> ``Estimate``, only
+    ``estimates``: parameter name (of :func:`fit_parameters`) -> ``Estimate``, only
     those the fit reports. ``defaults``: the predictor's defaults of the same names.
     ``nrmse``: ``{"fitted": {"grip", "wrist", ...}, "default": {...}}``, mean per-stroke NRMSE.
     ``profile``: the cost against the total damping multiplier (``total_multiplier``,
@@ -110,10 +113,10 @@ class FitSummary:
     provenance: Mapping | None = None
 
     def __post_init__(self) -> None:
-        unknown = sorted(set(self.estimates) - set(FIT_PARAMETERS))
+        unknown = sorted(set(self.estimates) - set(fit_parameters()))
         if unknown:
             raise ValueError(f"FitSummary.estimates: unknown parameters {unknown}; "
-                             f"known are {list(FIT_PARAMETERS)}")
+                             f"known are {list(fit_parameters())}")
 
     @classmethod
     def from_dict(cls, data: Mapping, profile: pd.DataFrame | None = None) -> FitSummary:
@@ -121,7 +124,7 @@ class FitSummary:
         strokes = data.get("strokes") or {}
         return cls(
             method=str(data.get("method", "")),
-            estimates={k: e for k in FIT_PARAMETERS if k in data
+            estimates={k: e for k in fit_parameters() if k in data
                        and (e := estimate(data[k])) is not None},
             defaults=dict(data.get("default") or {}),
             ci95_method=str(data.get("ci95_method") or ""),
@@ -409,6 +412,6 @@ class RacketResult:
         return m
 
 
-__all__ = ["FIT_PARAMETERS", "AxisPeaks", "FitSummary", "PlayerView", "Profile", "RacketResult",
-           "RecordingInfo", "StrokeWaves", "ValidationSummary", "ci95_or_nan", "estimate", "is_rejected", "reason_counts",
-           "rejected_mask"]
+__all__ = ["AxisPeaks", "FitSummary", "PlayerView", "Profile", "RacketResult", "RecordingInfo",
+           "StrokeWaves", "ValidationSummary", "ci95_or_nan", "estimate", "fit_parameters",
+           "is_rejected", "reason_counts", "rejected_mask"]

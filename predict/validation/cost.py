@@ -279,7 +279,7 @@ class SessionCost:
         hi = min(BOUNDS["frequency_scale"][1], s0 * (1 + span))
 
         def cost(scale):
-            pred_grip, _, _ = self.predict(params["hand_held_multiplier"], params["wrist_multiplier"],
+            pred_grip, _, _ = self.predict(params["hand_multiplier"], params["wrist_multiplier"],
                                     params["arm_mass_kg"], float(scale))
             return float(np.sum(self.grip_cost(pred_grip)))
 
@@ -341,7 +341,7 @@ class SessionCost:
         return out
 
     def stroke_nrmse(self, params) -> np.ndarray:
-        pred_grip, _, _ = self.predict(params["hand_held_multiplier"], params["wrist_multiplier"],
+        pred_grip, _, _ = self.predict(params["hand_multiplier"], params["wrist_multiplier"],
                                 params["arm_mass_kg"], params["frequency_scale"])
         return np.sqrt(np.maximum(self.grip_cost(pred_grip) / self.grip_weight, 0.0))
 
@@ -399,7 +399,7 @@ class SessionCost:
 
         def residuals(z):
             p = unpack(z)
-            pred_grip, pred_wrist, quad_wrist = self.predict(p["hand_held_multiplier"], p["wrist_multiplier"],
+            pred_grip, pred_wrist, quad_wrist = self.predict(p["hand_multiplier"], p["wrist_multiplier"],
                                       p["arm_mass_kg"], p["frequency_scale"])
             if self.stroke_amplitude:
                 # variable projection: each stroke's amplitudes are solved for, not searched
@@ -422,7 +422,7 @@ class SessionCost:
                             diff_step=1e-4, xtol=1e-8, ftol=1e-10, max_nfev=max_nfev)
         params = unpack(sol.x)
         if self.fit_wrist_gain and not self.stroke_amplitude:
-            _, pred_wrist, quad_wrist = self.predict(params["hand_held_multiplier"], params["wrist_multiplier"],
+            _, pred_wrist, quad_wrist = self.predict(params["hand_multiplier"], params["wrist_multiplier"],
                                      params["arm_mass_kg"], params["frequency_scale"])
             a, b = wrist_prediction(params, pred_wrist, quad_wrist)[1]
             gain, phase = gain_phase(a, b, self.phase)

@@ -61,6 +61,7 @@ from tqdm import tqdm
 
 from ident.frf import PASSBAND_FRACTION
 from ident.robust import robust_sd
+from predict.predictor import KNOB_NAMES
 from predict.validation.compare import (
     align_to_prediction,
     compare_strokes,
@@ -171,7 +172,7 @@ class MultiplierFit:
             theta = _clipped(theta, plan)
             # the fitted multipliers' signals as the cost sees them (the gain and the phase
             # do not change them): for the phase, the amplitudes and the band's NRMSE
-            signals = cost.predict(theta["hand_held_multiplier"], theta["wrist_multiplier"],
+            signals = cost.predict(theta["hand_multiplier"], theta["wrist_multiplier"],
                                    theta["arm_mass_kg"], theta["frequency_scale"])
             theta = _linear_terms(options, plan, used, cost, theta, signals, predictor)
             stage(f"bootstrap: {options.n_boot} replicates")
@@ -248,12 +249,10 @@ def _plan(options: FitOptions, work: StrokeSet, predictor) -> _Plan:
 
 def _knobs(params: dict, *, wrist_gain: float = 1.0, wrist_phase_deg: float = 0.0,
            wrist_phase_band_hz=None) -> dict:
-    """Every knob of the predictor, from fitted quantities (FIT.json names) and the wrist's
+    """Every knob of the predictor, from the fitted quantities (knob names) and the wrist's
     gain and phase: the predictor's own knobs never leak into the fit."""
-    return {"hand_multiplier": params["hand_held_multiplier"],
-            "wrist_multiplier": params["wrist_multiplier"],
-            "arm_mass_kg": params["arm_mass_kg"],
-            "frequency_scale": params["frequency_scale"], "wrist_gain": wrist_gain,
+    modal = [name for name in KNOB_NAMES if name not in LINEAR]  # the gain and phase: given
+    return {**{name: params[name] for name in modal}, "wrist_gain": wrist_gain,
             "wrist_phase_deg": wrist_phase_deg, "wrist_phase_band_hz": wrist_phase_band_hz}
 
 
@@ -307,7 +306,7 @@ def _estimate(options: FitOptions, plan: _Plan, work: StrokeSet, predictor, path
         curves = cost.curves(ln_grid, x_start["arm_mass_kg"], x_start["frequency_scale"])
         est = cost.grid_estimates(ln_grid, curves, np.ones((1, used.n_used)))
         x0 = dict(x_start)
-        x0.update(hand_held_multiplier=float(np.exp(est["ln_a"][0])),
+        x0.update(hand_multiplier=float(np.exp(est["ln_a"][0])),
                   wrist_multiplier=float(np.exp(est["ln_c"][0] - est["ln_a"][0])),
                   wrist_gain=float(est["gain"][0]) if options.fit_wrist_gain else 1.0,
                   wrist_phase_deg=float(est["phase"][0]) if options.wrist_phase else 0.0)
@@ -362,9 +361,9 @@ def _clipped(theta: dict, plan: _Plan) -> dict:
     """The estimate with the multipliers clipped to the damping's limit: the cost is flat
     beyond the largest total multiplier (``SessionCost.predict`` clips there)."""
     theta = dict(theta)
-    theta["hand_held_multiplier"] = min(theta["hand_held_multiplier"], plan.max_total)
+    theta["hand_multiplier"] = min(theta["hand_multiplier"], plan.max_total)
     theta["wrist_multiplier"] = min(theta["wrist_multiplier"],
-                                    plan.max_total / theta["hand_held_multiplier"])
+                                    plan.max_total / theta["hand_multiplier"])
     return theta
 
 
@@ -434,12 +433,12 @@ def _bootstrap(options: FitOptions, plan: _Plan, cost: SessionCost, curves: dict
                     boot[key][rows] = part[key]
     else:
         boot = cost.grid_estimates(ln_grid, curves, weights)
-    shift_a = np.log(theta["hand_held_multiplier"]) - est["ln_a"][0]
-    shift_c = (np.log(theta["hand_held_multiplier"] * theta["wrist_multiplier"])
+    shift_a = np.log(theta["hand_multiplier"]) - est["ln_a"][0]
+    shift_c = (np.log(theta["hand_multiplier"] * theta["wrist_multiplier"])
                - est["ln_c"][0])
     a_b = np.exp(boot["ln_a"] + shift_a)
     b_b = np.exp(boot["ln_c"] + shift_c - boot["ln_a"] - shift_a)
-    table = pd.DataFrame({"hand_held_multiplier": a_b, "wrist_multiplier": b_b})
+    table = pd.DataFrame({"hand_multiplier": a_b, "wrist_multiplier": b_b})
     if options.fit_wrist_gain:
         # the replicates' gains on the fit's signals, rescaled to the whole-window gain
         table["wrist_gain"] = boot["gain"] * (theta["wrist_gain"] / est["gain"][0])
@@ -500,7 +499,7 @@ def _nrmse_summary(metrics: pd.DataFrame, cost: SessionCost, signals: tuple, the
     """Mean per-stroke NRMSE of the fitted and the default predictor, whole windows and (for
     the wrist) as the fit sees it: in the band and the wrist window."""
     in_band = {}
-    default_signals = cost.predict(start["hand_held_multiplier"], start["wrist_multiplier"],
+    default_signals = cost.predict(start["hand_multiplier"], start["wrist_multiplier"],
                                    start["arm_mass_kg"], start["frequency_scale"])
     for label, params, phase, (_, pred_wrist, quad_wrist) in (
             ("fitted", theta, theta["wrist_phase_deg"], signals),
@@ -572,7 +571,7 @@ def _result(options, plan, strokes, work, used, cost, curves, theta, signals, bo
                  "predictor_calls": cost.calls}
     return FitResult(
         racket=strokes.racket, source=strokes.path, base=predictor, options=options,
-        hand_multiplier=estimates["hand_held_multiplier"],
+        hand_multiplier=estimates["hand_multiplier"],
         wrist_multiplier=estimates["wrist_multiplier"], arm_mass_kg=estimates["arm_mass_kg"],
         wrist_gain=estimates["wrist_gain"], frequency_scale=estimates["frequency_scale"],
         wrist_phase_deg=estimates["wrist_phase_deg"], band_hz=plan.band_hz,

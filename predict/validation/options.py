@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from predict import defaults
+from predict.predictor import Knobs, fit_bounds
 
 
 class FitError(ValueError):
@@ -38,10 +39,8 @@ FIT_RATE_HZ = 12000.0
 #: deviations above the median are rejected as ``outlier_residual`` and the fit repeated
 OUTLIER_Z = 6.0
 
-#: the fitted quantities (FIT.json keys) and their bounds
-BOUNDS = {"hand_held_multiplier": (0.05, 200.0), "wrist_multiplier": (0.05, 200.0),
-          "arm_mass_kg": (0.05, 10.0), "wrist_gain": (1e-3, 1e3),
-          "frequency_scale": (0.8, 1.25), "wrist_phase_deg": (-180.0, 180.0)}
+#: the fitted quantities (the six knobs, ``predict.Knobs``) and the bounds a fit searches
+BOUNDS = fit_bounds()
 #: solved in closed form (variable projection), never searched by the least squares
 LINEAR = ("wrist_gain", "wrist_phase_deg")
 OBJECTIVES = ("decay", "waveform")
@@ -111,10 +110,8 @@ class FitOptions:
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
             raise FitError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
-        for name, key in (("hand_multiplier", "hand_held_multiplier"),
-                          ("wrist_multiplier", "wrist_multiplier"),
-                          ("arm_mass_kg", "arm_mass_kg")):
-            lo, hi = BOUNDS[key]
+        for name in ("hand_multiplier", "wrist_multiplier", "arm_mass_kg"):
+            lo, hi = BOUNDS[name]
             value = getattr(self, name)
             if name == "arm_mass_kg" and not self.fit_arm_mass:
                 # held: any arm the predictor takes, 0 being the free racket
@@ -155,8 +152,8 @@ class FitOptions:
 
     @property
     def free(self) -> list:
-        """The fitted quantities, by their FIT.json names."""
-        free = ["hand_held_multiplier", "wrist_multiplier"]
+        """The fitted quantities, by their knob names."""
+        free = ["hand_multiplier", "wrist_multiplier"]
         if self.fit_arm_mass:
             free.append("arm_mass_kg")
         if self.fit_wrist_gain:
@@ -168,12 +165,10 @@ class FitOptions:
         return free
 
     def start(self) -> dict:
-        """Start values of every fitted quantity (FIT.json names): the default predictor."""
-        return {"hand_held_multiplier": float(self.hand_multiplier),
-                "wrist_multiplier": float(self.wrist_multiplier),
-                "arm_mass_kg": float(self.arm_mass_kg), "wrist_gain": defaults.WRIST_GAIN,
-                "frequency_scale": defaults.FREQUENCY_SCALE,
-                "wrist_phase_deg": defaults.WRIST_PHASE_DEG}
+        """Start values of every knob (knob names): the default predictor's, with this fit's
+        multipliers and arm mass."""
+        return Knobs(hand_multiplier=self.hand_multiplier, wrist_multiplier=self.wrist_multiplier,
+                     arm_mass_kg=self.arm_mass_kg).values()
 
     def to_dict(self) -> dict:
         data = asdict(self)

@@ -395,9 +395,7 @@ def score_player(strokes, predictor, options: ValidationOptions | None = None) -
 
 
 def _default_knobs() -> dict:
-    from predict import defaults
+    """The six knobs at their defaults (``predict.Knobs``)."""
+    from predict.predictor import Knobs
 
-    return {"hand_multiplier": defaults.HAND_MULTIPLIER,
-            "wrist_multiplier": defaults.WRIST_MULTIPLIER,
-            "arm_mass_kg": defaults.ARM_MASS_KG, "frequency_scale": defaults.FREQUENCY_SCALE,
-            "wrist_gain": defaults.WRIST_GAIN, "wrist_phase_deg": defaults.WRIST_PHASE_DEG}
+    return Knobs().values()

@@ -20,17 +20,30 @@ import numpy as np
 import pandas as pd
 
 from ident.robust import robust_sd
-from predict.predictor import Knobs
-from predict.validation.options import FitError, FitOptions
+from predict import defaults
+from predict.predictor import KNOB_NAMES, Knobs
+from predict.validation.options import MIN_N_BOOT, FitError, FitOptions
 from recordings.files import jsonable, write_text_atomic
 
 FORMAT = "wristshock-fit/2"
 #: the versions ``read_fit`` accepts (version 1 has no hand-arm models)
 FORMATS_READ = ("wristshock-fit/1", "wristshock-fit/2")
-#: FIT.json key -> the Knobs name of each fitted quantity (one knob, one Python name)
-KNOB_OF = {"hand_held_multiplier": "hand_multiplier", "wrist_multiplier": "wrist_multiplier",
-           "arm_mass_kg": "arm_mass_kg", "wrist_gain": "wrist_gain",
-           "frequency_scale": "frequency_scale", "wrist_phase_deg": "wrist_phase_deg"}
+#: knob name (``predict.KNOB_NAMES``) -> its key in FIT.json: the one knob the file names
+#: otherwise is the hand-held multiplier; only ``to_dict`` and ``from_dict`` use these keys
+FIT_KEY_OF = {name: "hand_held_multiplier" if name == "hand_multiplier" else name
+              for name in KNOB_NAMES}
+#: FIT.json key -> knob name
+KNOB_OF = {key: name for name, key in FIT_KEY_OF.items()}
+
+
+def _fit_keys(values: dict) -> dict:
+    """A dict keyed by knob names, keyed by FIT.json's instead (other keys kept)."""
+    return {FIT_KEY_OF.get(k, k): v for k, v in values.items()}
+
+
+def _knob_keys(values: dict) -> dict:
+    """A dict keyed by FIT.json's names, keyed by knob names instead (other keys kept)."""
+    return {KNOB_OF.get(k, k): v for k, v in values.items()}
 
 
 def onset_alignment(strokes: pd.DataFrame) -> tuple[float, float]:
@@ -153,12 +166,12 @@ class FitResult:
         return onset_alignment(self.strokes)
 
     def estimates(self) -> dict:
-        """FIT.json key -> Estimate."""
-        return {key: getattr(self, knob) for key, knob in KNOB_OF.items()}
+        """Knob name -> Estimate."""
+        return {name: getattr(self, name) for name in KNOB_NAMES}
 
     def knobs(self) -> Knobs:
         """The fitted predictor's knobs (the wrist phase applied in the fit's band)."""
-        values = {knob: getattr(self, knob).value for knob in KNOB_OF.values()}
+        values = {name: getattr(self, name).value for name in KNOB_NAMES}
         return Knobs(**values, wrist_phase_band_hz=self.band_hz)
 
     def predictor(self, hand_arm: bool = True):
@@ -175,6 +188,90 @@ class FitResult:
         return dataclasses.replace(self, hand_arm=hand_arm)
 
     # --------------------------------------------------------------- file form
+    @classmethod
+    def from_dict(cls, data: dict, base, *, where: str = "FIT.json") -> FitResult:
+        """A fit read back from its FIT.json form (``to_dict()``, :func:`read_fit`).
+
+        Parameters
+        ----------
+        data : dict
+            The FIT.json form (version 1 or 2).
+        base : predict.Predictor
+            The predictor the fit was made for: the file's racket and modal method (as
+            :func:`fitted_predictor` requires).
+        where : str
+            The file's name in messages.
+
+        Returns
+        -------
+        FitResult
+            The estimates, the stroke table (used strokes with their per-stroke metrics, the
+            rejected ones with their reasons), the fit's records and its hand-arm models;
+            ``to_dict()`` gives ``data`` back. What FIT.json does not hold is empty: the
+            residuals (no samples), the long metrics table, the bootstrap replicates and the
+            cost profile.
+
+        Raises
+        ------
+        FitError
+            A fit of another racket or method, or an entry that breaks the format.
+        """
+        from predict.handarm import HandArm
+
+        racket = str(data.get("racket", ""))
+        own = getattr(getattr(base, "racket", None), "racket_id", None)
+        if racket and own and racket.upper() != own.upper():
+            raise FitError(f"{where}: the fit is of racket {racket!r}, the predictor's is {own!r}")
+        if data.get("method") and data["method"] != str(getattr(base, "method", "")):
+            raise FitError(f"{where}: the fit is for the {data['method']!r} method, the "
+                           f"predictor uses {getattr(base, 'method', None)!r}")
+        estimates = {}
+        for name, key in FIT_KEY_OF.items():
+            entry = data.get(key)
+            if not isinstance(entry, dict) or "value" not in entry:
+                raise FitError(f"{where}: {key} must be an object with a 'value'")
+            estimates[name] = Estimate(entry["value"], entry.get("ci95"),
+                                       bool(entry.get("fitted")))
+        settings = _settings_from_file(dict(data.get("settings") or {}))
+        start = _knob_keys(dict(data.get("default") or {}))
+        options = FitOptions(
+            fit_arm_mass=estimates["arm_mass_kg"].fitted,
+            fit_wrist_gain=estimates["wrist_gain"].fitted,
+            fit_wrist_phase=estimates["wrist_phase_deg"].fitted,
+            fit_frequency=estimates["frequency_scale"].fitted,
+            objective=str(settings.get("objective", "decay")),
+            hand_multiplier=float(start.get("hand_multiplier", defaults.HAND_MULTIPLIER)),
+            wrist_multiplier=float(start.get("wrist_multiplier", defaults.WRIST_MULTIPLIER)),
+            arm_mass_kg=float(start.get("arm_mass_kg", defaults.ARM_MASS_KG)),
+            n_boot=max(int(settings.get("n_boot", MIN_N_BOOT)), MIN_N_BOOT),
+            seed=int(settings.get("seed", 0)), fit_hand_arm=bool(data.get("hand_arm")))
+        strokes = data.get("strokes") or {}
+        used = pd.DataFrame(data.get("per_stroke") or [])
+        used = used.assign(used=True, drop_reason="", drop_detail="")
+        rejected = pd.DataFrame([{"stroke": r["stroke"], "t_annotated_s": r["t_s"],
+                                  "used": False, "drop_reason": r["reason"],
+                                  "drop_detail": r["detail"]}
+                                 for r in strokes.get("rejected") or []])
+        table = pd.concat([t for t in (used, rejected) if len(t)], ignore_index=True) \
+            if len(used) or len(rejected) else pd.DataFrame(
+                {"stroke": [], "t_annotated_s": [], "used": [], "drop_reason": [],
+                 "drop_detail": []})
+        table = table.sort_values("stroke", kind="stable").set_index("stroke")
+        table["used"] = table["used"].astype(bool)
+        n_used = int(table["used"].sum())
+        band = settings.get("band_hz")
+        hand_arm = data.get("hand_arm")
+        return cls(
+            racket=str(data.get("racket", "")), source=str(data.get("source", "")), base=base,
+            options=options, **estimates,
+            band_hz=None if band is None else tuple(band), strokes=table,
+            metrics=pd.DataFrame(), nrmse=dict(data.get("nrmse") or {}), t_s=np.empty(0),
+            grip_residual_m_s2=np.empty((n_used, 0)), wrist_residual_m_s2=np.empty((n_used, 0)),
+            bootstrap=pd.DataFrame(), profile=pd.DataFrame(),
+            optimizer=dict(data.get("optimizer") or {}), settings=settings,
+            provenance=dict(data.get("provenance") or {}),
+            hand_arm=None if not hand_arm else HandArm.from_dict(hand_arm, where=where))
+
     def to_dict(self) -> dict:
         """FIT.json (``wristshock-fit/2``)."""
         table = self.strokes.reset_index()
@@ -190,9 +287,10 @@ class FitResult:
             "racket": self.racket,
             "source": self.source,
             "method": self.method,
-            **{key: estimate.to_dict() for key, estimate in self.estimates().items()},
+            **{FIT_KEY_OF[name]: estimate.to_dict()
+               for name, estimate in self.estimates().items()},
             "ci95_method": self.settings.get("ci_method", ""),
-            "default": self.options.start(),
+            "default": _fit_keys(self.options.start()),
             "nrmse": self.nrmse,
             "strokes": {
                 "n_annotated": len(table), "n_used": int(used.sum()),
@@ -203,7 +301,7 @@ class FitResult:
             },
             "per_stroke": per_stroke.to_dict(orient="records"),
             "optimizer": self.optimizer,
-            "settings": self.settings,
+            "settings": _settings_to_file(self.settings),
             "hand_arm": None if self.hand_arm is None else self.hand_arm.to_dict(),
             "provenance": self.provenance,
         })
@@ -215,6 +313,27 @@ class FitResult:
         if path is not None:
             write_text_atomic(path, text)
         return text
+
+
+def _settings_to_file(settings: dict) -> dict:
+    """The fit's settings as FIT.json writes them: the fitted quantities (``free``) and the
+    start values (``initial``) under FIT.json's names."""
+    out = dict(settings)
+    if "free" in out:
+        out["free"] = [FIT_KEY_OF.get(k, k) for k in out["free"]]
+    if isinstance(out.get("initial"), dict):
+        out["initial"] = _fit_keys(out["initial"])
+    return out
+
+
+def _settings_from_file(settings: dict) -> dict:
+    """:func:`_settings_to_file` undone."""
+    out = dict(settings)
+    if "free" in out:
+        out["free"] = [KNOB_OF.get(k, k) for k in out["free"]]
+    if isinstance(out.get("initial"), dict):
+        out["initial"] = _knob_keys(out["initial"])
+    return out
 
 
 def read_fit(path) -> dict:

@@ -32,7 +32,7 @@ FIT_DICT = {
 
 def test_fit_summary_reads_every_estimate_of_the_fit_json_form():
     fit = res.FitSummary.from_dict(FIT_DICT)
-    assert list(fit.estimates) == list(res.FIT_PARAMETERS), list(fit.estimates)
+    assert list(fit.estimates) == list(res.fit_parameters()), list(fit.estimates)
     assert fit.hand_held_multiplier == Estimate(2.7, (2.4, 3.1), True)
     assert fit.estimates["arm_mass_kg"] == Estimate(1.0, None, False)
     lo, hi = res.ci95_or_nan(fit.estimates["frequency_scale"])

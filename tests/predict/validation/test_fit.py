@@ -236,3 +236,50 @@ def test_without_the_phase_a_quadrature_wrist_does_not_fit(turned_session, toy):
     assert fit.nrmse["fitted"]["wrist_band"] > 0.8, fit.nrmse
     with pytest.raises(FitError, match="fit_wrist_phase needs fit_wrist_gain"):
         FitOptions(fit_wrist_gain=False, fit_wrist_phase=True)
+
+
+def test_fit_json_round_trips_through_fit_result(toy_fit, tmp_path):
+    """FIT.json read back is the same fit: ``FitResult.from_dict(d, base).to_dict() == d``,
+    and the predictor it describes is the fitted one."""
+    from predict.validation.result import FitResult, read_fit
+
+    path = tmp_path / "fit.json"
+    toy_fit.to_json(path)
+    data = read_fit(path)
+    back = FitResult.from_dict(data, toy_fit.base, where=str(path))
+    assert back.to_dict() == data
+    assert back.knobs() == toy_fit.knobs(), (back.knobs(), toy_fit.knobs())
+    assert back.n_used == toy_fit.n_used and back.rejected_by_reason == toy_fit.rejected_by_reason
+
+
+def test_the_six_knobs_are_named_once():
+    """The knobs' names are ``predict.Knobs``' fields; the fit's bounds, its start values,
+    its estimates and FIT.json's keys derive from them, and no collection in the library
+    lists four of them or more again (an AST count over the packages)."""
+    import ast
+    import subprocess
+    from pathlib import Path
+
+    from predict.predictor import KNOB_NAMES, Knobs
+    from predict.validation.options import BOUNDS, FitOptions
+    from predict.validation.result import FIT_KEY_OF
+
+    assert KNOB_NAMES == ("hand_multiplier", "wrist_multiplier", "arm_mass_kg",
+                          "frequency_scale", "wrist_gain", "wrist_phase_deg")
+    assert tuple(BOUNDS) == KNOB_NAMES and tuple(FitOptions().start()) == KNOB_NAMES
+    assert tuple(FIT_KEY_OF) == KNOB_NAMES and tuple(Knobs().values()) == KNOB_NAMES
+    root = Path(__file__).resolve().parents[3]
+    files = subprocess.run(["git", "ls-files", "*.py"], cwd=root, capture_output=True,
+                           text=True, check=False).stdout.split()
+    names = set(KNOB_NAMES) | set(FIT_KEY_OF.values())
+    listed = []
+    for f in files:
+        if f.split("/")[0] not in ("recordings", "ident", "predict", "lab", "wristshock"):
+            continue
+        for node in ast.walk(ast.parse((root / f).read_text(encoding="utf-8"))):
+            items = (node.keys if isinstance(node, ast.Dict) else node.elts
+                     if isinstance(node, (ast.Tuple, ast.List, ast.Set)) else [])
+            hits = {i.value for i in items if isinstance(i, ast.Constant)} & names
+            if len(hits) >= 4:
+                listed.append(f"{f}:{node.lineno} {sorted(hits)}")
+    assert listed == [], listed
