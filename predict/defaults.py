@@ -26,6 +26,10 @@ MODAL_METHOD = Method.CONVOLUTION.value
 #: report); the fit then identifies the hand-arm models on top of it
 FIT_METHOD = Method.CONVOLUTION.value
 
+#: the signals a stroke has and a prediction gives, in the order they are reported: the grip
+#: accelerometer, and the wrist and the elbow sensors (a model may lack the elbow)
+SIGNALS = ("grip", "wrist", "elbow")
+
 #: the arm's equivalent mass at the grip axis, kg (Kawazoe's reduced-mass figures)
 ARM_MASS_KG = 1.0
 #: hand-held damping over the modal test's (the paper: about 2.5)

@@ -29,11 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from predict.defaults import SIGNALS
 from predict.transmission import Transmission
 
 INPUTS = ("force_n", "moment_n_m", "roll_n_m", "grip_pred_m_s2")
-#: the signals a hand-arm model may have, in the order they are reported
-SIGNALS = ("grip", "wrist", "elbow")
 
 
 def batch_inputs(batch, cg_from_butt_mm: float) -> dict:

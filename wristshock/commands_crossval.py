@@ -28,6 +28,7 @@ from predict.methods import Method
 from predict.validation.options import ValidationOptions
 from recordings.files import sha256_file, write_text_atomic
 from wristshock import __version__, options
+from wristshock.predict_guards import check_model_racket
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -110,9 +111,8 @@ def run(args) -> int:
                              f"{racket.racket_id!r} of --racket-file {racket_file}")
     else:
         racket = racket_of_recordings(args.racket or rec.racket_id, [rec])
-    if model.racket and model.racket.upper() != racket.racket_id.upper():
-        raise ValueError(f"{model_path}: the modal model is of racket {model.racket!r}, the "
-                         f"strokes are validated for racket {racket.racket_id!r}")
+    check_model_racket(model, racket, model_path, purpose="the strokes are validated for",
+                       hint="give the model of that racket")
     strokes = extract_strokes(rec)
     if player is not None:
         from predict.validation.racket_out import score_player

@@ -16,7 +16,6 @@ in-sample NRMSE.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -24,6 +23,7 @@ from pathlib import Path
 from predict import defaults
 from recordings.files import sha256_file
 from wristshock import __version__, options
+from wristshock.predict_guards import check_model_racket
 
 #: Kawazoe's hand-held damping multiplier (zeta' = 2.5 zeta) and wrist multiplier
 #: (zeta'' = 3.0 zeta'), the paper's figures the coupling's prediction is shown beside (the
@@ -111,11 +111,9 @@ def load_pairs(strokes, models, racket_files=(), *, say=None, coupling: bool = T
             racket = predict.Racket.from_toml(racket_file)
         else:
             racket = racket_of_recordings(rec.racket_id, [rec])
-        if model.racket and model.racket.upper() != racket.racket_id.upper():
-            raise ValueError(f"{model_path}: the modal model is of racket {model.racket!r}, "
-                             f"the strokes of {strokes_path} are of racket "
-                             f"{racket.racket_id!r}; give the models in the order of the "
-                             "strokes")
+        check_model_racket(model, racket, model_path,
+                           purpose=f"the strokes of {strokes_path} are of",
+                           hint="give the models in the order of the strokes")
         predictor = predict.Predictor(racket, model)
         if coupling:
             predictor.held_modes(where=str(model_path))

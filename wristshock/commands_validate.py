@@ -14,7 +14,7 @@ from pathlib import Path
 from predict import defaults
 from recordings.files import sha256_file
 from wristshock import __version__, commands_crossval, options
-
+from wristshock.predict_guards import check_model_racket
 
 #: the files ``report --outputs DIR`` writes (``wristshock.pipeline.write_outputs``)
 PAIR_OUTPUTS = ("*/model.json", "*/fit.json", "*/validation.json", "*/sweep.csv")
@@ -76,12 +76,11 @@ def run_fit_damping(args) -> int:
     rec = recordings.read(strokes_path)
     model = ModalModel.load(model_path)
     racket = options.racket_of(args, rec)
-    if model.racket and model.racket.upper() != racket.racket_id.upper():
-        # multipliers fitted through another racket's modes would mean nothing
-        raise ValueError(f"{model_path}: the modal model is of racket {model.racket!r}, "
-                         f"the strokes are fitted for racket {racket.racket_id!r} "
-                         f"(of {strokes_path.name}: {rec.racket_id!r}); give the model of "
-                         "that racket, or --racket / --racket-file for another")
+    # multipliers fitted through another racket's modes would mean nothing
+    check_model_racket(model, racket, model_path, purpose="the strokes are fitted for",
+                       detail=f" (of {strokes_path.name}: {rec.racket_id!r})",
+                       hint="give the model of that racket, or --racket / --racket-file for "
+                            "another")
     strokes = extract_strokes(rec)
     provenance = {
         "tool": f"wristshock {__version__}",

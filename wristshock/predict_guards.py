@@ -32,15 +32,19 @@ def model_racket_option() -> argparse.ArgumentParser:
     return p
 
 
-def check_model_racket(model, racket, model_path, *, allowed: bool) -> None:
-    """Refuse (``ValueError``) a model of another racket unless ``allowed``; warn if allowed."""
+def check_model_racket(model, racket, model_path, *, allowed: bool = False,
+                       purpose: str = "the prediction is for", detail: str = "",
+                       hint: str = "give the model of that racket, or --other-racket-model to "
+                                   "use this one anyway") -> None:
+    """Refuse (``ValueError``) a modal model of another racket than ``racket`` unless
+    ``allowed`` (then warn): its modes would mean nothing for this one. The message says what
+    the racket is for (``purpose``), then ``detail`` and what to do (``hint``)."""
     of_model = str(model.racket or "")
     if not of_model or of_model.upper() == racket.racket_id.upper():
         return
     if not allowed:
-        raise ValueError(f"{model_path}: the modal model is of racket {of_model!r}, the "
-                         f"prediction is for racket {racket.racket_id!r}; give the model of "
-                         "that racket, or --other-racket-model to use this one anyway")
+        raise ValueError(f"{model_path}: the modal model is of racket {of_model!r}, {purpose} "
+                         f"racket {racket.racket_id!r}{detail}; {hint}")
     warnings.warn(f"{model_path}: a modal model of racket {of_model!r} used for racket "
                   f"{racket.racket_id!r} (--other-racket-model)", UserWarning, stacklevel=2)
 

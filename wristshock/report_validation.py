@@ -31,12 +31,12 @@ from dataclasses import replace
 
 import pandas as pd
 
+from predict.defaults import SIGNALS
 from predict.methods import Method
 from wristshock.report import Block, Figure, Heading, Paragraph, Table
 from wristshock.report import format_number as _fmt
 from wristshock.results import RacketResult, ValidationSummary
 
-SIGNALS = ("grip", "wrist", "elbow")
 #: the held-out targets of issue 12 (module notes): NRMSE at most ``nrmse`` (or, where given,
 #: within ``floor_margin`` of the floor), the peak-to-peak ratio in ``pp_ratio``, the rank
 #: correlation at least ``pp_spearman``

@@ -55,7 +55,6 @@ from predict.validation.strokes import StrokeSet
 
 FORMAT = "wristshock-validation/1"
 METHODS = (Method.KAWAZOE.value, Method.CONVOLUTION.value, Method.HANDARM.value)
-SIGNALS = ("grip", "wrist", "elbow")
 #: the ablation's steps, each one change on the step before it (``ablation_scores``), scored
 #: held out with the same folds as the methods
 ABLATION = (

@@ -33,6 +33,7 @@ import scipy.optimize
 from scipy.signal import sosfiltfilt, sosfreqz
 from threadpoolctl import threadpool_limits
 
+from predict.defaults import SIGNALS
 from predict.filters import bandpass_sos
 from predict.held import Coupling, RacketModes, fft_grid, held_strokes
 from predict.player import Player, PlayerParameters
@@ -41,7 +42,6 @@ from predict.validation.options import FitError
 from predict.validation.result import onset_alignment
 from predict.validation.strokes import StrokeSet
 
-SIGNALS = ("grip", "wrist", "elbow")
 #: the parameters' bounds for the search (SI; the ratios of the widest physical spans)
 BOUND_FACTOR = 30.0
 #: bounds of the mounts' damping ratios
