@@ -270,10 +270,11 @@ def run_report(args) -> int:
         racket = _pair_racket(racket_ids[i], h, s,
                               args.racket_file[i] if args.racket_file else None)
         in_catalogue = predict.CATALOG.get(racket.racket_id) is racket
-        jobs.append((racket_ids[i], h, s) if in_catalogue else (racket.racket_id, h, s, racket))
+        jobs.append(pipeline.RacketJob(racket_ids[i], h, s) if in_catalogue else
+                    pipeline.RacketJob(racket.racket_id, h, s, racket))
     if given:
-        # the VALIDATION.json of each pair after its (optional) racket
-        jobs = [(*job, *([None] * (4 - len(job))), v) for job, v in zip(jobs, given)]
+        # the VALIDATION.json of each pair
+        jobs = [replace(job, validation=v) for job, v in zip(jobs, given)]
     analyses = pipeline.analyse_many(jobs, settings, progress=not args.no_progress)
     if args.outputs:
         for analysis in analyses:

@@ -807,11 +807,23 @@ def _run_one(job: tuple) -> Analysis:
                    racket=racket, validation=validation)
 
 
-def analyse_many(jobs: Sequence[tuple], settings: Settings | None = None,
+@dataclass(frozen=True)
+class RacketJob:
+    """One racket of a run (:func:`analyse_many`): its id (None: the hammer test's), the
+    hammer test, the strokes (None: the hammer test alone), the racket's properties (a
+    ``predict.Racket`` from ``--racket-file``; None: the catalogue's or the recordings') and
+    a VALIDATION.json to report instead of running the held-out validation (None)."""
+
+    racket_id: str | None
+    hammer: str | os.PathLike
+    strokes: str | os.PathLike | None = None
+    racket: Racket | None = None
+    validation: str | os.PathLike | None = None
+
+
+def analyse_many(jobs: Sequence[RacketJob | tuple], settings: Settings | None = None,
                  progress: bool = False) -> list[Analysis]:
-    """``analyse`` for each ``(racket_id, hammer, strokes)``, ``(racket_id, hammer, strokes,
-    racket)`` or ``(racket_id, hammer, strokes, racket, validation)`` (``racket`` a
-    ``predict.Racket`` or None; ``validation`` a VALIDATION.json to report, or None), in
+    """``analyse`` for each :class:`RacketJob` (or the tuple of its fields, in order), in
     parallel when cores allow; with two rackets or more with strokes (and
     ``settings.leave_racket_out``, ``settings.validate``, no ``settings.player``), the
     leave-one-racket-out too (``wristshock.players.Plan``: each racket scored by the player
@@ -829,9 +841,9 @@ def analyse_many(jobs: Sequence[tuple], settings: Settings | None = None,
 
     settings = settings or Settings()
     n_workers = settings.jobs or min(len(jobs), os.cpu_count() or 1)
-    work = [(r, h, s, settings, False, rest[0] if rest else None,
-             rest[1] if len(rest) > 1 else None)
-            for r, h, s, *rest in jobs]
+    jobs = [job if isinstance(job, RacketJob) else RacketJob(*job) for job in jobs]
+    work = [(j.racket_id, j.hammer, j.strokes, settings, False, j.racket, j.validation)
+            for j in jobs]
     plan = _player_plan(work, settings)
     serial = n_workers <= 1 or (len(jobs) <= 1 and plan is None)
     # In worker processes a step bar would interleave with the others': the rackets' bar
@@ -1021,6 +1033,7 @@ __all__ = [
     "VALIDATION_NOT_RUN",
     "Analysis",
     "PipelineError",
+    "RacketJob",
     "Settings",
     "analyse",
     "analyse_many",

@@ -216,7 +216,8 @@ def test_report_command_pairs_hammers_and_strokes(monkeypatch, tmp_path, capsys)
                   "--hammer", str(files[2]), "--strokes", str(files[3]),
                   "--racket", "TSL", "--racket", "IS-10", "--speed", "25", "-o", str(tmp_path / "r.html")])
     jobs, settings = calls[0]
-    assert jobs == [("TSL", files[0], files[1]), ("IS-10", files[2], files[3])], jobs
+    assert jobs == [pipeline.RacketJob("TSL", files[0], files[1]),
+                    pipeline.RacketJob("IS-10", files[2], files[3])], jobs
     assert settings.speed_m_s == 25.0, settings
 
 

@@ -78,8 +78,8 @@ def test_report_passes_a_validation_file_with_each_pair(monkeypatch, tmp_path):
         cli.main(["report", "--hammer", str(files[0]), "--strokes", str(files[1]),
                   "--racket", "TSL", "--validation", str(files[2]), "-o", str(tmp_path / "r.html")])
     jobs, settings = calls[0]
-    # (racket id, hammer, strokes, the racket's properties: None for the catalogue's, validation)
-    assert jobs == [("TSL", files[0], files[1], None, files[2])], jobs
+    # the racket's properties: None for the catalogue's
+    assert jobs == [pipeline.RacketJob("TSL", files[0], files[1], None, files[2])], jobs
     with pytest.raises(SystemExit):
         cli.main(["report", "--hammer", str(files[0]), "--strokes", str(files[1]),
                   "--racket", "TSL", "--no-validation", "-o", str(tmp_path / "r.html")])
