@@ -166,9 +166,8 @@ class MultiplierFit:
             stage(f"aligning {work.n_used} strokes on the predicted grip pulse")
             work = _aligned(work, predictor, plan.x_start)
             fitted = _estimate(options, plan, work, predictor, strokes.path, stage)
-            used, cost, curves, est, theta, solution, work = (
-                fitted.used, fitted.cost, fitted.curves, fitted.grid, fitted.theta,
-                fitted.solution, fitted.work)
+            used, cost, curves, est, theta = (fitted.used, fitted.cost, fitted.curves,
+                                              fitted.grid, fitted.theta)
             theta = _clipped(theta, plan)
             # the fitted multipliers' signals as the cost sees them (the gain and the phase
             # do not change them): for the phase, the amplitudes and the band's NRMSE
@@ -178,8 +177,9 @@ class MultiplierFit:
             stage(f"bootstrap: {options.n_boot} replicates")
             boot = _bootstrap(options, plan, cost, curves, est, theta, used.n_used)
             stage("metrics of the fitted and the default predictor")
-            result = _result(options, plan, strokes, work, used, cost, curves, theta, signals,
-                             boot, solution, predictor, provenance)
+            result = _result(fitted, theta=theta, signals=signals, boot=boot, options=options,
+                             plan=plan, strokes=strokes, predictor=predictor,
+                             provenance=provenance)
             if options.fit_hand_arm:
                 stage("the hand-arm transmissions")
                 result = result.with_hand_arm(
@@ -548,9 +548,14 @@ def _settings(options: FitOptions, plan: _Plan, work: StrokeSet, predictor) -> d
     }
 
 
-def _result(options, plan, strokes, work, used, cost, curves, theta, signals, boot, solution,
-            predictor, provenance) -> FitResult:
-    """The metrics of the fitted and the default predictor, and the FitResult."""
+def _result(fitted: _Estimate, *, theta: dict, signals, boot: pd.DataFrame,
+            options: FitOptions, plan: _Plan, strokes: StrokeSet, predictor,
+            provenance) -> FitResult:
+    """The metrics of the fitted and the default predictor, and the FitResult: ``fitted``
+    the estimate's strokes, cost and curves, ``theta`` the final estimate (clipped, with the
+    linear terms), ``signals`` the cost's prediction at it, ``boot`` the replicates."""
+    used, cost, curves, solution, work = (fitted.used, fitted.cost, fitted.curves,
+                                          fitted.solution, fitted.work)
     fitted = predictor.with_knobs(**_knobs(theta, wrist_gain=theta["wrist_gain"],
                                            wrist_phase_deg=theta["wrist_phase_deg"],
                                            wrist_phase_band_hz=plan.band_hz))
