@@ -125,10 +125,7 @@ def centreline_sweep_of(predictor, speed_m_s, *, step_mm: float = 5.0, **clock) 
     Returns
     -------
     pandas.DataFrame
-        One row an impact point and speed, the columns of SWEEP.csv (docs/guide/files.md):
-        ``x_mm``, ``y_mm``, ``speed_m_s``, ``reduced_mass_kg``, ``contact_time_s``, ``cor``,
-        ``rebound_power``, ``grip_pp_m_s2``, ``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2`` (and
-        ``elbow_pp_m_s2`` where the method predicts an elbow), ``energy_capped``.
+        As :func:`centreline_sweep`: one row an impact point and speed, SWEEP.csv's columns.
     """
     x = _centreline(predictor.racket, predictor.held_model, step_mm, predictor.response)
     speeds = np.atleast_1d(check_speed(speed_m_s))
@@ -153,10 +150,7 @@ def grid_sweep_of(predictor, speed_m_s, *, nx: int = 100, ny: int = 50, **clock)
     Returns
     -------
     pandas.DataFrame
-        One row an impact point and speed, the columns of SWEEP.csv (docs/guide/files.md):
-        ``x_mm``, ``y_mm``, ``speed_m_s``, ``reduced_mass_kg``, ``contact_time_s``, ``cor``,
-        ``rebound_power``, ``grip_pp_m_s2``, ``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2`` (and
-        ``elbow_pp_m_s2`` where the method predicts an elbow), ``energy_capped``.
+        As :func:`centreline_sweep`: one row an impact point and speed, SWEEP.csv's columns.
     """
     gx, gy = _grid(predictor.racket, predictor.held_model, nx, ny, predictor.response)
     speeds = np.atleast_1d(check_speed(speed_m_s))
@@ -219,10 +213,7 @@ def grid_sweep(racket: Racket, model: ModalModel, speed_m_s, *, nx: int = 100, n
     Returns
     -------
     pandas.DataFrame
-        One row an impact point and speed, the columns of SWEEP.csv (docs/guide/files.md):
-        ``x_mm``, ``y_mm``, ``speed_m_s``, ``reduced_mass_kg``, ``contact_time_s``, ``cor``,
-        ``rebound_power``, ``grip_pp_m_s2``, ``wrist_pp_m_s2``, ``wrist_wh_rms_m_s2`` (and
-        ``elbow_pp_m_s2`` where the method predicts an elbow), ``energy_capped``.
+        As :func:`centreline_sweep`: one row an impact point and speed, SWEEP.csv's columns.
     """
     gx, gy = _grid(racket, model, nx, ny, response)
     speeds = np.atleast_1d(check_speed(speed_m_s))

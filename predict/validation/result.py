@@ -36,14 +36,10 @@ FIT_KEY_OF = {name: "hand_held_multiplier" if name == "hand_multiplier" else nam
 KNOB_OF = {key: name for name, key in FIT_KEY_OF.items()}
 
 
-def _fit_keys(values: dict) -> dict:
-    """A dict keyed by knob names, keyed by FIT.json's instead (other keys kept)."""
-    return {FIT_KEY_OF.get(k, k): v for k, v in values.items()}
-
-
-def _knob_keys(values: dict) -> dict:
-    """A dict keyed by FIT.json's names, keyed by knob names instead (other keys kept)."""
-    return {KNOB_OF.get(k, k): v for k, v in values.items()}
+def _renamed(values: dict, rename: dict) -> dict:
+    """``values`` with its keys renamed by ``rename`` (``FIT_KEY_OF`` to FIT.json's names,
+    ``KNOB_OF`` back to the knobs'); other keys kept."""
+    return {rename.get(k, k): v for k, v in values.items()}
 
 
 def onset_alignment(strokes: pd.DataFrame) -> tuple[float, float]:
@@ -232,8 +228,8 @@ class FitResult:
                 raise FitError(f"{where}: {key} must be an object with a 'value'")
             estimates[name] = Estimate(entry["value"], entry.get("ci95"),
                                        bool(entry.get("fitted")))
-        settings = _settings_from_file(dict(data.get("settings") or {}))
-        start = _knob_keys(dict(data.get("default") or {}))
+        settings = _renamed_settings(dict(data.get("settings") or {}), KNOB_OF)
+        start = _renamed(dict(data.get("default") or {}), KNOB_OF)
         options = FitOptions(
             fit_arm_mass=estimates["arm_mass_kg"].fitted,
             fit_wrist_gain=estimates["wrist_gain"].fitted,
@@ -290,7 +286,7 @@ class FitResult:
             **{FIT_KEY_OF[name]: estimate.to_dict()
                for name, estimate in self.estimates().items()},
             "ci95_method": self.settings.get("ci_method", ""),
-            "default": _fit_keys(self.options.start()),
+            "default": _renamed(self.options.start(), FIT_KEY_OF),
             "nrmse": self.nrmse,
             "strokes": {
                 "n_annotated": len(table), "n_used": int(used.sum()),
@@ -301,7 +297,7 @@ class FitResult:
             },
             "per_stroke": per_stroke.to_dict(orient="records"),
             "optimizer": self.optimizer,
-            "settings": _settings_to_file(self.settings),
+            "settings": _renamed_settings(self.settings, FIT_KEY_OF),
             "hand_arm": None if self.hand_arm is None else self.hand_arm.to_dict(),
             "provenance": self.provenance,
         })
@@ -315,24 +311,14 @@ class FitResult:
         return text
 
 
-def _settings_to_file(settings: dict) -> dict:
-    """The fit's settings as FIT.json writes them: the fitted quantities (``free``) and the
-    start values (``initial``) under FIT.json's names."""
+def _renamed_settings(settings: dict, rename: dict) -> dict:
+    """The fit's settings with the fitted quantities (``free``) and the start values
+    (``initial``) renamed (``FIT_KEY_OF``: as FIT.json writes them; ``KNOB_OF``: back)."""
     out = dict(settings)
     if "free" in out:
-        out["free"] = [FIT_KEY_OF.get(k, k) for k in out["free"]]
+        out["free"] = [rename.get(k, k) for k in out["free"]]
     if isinstance(out.get("initial"), dict):
-        out["initial"] = _fit_keys(out["initial"])
-    return out
-
-
-def _settings_from_file(settings: dict) -> dict:
-    """:func:`_settings_to_file` undone."""
-    out = dict(settings)
-    if "free" in out:
-        out["free"] = [KNOB_OF.get(k, k) for k in out["free"]]
-    if isinstance(out.get("initial"), dict):
-        out["initial"] = _knob_keys(out["initial"])
+        out["initial"] = _renamed(out["initial"], rename)
     return out
 
 
