@@ -190,11 +190,6 @@ def _pulses(force_p: np.ndarray, trigger: float, merge_gap: int, seg_starts: np.
     return [(int(a), int(b), int(a + np.argmax(force_p[a:b])), int(k)) for a, b, k in merged]
 
 
-def noise_sigma(x: np.ndarray) -> float:
-    """Robust standard deviation of a mostly quiet channel (:func:`ident.robust.robust_sd`)."""
-    return robust_sd(x)
-
-
 def _opt(name: str, value) -> str:
     """``--double-fraction 0.05`` for a drop detail."""
     shown = "auto" if value is None else f"{value:g}"
@@ -252,7 +247,7 @@ def find_hits(
         excursion[a:b] = force[a:b] - np.median(force[a:b])
     polarity = 1.0 if np.nanmax(excursion) >= -np.nanmin(excursion) else -1.0
     force_p = polarity * excursion
-    sigma = noise_sigma(force_p[valid])
+    sigma = robust_sd(force_p[valid])  # the quiet channel's noise
     strongest = float(np.nanmax(force_p))
     trigger = s.trigger_n if s.trigger_n is not None else max(
         s.trigger_noise_factor * sigma, s.trigger_min_fraction * strongest)

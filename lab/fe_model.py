@@ -484,7 +484,7 @@ def _assemble_mass(geom: Geometry, mesh: Mesh, basis: MassBasis, mu_handle: floa
     return M
 
 
-def _stiffness(bases: tuple[np.ndarray, ...], p: BeamParameters) -> np.ndarray:
+def _stiffness(bases: _StiffnessBases, p: BeamParameters) -> np.ndarray:
     Ka, Kb, Kt, Ks = bases
     return (p.ei_handle_n_m2 * (Ka + (p.ei_head_ratio - 1.0) * Kb)
             + p.gj_handle_n_m2 * Kt + p.k_string_bed_n_m * Ks)

@@ -265,7 +265,8 @@ class Predictor:
     def modal_method(self) -> str:
         """The method of the racket's modal response (``handarm`` and ``player`` rest on
         ``convolution``: the impact and the batch's scalars)."""
-        return Method.CONVOLUTION if self.method in (Method.HANDARM, Method.PLAYER) else self.method
+        arm = self.method in (Method.HANDARM, Method.PLAYER)
+        return Method.CONVOLUTION.value if arm else self.method
 
     def held_modes(self, *, where: str = "MODEL.json"):
         """The racket's modes where the coupling to a player needs them

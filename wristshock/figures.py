@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from predict.defaults import SIGNALS
 from predict.methods import Method
 from wristshock import comparison
 from wristshock.report import Figure
@@ -259,7 +260,7 @@ def held_out_waves(racket: str, w: StrokeWaves, summary, paper_method: str) -> F
     if drawn is None:
         return None
     t_cut, measured, predicted = drawn
-    signals = [s for s in ("grip", "wrist", "elbow") if s in measured and s in predicted]
+    signals = [s for s in SIGNALS if s in measured and s in predicted]
     fig, axes = new_figure(7.5, 1.9 * len(signals) + 0.6, nrows=len(signals), sharex=True,
                            squeeze=False)
     axes = axes[:, 0]

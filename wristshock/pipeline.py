@@ -409,7 +409,7 @@ def _profile(racket, model, fits: dict | None, settings: Settings,
         values = line["wrist_pp_m_s2"].to_numpy(float)
         if x_mm is None or values.size == np.size(x_mm):
             x_mm = line["x_mm"].to_numpy(float)
-            label = Method.PLAYER if shown.method == Method.PLAYER else "handarm, fitted"
+            label = Method.PLAYER.value if shown.method == Method.PLAYER else "handarm, fitted"
             pp[label], gains[label] = values, 1.0
     return Profile(speed_m_s=settings.speed_m_s, x_mm=x_mm, pp=pp, gains=gains)
 

@@ -316,11 +316,11 @@ def _render_table(block: Table) -> str:
 
 
 #: column-name words that read differently in a header (the rest are kept as they are)
-_WORDS = {"f": "f", "zeta": "\u03b6", "pp": "peak-to-peak", "ci95": "95 %", "lo": "low",
+_WORDS = {"zeta": "\u03b6", "pp": "peak-to-peak", "ci95": "95 %", "lo": "low",
           "hi": "high", "nrmse": "NRMSE", "cor": "COR", "corr": "correlation", "err": "error",
           "pred": "predicted", "mpc": "MPC", "paper": "Kawazoe's", "alpha": "\u03b1",
           "hh": "hand-held", "fs": "sampling rate", "n": "number of", "pct": "%",
-          "centre": "at the centre", "mean": "mean"}
+          "centre": "at the centre"}
 #: unit suffixes of the project's names (``_m_s2``: m/s^2), the longest first
 _UNITS = (("_m_s2", "m/s\u00b2"), ("_m_s", "m/s"), ("_kg_m2", "kg m\u00b2"), ("_per_kg", "1/kg"),
           ("_hz", "Hz"), ("_mm", "mm"), ("_ms", "ms"), ("_kg", "kg"), ("_deg", "\u00b0"),
@@ -333,7 +333,7 @@ def column_words(column: Any) -> str:
     ``zeta1`` -> ``zeta1`` in Greek. A name that already has a space (``hits (rejected)``) is
     taken as words and kept."""
     name = str(column)
-    if " " in name or "_" not in name and name not in _WORDS and name[:-1] not in _WORDS:
+    if " " in name:
         return name
     unit = ""
     for suffix, words in _UNITS:

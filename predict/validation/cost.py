@@ -128,7 +128,8 @@ class SessionCost:
         if band_hz is not None:
             lo, hi = float(band_hz[0]), float(band_hz[1])
             if not (0 <= lo < hi < PASSBAND_FRACTION * self.fs_fit):
-                raise FitError(f"band_hz must satisfy 0 <= low < high < {PASSBAND_FRACTION:g} x the fit rate "
+                raise FitError(f"band_hz must satisfy 0 <= low < high < {PASSBAND_FRACTION:g} "
+                               "x the fit rate "
                                f"{self.fs_fit:g} Hz, got {band_hz}")
             # measured and predicted go through the same steps: taken at the fit rate, then
             # filtered there (the same filter, the same edge handling). What the subsampling

@@ -108,13 +108,14 @@ def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int) -> FoldF
     """The fit of ``method`` on ``strokes`` (cut at their onsets): the fitted predictor, for
     ``handarm`` the hand-arm models identified on the strokes as the multiplier fit aligned
     them, and the alignment's offset and scatter about the onsets."""
-    base = predictor.with_hand_arm(None, Method.CONVOLUTION if method == Method.HANDARM else method)
+    modal = Method.CONVOLUTION.value if method == Method.HANDARM else method
+    base = predictor.with_hand_arm(None, modal)
     # a fold's intervals are never scored: its bootstrap resamples the strokes only (the
     # fifteen settings variants' curves, a third of the fit's time, are not computed) on the
     # cost curves at the start values (the second pass at the fitted frequency scale, a
     # quarter, is skipped); the point estimates depend on neither
-    options = FitOptions(n_boot=n_boot, fit_hand_arm=method == Method.HANDARM, vary_settings=False,
-                         refit_curves=False)
+    options = FitOptions(n_boot=n_boot, fit_hand_arm=method == Method.HANDARM,
+                         vary_settings=False, refit_curves=False)
     fit = MultiplierFit(options).fit(strokes, base)
     return FoldFit(fit.predictor(hand_arm=False), fit.hand_arm, *fit.onset_alignment())
 
@@ -367,7 +368,7 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
     fold = fold_of(used.n_used, options.folds, options.seed)
     held_out, in_sample, full, ablated, waves = [], {}, {}, [], {}
     # ``handarm`` is the convolution fit with the hand-arm models on top: one fit serves both
-    fits_for = {m: (Method.CONVOLUTION if m == Method.HANDARM else m) for m in methods}
+    fits_for = {m: (Method.CONVOLUTION.value if m == Method.HANDARM else m) for m in methods}
     modal = list(dict.fromkeys(fits_for.values()))
     folds = [*range(options.folds), None]
     # the fits with the hand-arm models take the longest: they go to the workers first, so
@@ -375,7 +376,8 @@ def cross_validate(strokes: StrokeSet, predictor, options: ValidationOptions | N
     keys = sorted(((k, name) for k in folds for name in modal),
                   key=lambda key: key[1] != Method.CONVOLUTION)
     jobs = [(used if k is None else used.select(fold != k), predictor,
-             Method.HANDARM if name == Method.CONVOLUTION and Method.HANDARM in methods else name,
+             Method.HANDARM.value if name == Method.CONVOLUTION and Method.HANDARM in methods
+             else name,
              options.n_boot) for k, name in keys]
     with tqdm(total=len(jobs), desc="validate", unit="fit", disable=not progress,
               leave=False) as bar:

@@ -562,7 +562,8 @@ def free_decay(strokes: StrokeSet, f_hz: float, *, signal: str = "grip",
     fs = strokes.fs_hz
     lo, hi = band[0] * f_hz, band[1] * f_hz
     if not (0 < lo < hi < PASSBAND_FRACTION * fs):
-        raise StrokeError(f"band {band} around f_hz={f_hz} must lie in (0, {PASSBAND_FRACTION:g} fs={PASSBAND_FRACTION * fs:g})")
+        raise StrokeError(f"band {band} around f_hz={f_hz} must lie in "
+                          f"(0, {PASSBAND_FRACTION:g} fs={PASSBAND_FRACTION * fs:g})")
     used = strokes.select(strokes.used)
     x = used.grip_m_s2 if signal == "grip" else used.wrist_m_s2
     t = used.t_s
