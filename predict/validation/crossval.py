@@ -66,14 +66,15 @@ ABLATION = (
                     "the default multipliers: the method without a fit)"),
     ("fitted", "the multipliers, frequency scale, wrist gain and phase fitted on the training "
                "folds"),
-    ("arm_mass", "the rigid-body term with the lab's effective arm mass at the impact's "
-                 "frequencies (0.01 kg) instead of 1 kg, other knobs as fitted"),
+    ("arm_mass", "the rigid-body term with the hand and arm's published apparent mass at the "
+                 "contact's frequency (0.2 kg) instead of 1 kg, other knobs as fitted"),
     ("handarm", "the grip, wrist and elbow through the hand-arm transmissions identified on "
                 "the training folds"),
 )
-#: the arm mass of the ``arm_mass`` step (kg): the virtual lab's arm, driven at the grip, moves
-#: like about 10 g at the impact's frequencies (its truth files' ``arm_effective_mass_kg``)
-ABLATION_ARM_MASS_KG = 0.01
+#: the arm mass of the ``arm_mass`` step (kg): a hand and arm holding a handle move like about
+#: 0.2 kg rigidly at its end at the contact's frequency, 1/(2 T_c) (Cross, Sports Technology
+#: 3(2):102-111, 2010), where the paper's 1 kg is the arm's mass at low frequencies
+ABLATION_ARM_MASS_KG = 0.2
 
 
 def fold_of(n: int, folds: int, seed: int) -> np.ndarray:
