@@ -59,6 +59,7 @@ def run_fit_damping(args) -> int:
     import predict
     import recordings
     from ident import ModalModel
+    from predict import Knobs
     from predict.validation import FitOptions, MultiplierFit, extract_strokes
     from predict.validation.options import BOUNDS
 
@@ -71,8 +72,9 @@ def run_fit_damping(args) -> int:
                          f"--fit-arm-mass, got {args.arm_mass_kg:g}")
     # the options first: a bad one is refused before any work
     fit_options = FitOptions(fit_arm_mass=args.fit_arm_mass, fit_wrist_gain=args.fit_wrist_gain,
-                         fit_frequency=args.fit_frequency, objective=args.objective,
-                         arm_mass_kg=args.arm_mass_kg, n_boot=args.n_boot, seed=args.seed)
+                             fit_frequency=args.fit_frequency, objective=args.objective,
+                             start=Knobs(arm_mass_kg=args.arm_mass_kg), n_boot=args.n_boot,
+                             seed=args.seed)
     rec = recordings.read(strokes_path)
     model = ModalModel.load(model_path)
     racket = options.racket_of(args, rec)
@@ -157,13 +159,17 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _settings(args):
+    from predict import Knobs
+    from predict.validation import FitOptions, ValidationOptions
     from wristshock.pipeline import Settings
 
-    # the options' rules were checked before the command ran (wristshock.cli.check_values)
+    # the options' rules were checked before the command ran (wristshock.cli.check_values);
+    # one seed for the fit's bootstrap and the validation's folds
+    fit = FitOptions(start=Knobs(arm_mass_kg=args.arm_mass_kg),
+                     fit_wrist_gain=args.fit_wrist_gain, fit_frequency=args.fit_frequency,
+                     n_boot=args.n_boot, seed=args.seed)
     return Settings(band_hz=tuple(args.band) if args.band else None, max_order=args.max_order,
-                    fit_method=args.method, arm_mass_kg=args.arm_mass_kg,
-                    fit_wrist_gain=args.fit_wrist_gain, fit_frequency=args.fit_frequency,
-                    n_boot=args.n_boot, seed=args.seed,
+                    fit_method=args.method, fit=fit, validation=ValidationOptions(seed=args.seed),
                     speed_m_s=args.speed, jobs=args.jobs)
 
 

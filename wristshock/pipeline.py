@@ -19,7 +19,7 @@ Steps, each a call into the package that owns it:
    and predict the long axis with each method's (the Figure 5 analogue);
 5. with strokes (and ``Settings.validate``): the held-out validation of every method
    (``predict.validation.crossval.cross_validate``, K-fold over the strokes, the options of
-   ``Settings.validation_options``), and with the validated (default) method, fitted on all
+   ``Settings.validation``), and with the validated (default) method, fitted on all
    the strokes, the peak-to-peak along the long axis and over the swept face (the rackets'
    comparison);
 6. assemble the result (its tables: :mod:`wristshock.tables`) and render the racket's report
@@ -69,8 +69,6 @@ if TYPE_CHECKING:
     from wristshock.report_sections import RacketSections
 
 RACKETS = ("IS-10", "TSL", "EOS120A")
-_FIT = FitOptions()  # the multiplier fit's defaults, read from their one home
-_VALIDATION = ValidationOptions()  # and the cross-validation's
 #: the note of a run whose strokes could not be validated held out (too few for the folds)
 VALIDATION_NOT_RUN = report_validation.NOT_RUN
 
@@ -83,44 +81,37 @@ class PipelineError(ValueError):
 class Settings:
     """Every parameter of the pipeline, with the defaults of docs/physics.rst and docs/design.rst.
 
-    The predictor's defaults are those of ``predict.defaults``, the fit's those of
-    ``predict.validation.FitOptions``.
+    The multiplier fit's options are a ``predict.validation.FitOptions`` (``fit``: what it
+    frees, its bootstrap and seed, and in ``fit.start`` the predictor's knobs before any fit,
+    those of ``predict.defaults``), the held-out validation's a
+    ``predict.validation.ValidationOptions`` (``validation``: its folds, the bootstrap of each
+    fold's fit, whose intervals are not scored, and the floor's draws); the pipeline's
+    validation.json is then ``wristshock validate``'s.
+
     ``band_hz``/``max_order`` go to ``ident.identify`` (None: its defaults). The multipliers
     are fitted for each predictor method of ``methods``; ``fit_method`` is the one whose fit
-    is written to ``fit.json`` and used for the sweep; the defaults are those of ``wristshock
-    fit-damping`` (``convolution``, with a wrist gain and a frequency scale). ``speed_m_s`` is
-    the speed of the sweep and of the Figure 4/5 analogues (the paper's 30 m/s);
-    ``n_waveforms`` strokes are drawn against their predictions. ``jobs``: worker processes
-    of :func:`analyse_many` (None: one a racket, at most one a core).
+    is written to ``fit.json`` (with the hand-arm models) and used for the sweep; the defaults
+    are those of ``wristshock fit-damping`` (``convolution``, with a wrist gain and a frequency
+    scale). ``speed_m_s`` is the speed of the sweep and of the Figure 4/5 analogues (the
+    paper's 30 m/s); ``n_waveforms`` strokes are drawn against their predictions. ``jobs``:
+    worker processes of :func:`analyse_many` (None: one a racket, at most one a core).
 
     ``validate``: run the held-out validation when there are strokes (``wristshock
-    validate``'s K-fold, written to ``validation.json``); ``validation_folds``,
-    ``validation_n_boot`` (the bootstrap replicates of each fold's multiplier fit: its
-    intervals are not scored, so the minimum the fit accepts does) and
-    ``validation_floor_draws`` (perturbed draws a stroke for the annotation floor) are
-    ``ValidationOptions``' ``folds``, ``n_boot`` and ``floor_draws``, with its defaults, and
-    ``seed`` is its seed too: the pipeline's validation.json is ``wristshock validate``'s.
-
-    ``leave_racket_out``: with two rackets or more with strokes (and ``validate``), each
-    racket scored by the player fitted on the others' strokes (``wristshock validate
-    --leave-racket-out``), and the player fitted on every racket's; the sweeps, face maps and
-    sweet spots then come from the player that did not see the racket. ``player``: a
-    PLAYER.json for every racket instead (``wristshock report --player``): the sweeps come
-    from it, and with strokes it scores them (no fitting; it becomes the default method).
+    validate``'s K-fold, written to ``validation.json``). ``leave_racket_out``: with two
+    rackets or more with strokes (and ``validate``), each racket scored by the player fitted
+    on the others' strokes (``wristshock validate --leave-racket-out``), and the player fitted
+    on every racket's; the sweeps, face maps and sweet spots then come from the player that
+    did not see the racket. ``player``: a PLAYER.json for every racket instead (``wristshock
+    report --player``): the sweeps come from it, and with strokes it scores them (no fitting;
+    it becomes the default method).
     """
 
     band_hz: tuple | None = None
     max_order: int | None = None
     fit_method: str = defaults.FIT_METHOD
     methods: tuple = defaults.MODAL_METHODS
-    arm_mass_kg: float = defaults.ARM_MASS_KG
-    hand_multiplier: float = defaults.HAND_MULTIPLIER
-    wrist_multiplier: float = defaults.WRIST_MULTIPLIER
-    fit_arm_mass: bool = _FIT.fit_arm_mass
-    fit_wrist_gain: bool = _FIT.fit_wrist_gain
-    fit_frequency: bool = _FIT.fit_frequency
-    n_boot: int = _FIT.n_boot
-    seed: int = _FIT.seed
+    fit: FitOptions = field(default_factory=FitOptions)
+    validation: ValidationOptions = field(default_factory=ValidationOptions)
     speed_m_s: float = 30.0
     sweep_nx: int = 61
     sweep_ny: int = 31
@@ -128,33 +119,16 @@ class Settings:
     n_waveforms: int = 3
     jobs: int | None = None
     validate: bool = True
-    validation_folds: int = _VALIDATION.folds
-    validation_n_boot: int = _VALIDATION.n_boot
-    validation_floor_draws: int = _VALIDATION.floor_draws
     leave_racket_out: bool = True
     player: str | None = None
 
     def to_dict(self) -> dict:
+        """The settings as the report's provenance records them (JSON types)."""
         data = asdict(self)
         data["band_hz"] = None if self.band_hz is None else [float(v) for v in self.band_hz]
         data["methods"] = list(self.methods)
         data["predictor_defaults"] = _predictor_defaults()
         return data
-
-    def validation_options(self) -> ValidationOptions:
-        """The cross-validation's options (``predict.validation.ValidationOptions``)."""
-        return ValidationOptions(folds=self.validation_folds, seed=self.seed,
-                                 n_boot=self.validation_n_boot,
-                                 floor_draws=self.validation_floor_draws)
-
-    @property
-    def default_knobs(self):
-        """The predictor's knobs before any fit (``predict.Knobs``)."""
-        import predict
-
-        return predict.Knobs(hand_multiplier=self.hand_multiplier,
-                             wrist_multiplier=self.wrist_multiplier,
-                             arm_mass_kg=self.arm_mass_kg)
 
 
 def _predictor_defaults() -> dict:
@@ -255,7 +229,7 @@ def _predictor(racket, model, fits: dict | None, method: str, settings: Settings
     fit = (fits or {}).get(method)
     if fit is not None:
         return fit.predictor(hand_arm=False)
-    return predict.Predictor(racket, model, method=method, knobs=settings.default_knobs)
+    return predict.Predictor(racket, model, method=method, knobs=settings.fit.start)
 
 
 def _fit(strokes, strokes_rec, racket, model, settings: Settings) -> dict:
@@ -276,17 +250,10 @@ def _fit(strokes, strokes_rec, racket, model, settings: Settings) -> dict:
 
 def _fit_one(strokes, strokes_rec, racket, model, method: str, settings: Settings):
     import predict
-    from predict.validation import FitOptions, MultiplierFit
+    from predict.validation import MultiplierFit
 
-    options = FitOptions(fit_arm_mass=settings.fit_arm_mass,
-                         fit_wrist_gain=settings.fit_wrist_gain,
-                         fit_frequency=settings.fit_frequency,
-                         hand_multiplier=settings.hand_multiplier,
-                         wrist_multiplier=settings.wrist_multiplier,
-                         arm_mass_kg=settings.arm_mass_kg, n_boot=settings.n_boot,
-                         seed=settings.seed,
-                         # the hand-arm transmissions go with the fit that is written out
-                         fit_hand_arm=method == settings.fit_method)
+    # the hand-arm transmissions go with the fit that is written out
+    options = replace(settings.fit, fit_hand_arm=method == settings.fit_method)
     return MultiplierFit(options).fit(strokes, predict.Predictor(racket, model, method=method),
                                       provenance={"source": str(strokes_rec.path)})
 
@@ -305,7 +272,7 @@ def _comparison(strokes, fits: dict, racket, model, settings: Settings):
     frames = []
     for method in [m for m in settings.methods if m in fits]:
         fitted = fits[method].predictor(hand_arm=False)
-        variants = {"default": fitted.with_knobs(**vars(settings.default_knobs)),
+        variants = {"default": fitted.with_knobs(**vars(settings.fit.start)),
                     "fitted": fitted}
         for variant, predictor in variants.items():
             pred = compare.predict_for(aligned, predictor)
@@ -471,7 +438,7 @@ def _score_player(stroke_set: StrokeSet, shown, sweep, settings: Settings, sourc
     from predict.validation.racket_out import score_player
     from wristshock.players import ViewSettings, player_view
 
-    score = score_player(stroke_set, shown, settings.validation_options())
+    score = score_player(stroke_set, shown, settings.validation)
     figures = score.result.methods[score.result.default_method]
     notes = list(score.warnings)
     inside = _fitted_on_these(shown.player, source)
@@ -514,7 +481,7 @@ def _validate(stroke_set: StrokeSet, fits: dict, racket, model, sweep: pd.DataFr
         # in this process (one racket, as ``report`` of one pair runs it) the folds' fits
         # take the cores; a worker of analyse_many's pool, one racket of several, keeps one
         in_worker = multiprocessing.parent_process() is not None
-        result = cross_validate(stroke_set, base, settings.validation_options(),
+        result = cross_validate(stroke_set, base, settings.validation,
                                 progress=progress,
                                 workers=1 if in_worker else settings.jobs or os.cpu_count() or 1)
         result = replace(result, provenance={"tool": f"wristshock {__version__}",
@@ -573,7 +540,7 @@ def _validated_predictor(method: str, fits: dict, used: StrokeSet, base, setting
             return fit.predictor(), fit.hand_arm
     elif method in fits:
         return fits[method].predictor(), None
-    fold = fit_method(used, base, method, settings.validation_n_boot)
+    fold = fit_method(used, base, method, settings.validation.n_boot)
     # a (predictor, hand_arm) pair, or an object that carries them (``crossval.FoldFit``)
     return fold if isinstance(fold, tuple) else (fold.predictor, fold.hand_arm)
 
@@ -936,7 +903,7 @@ def _player_plan(work: list, settings: Settings):
         warnings.warn(f"the leave-one-racket-out validation is not run: a racket's strokes "
                       f"are given more than once ({sorted(stroked)})", UserWarning, stacklevel=3)
         return None
-    return Plan(ids, with_strokes, settings.validation_options(),
+    return Plan(ids, with_strokes, settings.validation,
                 ViewSettings(settings.speed_m_s, settings.sweep_nx, settings.sweep_ny))
 
 

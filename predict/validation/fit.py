@@ -217,7 +217,7 @@ def _frequency_start(strokes: StrokeSet, predictor) -> float:
 
 def _plan(options: FitOptions, work: StrokeSet, predictor) -> _Plan:
     """The settings of this session's fit: start values, band, windows, grid, decimation."""
-    start = options.start()
+    start = options.start.values()
     zeta = np.asarray(predictor.zeta, float)
     max_total = 0.95 / float(np.max(zeta)) if zeta.size and np.max(zeta) > 0 else np.inf
     g_lo, g_hi, g_n = GRID

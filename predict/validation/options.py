@@ -8,11 +8,10 @@ documented where they are defined and recorded in FIT.json's ``settings``.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from predict import defaults
 from predict.predictor import Knobs, fit_bounds
 
 
@@ -66,10 +65,11 @@ class FitOptions:
         from ``GRIP_START_S`` and wrist from ``WRIST_START_S``, every stroke with its own
         amplitudes, weighted by its energy in the band); ``waveform``: the whole windows with
         the model's amplitudes (the multipliers of least NRMSE).
-    hand_multiplier, wrist_multiplier, arm_mass_kg : float
-        Start values, and the knobs of the default predictor the fitted one is compared with.
-        The arm mass is >= 0 (0: a free racket, as everywhere), and within its bounds
-        (``BOUNDS``) when it is fitted.
+    start : predict.Knobs
+        The start values of the knobs, and the default predictor's that the fitted one is
+        compared with (the frequency scale starts from the strokes' free decay when it is
+        fitted). The multipliers lie within their bounds (``BOUNDS``); the arm mass is >= 0
+        (0: a free racket, as everywhere), and within its bounds when it is fitted.
     reject_outliers : bool or None
         Reject strokes far out of line (``OUTLIER_Z``) and fit again; None: with ``waveform``.
     n_boot, seed : int
@@ -96,9 +96,7 @@ class FitOptions:
     fit_wrist_phase: bool | None = None
     fit_frequency: bool = True
     objective: str = "decay"
-    hand_multiplier: float = defaults.HAND_MULTIPLIER
-    wrist_multiplier: float = defaults.WRIST_MULTIPLIER
-    arm_mass_kg: float = defaults.ARM_MASS_KG
+    start: Knobs = field(default_factory=Knobs)
     reject_outliers: bool | None = None
     n_boot: int = 400
     seed: int = 0
@@ -110,9 +108,11 @@ class FitOptions:
     def __post_init__(self) -> None:
         if self.objective not in OBJECTIVES:
             raise FitError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        if not isinstance(self.start, Knobs):
+            raise FitError(f"start must be a predict.Knobs, got {type(self.start).__name__}")
         for name in ("hand_multiplier", "wrist_multiplier", "arm_mass_kg"):
             lo, hi = BOUNDS[name]
-            value = getattr(self, name)
+            value = getattr(self.start, name)
             if name == "arm_mass_kg" and not self.fit_arm_mass:
                 # held: any arm the predictor takes, 0 being the free racket
                 if not (np.isfinite(value) and value >= 0):
@@ -163,17 +163,6 @@ class FitOptions:
         if self.fit_frequency:
             free.append("frequency_scale")
         return free
-
-    def start(self) -> dict:
-        """Start values of every knob (knob names): the default predictor's, with this fit's
-        multipliers and arm mass."""
-        return Knobs(hand_multiplier=self.hand_multiplier, wrist_multiplier=self.wrist_multiplier,
-                     arm_mass_kg=self.arm_mass_kg).values()
-
-    def to_dict(self) -> dict:
-        data = asdict(self)
-        data["band_hz"] = None if self.band_hz is None else list(self.band_hz)
-        return data
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,6 @@ import numpy as np
 import pandas as pd
 
 from ident.robust import robust_sd
-from predict import defaults
 from predict.predictor import KNOB_NAMES, Knobs
 from predict.validation.options import MIN_N_BOOT, FitError, FitOptions
 from recordings.files import jsonable, write_text_atomic
@@ -236,9 +235,7 @@ class FitResult:
             fit_wrist_phase=estimates["wrist_phase_deg"].fitted,
             fit_frequency=estimates["frequency_scale"].fitted,
             objective=str(settings.get("objective", "decay")),
-            hand_multiplier=float(start.get("hand_multiplier", defaults.HAND_MULTIPLIER)),
-            wrist_multiplier=float(start.get("wrist_multiplier", defaults.WRIST_MULTIPLIER)),
-            arm_mass_kg=float(start.get("arm_mass_kg", defaults.ARM_MASS_KG)),
+            start=Knobs(**{name: float(start[name]) for name in KNOB_NAMES if name in start}),
             n_boot=max(int(settings.get("n_boot", MIN_N_BOOT)), MIN_N_BOOT),
             seed=int(settings.get("seed", 0)), fit_hand_arm=bool(data.get("hand_arm")))
         strokes = data.get("strokes") or {}
@@ -286,7 +283,7 @@ class FitResult:
             **{FIT_KEY_OF[name]: estimate.to_dict()
                for name, estimate in self.estimates().items()},
             "ci95_method": self.settings.get("ci_method", ""),
-            "default": _renamed(self.options.start(), FIT_KEY_OF),
+            "default": _renamed(self.options.start.values(), FIT_KEY_OF),
             "nrmse": self.nrmse,
             "strokes": {
                 "n_annotated": len(table), "n_used": int(used.sum()),

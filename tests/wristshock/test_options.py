@@ -6,6 +6,7 @@ import argparse
 
 import pytest
 
+import predict
 from predict import defaults
 from wristshock import cli, pipeline
 
@@ -82,25 +83,28 @@ def test_a_default_changed_in_its_home_changes_every_command(monkeypatch):
 
 
 def test_the_fit_and_report_share_the_fits_defaults():
-    from predict.validation import FitOptions
+    """The pipeline's settings compose the fit's and the validation's options, so their
+    defaults have one home; the command line's defaults give exactly those settings."""
+    from predict.validation import FitOptions, ValidationOptions
+    from wristshock.commands_validate import _settings
 
-    fit = FitOptions()
     settings = pipeline.Settings()
-    assert (settings.n_boot, settings.seed, settings.fit_wrist_gain, settings.fit_frequency,
-            settings.fit_arm_mass) == (fit.n_boot, fit.seed, fit.fit_wrist_gain,
-                                       fit.fit_frequency, fit.fit_arm_mass), (settings, fit)
+    assert settings.fit == FitOptions() and settings.validation == ValidationOptions(), settings
+    assert settings.fit.start == predict.Knobs(), settings.fit.start
     parser = cli.build_parser()
     fit_args = parser.parse_args(["fit-damping", "S.mcap", "--model", "m.json", "-o", "f.json"])
     report_args = parser.parse_args(["report", "--hammer", "H.mcap", "-o", "r.html"])
-    for args in (fit_args, report_args):
-        assert (args.n_boot, args.seed, args.fit_wrist_gain, args.fit_frequency,
-                args.arm_mass_kg, args.method) == (
-            settings.n_boot, settings.seed, settings.fit_wrist_gain, settings.fit_frequency,
-            settings.arm_mass_kg, settings.fit_method), args
-    assert report_args.speed == settings.speed_m_s, report_args
-    assert fit_args.objective == fit.objective, fit_args
-    assert (settings.hand_multiplier, settings.wrist_multiplier, settings.methods) == (
-        defaults.HAND_MULTIPLIER, defaults.WRIST_MULTIPLIER, defaults.MODAL_METHODS), settings
+    assert _settings(report_args) == settings, (_settings(report_args), settings)
+    fit = settings.fit
+    assert (fit_args.n_boot, fit_args.seed, fit_args.fit_wrist_gain, fit_args.fit_frequency,
+            fit_args.arm_mass_kg, fit_args.method, fit_args.objective) == (
+        fit.n_boot, fit.seed, fit.fit_wrist_gain, fit.fit_frequency, fit.start.arm_mass_kg,
+        settings.fit_method, fit.objective), fit_args
+    assert settings.methods == defaults.MODAL_METHODS, settings
+    # a seed given once seeds the fit's bootstrap and the validation's folds
+    seeded = _settings(parser.parse_args(["report", "--hammer", "H.mcap", "-o", "r.html",
+                                          "--seed", "7"]))
+    assert (seeded.fit.seed, seeded.validation.seed) == (7, 7), seeded
 
 
 # ------------------------------------------------ every numeric option's rule, by its name
@@ -173,9 +177,10 @@ def test_the_arm_mass_is_one_rule_everywhere(capsys):
                                              r"\(0 = free racket\), got -1$"):
             cli.check_values(parser, parser.parse_args([*argv, "--arm-mass-kg", "-1"]))
         assert "0 = free racket" in _help(argv[:1], capsys), argv
+    from predict import Knobs
     from predict.validation import FitOptions
 
-    assert FitOptions(arm_mass_kg=0.0).arm_mass_kg == 0.0   # the fit holds a free racket too
+    assert FitOptions(start=Knobs(arm_mass_kg=0.0)).start.arm_mass_kg == 0.0  # a free racket too
     assert isinstance(next(a for a in dict(_leaves(parser))[("fit-damping",)]._actions
                            if "--arm-mass-kg" in a.option_strings).type, options.Number)
 

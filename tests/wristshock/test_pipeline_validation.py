@@ -25,7 +25,7 @@ RACKETS = ("IS-10", "TSL", "EOS120A")
 def test_demo_writes_validation_json(demo_outputs, racket):
     data = json.loads((demo_outputs / racket / "validation.json").read_text(encoding="utf-8"))
     assert data["format"] == "wristshock-validation/1", data.get("format")
-    assert data["racket"] == racket and data["folds"] == pipeline.Settings().validation_folds
+    assert data["racket"] == racket and data["folds"] == pipeline.Settings().validation.folds
     assert set(data["methods"]) == {"kawazoe", "convolution", "handarm"}, data["methods"].keys()
     assert data["default_method"] in data["methods"], data["default_method"]
     for method, signals in data["methods"].items():

@@ -7,6 +7,7 @@ import pytest
 
 import recordings
 import predict
+from predict import Knobs
 from predict.validation import FitError, FitOptions, MultiplierFit, extract_strokes
 
 
@@ -161,8 +162,10 @@ def test_errors_name_the_problem(session, toy):
         fit_multipliers(strokes.select(np.arange(strokes.n_strokes) < 3), toy)
     with pytest.raises(TypeError, match="zeta"):
         FitOptions(zeta=0.1)
-    with pytest.raises(FitError, match=r"hand_multiplier must lie in \(0.05, 200.0\), got -1.0"):
-        FitOptions(hand_multiplier=-1.0)
+    with pytest.raises(FitError, match=r"hand_multiplier must lie in \(0.05, 200.0\), got 500.0"):
+        FitOptions(start=Knobs(hand_multiplier=500.0))
+    with pytest.raises(FitError, match="start must be a predict.Knobs, got dict"):
+        FitOptions(start={"hand_multiplier": 2.5})
     with pytest.raises(FitError, match="n_boot must be an integer >= 20 .*got 5"):
         FitOptions(n_boot=5)
     with pytest.raises(FitError, match="objective must be one of"):
@@ -266,7 +269,7 @@ def test_the_six_knobs_are_named_once():
 
     assert KNOB_NAMES == ("hand_multiplier", "wrist_multiplier", "arm_mass_kg",
                           "frequency_scale", "wrist_gain", "wrist_phase_deg")
-    assert tuple(BOUNDS) == KNOB_NAMES and tuple(FitOptions().start()) == KNOB_NAMES
+    assert tuple(BOUNDS) == KNOB_NAMES and tuple(FitOptions().start.values()) == KNOB_NAMES
     assert tuple(FIT_KEY_OF) == KNOB_NAMES and tuple(Knobs().values()) == KNOB_NAMES
     root = Path(__file__).resolve().parents[3]
     files = subprocess.run(["git", "ls-files", "*.py"], cwd=root, capture_output=True,
