@@ -12,19 +12,6 @@ import pytest
 from predict import CATALOG, Racket, RacketError, racket_arm
 from predict.catalog import RacketWarning, racket_of_recordings
 
-# a racket that is possible and consistent (I_GR = 15 + 300 g x (250 mm)^2 = 33.75 g m^2)
-OWN_TOML = """\
-racket_id = "MY-FRAME"
-length_mm = 685.0
-face_area_cm2 = 645.0
-mass_g = 300.0
-cg_from_butt_mm = 320.0
-I_GY_g_m2 = 15.0
-I_GX_g_m2 = 1.6
-I_GR_g_m2 = 33.8
-face_centre_from_butt_mm = 500.0
-"""
-
 
 def _toml(tmp_path, text: str, name: str = "r.toml"):
     path = tmp_path / name
@@ -48,10 +35,12 @@ def test_the_catalogue_is_possible_and_its_centre_of_percussion_on_the_face(rack
     assert racket.cg_from_butt_mm < cop_mm < face_end_mm, (racket_id, cop_mm, face_end_mm)
 
 
-def test_centre_of_mass_beyond_the_face_centre_is_refused_with_its_centre_of_percussion(tmp_path):
+def test_centre_of_mass_beyond_the_face_centre_is_refused_with_its_centre_of_percussion(
+        own_racket_toml, tmp_path):
     """The issue's file: the centre of mass at 600 mm beyond its 500 mm face centre gave a
     centre of percussion of 694 mm on a 685 mm racket without a word."""
-    path = _toml(tmp_path, OWN_TOML.replace("cg_from_butt_mm = 320.0", "cg_from_butt_mm = 600.0"))
+    path = _toml(tmp_path, own_racket_toml.replace("cg_from_butt_mm = 320.0",
+                                                   "cg_from_butt_mm = 600.0"))
     with pytest.raises(RacketError) as info:
         Racket.from_toml(path)
     message = str(info.value)
@@ -62,9 +51,9 @@ def test_centre_of_mass_beyond_the_face_centre_is_refused_with_its_centre_of_per
     assert "rule: the centre of percussion lies on the racket" in message
 
 
-def test_centre_of_percussion_beyond_the_tip_is_refused(tmp_path):
+def test_centre_of_percussion_beyond_the_tip_is_refused(own_racket_toml, tmp_path):
     # x_G + I_GY / (M (x_G - x_grip)) = 0.4 + 0.06 / (0.2 x 0.33) = 1309 mm on a 685 mm racket
-    text = (OWN_TOML.replace("mass_g = 300.0", "mass_g = 200.0")
+    text = (own_racket_toml.replace("mass_g = 300.0", "mass_g = 200.0")
             .replace("cg_from_butt_mm = 320.0", "cg_from_butt_mm = 400.0")
             .replace("I_GY_g_m2 = 15.0", "I_GY_g_m2 = 60.0").replace("I_GR_g_m2 = 33.8\n", ""))
     with pytest.raises(RacketError, match=r"r\.toml: racket 'MY-FRAME' is physically impossible: "
@@ -89,8 +78,9 @@ def test_centre_of_percussion_beyond_the_tip_is_refused(tmp_path):
      r"cg_from_butt_mm = 150\.0 is not beyond grip_axis_from_butt_mm = 200\.0 \(rule: the hand "
      r"holds the racket behind its centre of mass\)"),
 ])
-def test_impossible_values_are_refused_naming_key_value_and_rule(tmp_path, edit, message):
-    path = _toml(tmp_path, OWN_TOML.replace(*edit))
+def test_impossible_values_are_refused_naming_key_value_and_rule(
+        own_racket_toml, tmp_path, edit, message):
+    path = _toml(tmp_path, own_racket_toml.replace(*edit))
     with pytest.raises(RacketError, match=message):
         Racket.from_toml(path)
 
@@ -118,8 +108,8 @@ def test_a_recording_given_as_racket_file_is_not_a_toml_file(tmp_path):
         Racket.from_toml(path)
 
 
-def test_recording_properties_round_trip_through_from_properties(tmp_path):
-    racket = Racket.from_toml(_toml(tmp_path, OWN_TOML))
+def test_recording_properties_round_trip_through_from_properties(own_racket_toml, tmp_path):
+    racket = Racket.from_toml(_toml(tmp_path, own_racket_toml))
     props = racket.recording_properties()
     assert all(isinstance(v, float) for v in props.values()), props
     assert "racket_id" not in props and "source" not in props
@@ -131,8 +121,8 @@ def _rec(path: str, props: dict | None):
     return SimpleNamespace(path=path, racket_properties=props or {})
 
 
-def test_the_racket_of_a_pair_comes_from_either_recording(tmp_path):
-    props = Racket.from_toml(_toml(tmp_path, OWN_TOML)).recording_properties()
+def test_the_racket_of_a_pair_comes_from_either_recording(own_racket_toml, tmp_path):
+    props = Racket.from_toml(_toml(tmp_path, own_racket_toml)).recording_properties()
     hammer, strokes = _rec("h.mcap", None), _rec("s.mcap", props)
     racket = racket_of_recordings("MY-FRAME", [hammer, strokes])
     assert racket.racket_id == "MY-FRAME" and racket.mass_g == 300.0
@@ -146,11 +136,11 @@ def test_the_racket_of_a_pair_comes_from_either_recording(tmp_path):
         racket_of_recordings("MY-FRAME", [hammer, _rec("s2.mcap", None)])
 
 
-def test_a_face_centre_and_a_reduced_mass_that_disagree_are_a_finding(tmp_path):
+def test_a_face_centre_and_a_reduced_mass_that_disagree_are_a_finding(own_racket_toml, tmp_path):
     """Both given: the face centre is used, the stated reduced mass checks it within 5 g
     (1/M_r = 1/M + b^2/I_GY: 182.0 g at 500 mm on this frame)."""
     expected_g = 1e3 / (1 / 0.300 + 0.180**2 / 0.015)
-    path = _toml(tmp_path, OWN_TOML + "reduced_mass_centre_g = 210.0\n")
+    path = _toml(tmp_path, own_racket_toml + "reduced_mass_centre_g = 210.0\n")
     with pytest.warns(RacketWarning, match="face_centre_from_butt_mm = 500 and "
                                            "reduced_mass_centre_g = 210 disagree"):
         racket = Racket.from_toml(path)

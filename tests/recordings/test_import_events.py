@@ -17,18 +17,6 @@ FS_HZ = 1000.0
 T0_S = 100.0  # the data file's clock starts at 100 s
 N = 3000
 
-OWN_TOML = """\
-racket_id = "MY-FRAME"
-length_mm = 685.0
-face_area_cm2 = 645.0
-mass_g = 300.0
-cg_from_butt_mm = 320.0
-I_GY_g_m2 = 15.0
-I_GX_g_m2 = 1.6
-I_GR_g_m2 = 33.8
-face_centre_from_butt_mm = 500.0
-"""
-
 
 def _data_csv(tmp_path, *, hammer: bool = False):
     rng = np.random.default_rng(1)
@@ -154,12 +142,12 @@ def test_read_events_file_alone(tmp_path):
         read_events_file(path, "hammer_test", duration_s=1.0)
 
 
-def test_import_racket_file_writes_the_racket_record(tmp_path, capsys):
+def test_import_racket_file_writes_the_racket_record(own_racket_toml, tmp_path, capsys):
     data = _data_csv(tmp_path)
     events = tmp_path / "events.csv"
     events.write_text(STROKES_EVENTS)
     toml = tmp_path / "my_frame.toml"
-    toml.write_text(OWN_TOML)
+    toml.write_text(own_racket_toml)
     out = tmp_path / "s.mcap"
     args = ["recordings", "import", str(data), "-o", str(out), "--kind", "strokes",
             "--channel", "grip=grip:acceleration::G", "--point", "G=70,0",
@@ -179,20 +167,20 @@ def test_import_racket_file_writes_the_racket_record(tmp_path, capsys):
     out.unlink()
     assert cli.main(args + ["--racket", "TSL"]) == 2
     assert "--racket 'TSL' differs from the racket_id 'MY-FRAME'" in capsys.readouterr().err
-    toml.write_text(OWN_TOML.replace("cg_from_butt_mm = 320.0", "cg_from_butt_mm = 600.0"))
+    toml.write_text(own_racket_toml.replace("cg_from_butt_mm = 320.0", "cg_from_butt_mm = 600.0"))
     assert cli.main(args) == 2
     assert "is physically impossible: cg_from_butt_mm = 600.0" in capsys.readouterr().err
     assert not out.exists()
 
 
-def test_an_impact_beyond_the_racket_file_s_length_is_refused(tmp_path, capsys):
+def test_an_impact_beyond_the_racket_file_s_length_is_refused(own_racket_toml, tmp_path, capsys):
     """On a 685 mm racket (its --racket-file), an impact at 690 mm names the row, the column
     and the racket's length; nothing is written."""
     data = _data_csv(tmp_path)
     events = tmp_path / "events.csv"
     events.write_text(STROKES_EVENTS.replace("101.25,31,480.5", "101.25,31,690"))
     toml = tmp_path / "my_frame.toml"
-    toml.write_text(OWN_TOML)
+    toml.write_text(own_racket_toml)
     out = tmp_path / "s.mcap"
     args = ["recordings", "import", str(data), "-o", str(out), "--kind", "strokes",
             "--channel", "grip=grip:acceleration::G", "--point", "G=70,0",
@@ -214,12 +202,13 @@ def test_an_impact_beyond_the_racket_file_s_length_is_refused(tmp_path, capsys):
      "point 'T', key 'y_mm': y_mm = -900 is off the racket: a place on it lies at most "
      "158.75 mm across the axis"),
 ])
-def test_points_of_a_points_file_off_the_racket_are_refused(tmp_path, capsys, points, message):
+def test_points_of_a_points_file_off_the_racket_are_refused(
+        own_racket_toml, tmp_path, capsys, points, message):
     data = _data_csv(tmp_path)
     points_file = tmp_path / "points.json"
     points_file.write_text(json.dumps(points))
     toml = tmp_path / "my_frame.toml"
-    toml.write_text(OWN_TOML)
+    toml.write_text(own_racket_toml)
     out = tmp_path / "s.mcap"
     assert cli.main(["recordings", "import", str(data), "-o", str(out), "--kind", "strokes",
                      "--channel", "grip=grip:acceleration::G", "--points", str(points_file),

@@ -13,20 +13,10 @@ from ident import ModalModel
 from predict import Racket, beam_model, first_mode_node_mm
 from wristshock import cli
 
-OWN_TOML = """\
-racket_id = "MY-FRAME"
-name = "a frame of our own"
-length_mm = 685.0
-face_area_cm2 = 645.0
-mass_g = 300.0
-cg_from_butt_mm = 320.0
-I_GY_g_m2 = 15.0
-I_GX_g_m2 = 1.6
-I_GR_g_m2 = 33.8
-face_centre_from_butt_mm = 500.0
-"""
-# the issue's file: the centre of mass at 600 mm, beyond the 500 mm face centre
-IMPOSSIBLE_TOML = OWN_TOML.replace("cg_from_butt_mm = 320.0", "cg_from_butt_mm = 600.0")
+
+def _impossible(own_racket_toml: str) -> str:
+    """The issue's file: the centre of mass at 600 mm, beyond the 500 mm face centre."""
+    return own_racket_toml.replace("cg_from_butt_mm = 320.0", "cg_from_butt_mm = 600.0")
 
 
 def _number(pattern: str, text: str) -> float:
@@ -35,9 +25,9 @@ def _number(pattern: str, text: str) -> float:
     return float(match.group(1))
 
 
-def test_racket_check_prints_what_follows(tmp_path, capsys):
+def test_racket_check_prints_what_follows(own_racket_toml, tmp_path, capsys):
     path = tmp_path / "r.toml"
-    path.write_text(OWN_TOML)
+    path.write_text(own_racket_toml)
     racket = Racket.from_toml(path)
     model_path = beam_model(racket, f_hz=[150.0, 380.0], zeta=[0.01, 0.01],
                             kinds=["bending", "torsion"]).save(tmp_path / "model.json")
@@ -78,12 +68,12 @@ def test_racket_check_warns_of_is10s_i_gr(tmp_path, capsys):
 
 
 @pytest.mark.filterwarnings("default::predict.catalog.RacketWarning")
-def test_a_face_centre_and_a_reduced_mass_that_disagree_are_said(tmp_path, capsys):
+def test_a_face_centre_and_a_reduced_mass_that_disagree_are_said(own_racket_toml, tmp_path, capsys):
     """Issue 24: both given, they disagree: by how much, against which tolerance, which one is
     used. 1/M_r = 1/0.300 + 0.180^2 / 0.015 -> M_r = 182.0 g at the 500 mm face centre."""
     expected_g = 1e3 / (1 / 0.300 + 0.180**2 / 0.015)
     path = tmp_path / "both.toml"
-    path.write_text(OWN_TOML + "reduced_mass_centre_g = 210.0\n")
+    path.write_text(own_racket_toml + "reduced_mass_centre_g = 210.0\n")
     assert cli.main(["racket", "check", str(path)]) == 0
     captured = capsys.readouterr()
     assert (f"face centre 500.0 mm from the butt (as given; the stated reduced mass there, 210 "
@@ -101,18 +91,19 @@ def test_a_face_centre_and_a_reduced_mass_that_disagree_are_said(tmp_path, capsy
             "tolerance; the predictor uses face_centre_from_butt_mm") in warning, warning
 
 
-def test_a_reduced_mass_within_5_g_of_the_face_centre_s_is_consistent(tmp_path, capsys):
+def test_a_reduced_mass_within_5_g_of_the_face_centre_s_is_consistent(
+        own_racket_toml, tmp_path, capsys):
     path = tmp_path / "close.toml"
-    path.write_text(OWN_TOML + "reduced_mass_centre_g = 185.0\n")   # 182.0 g from the centre
+    path.write_text(own_racket_toml + "reduced_mass_centre_g = 185.0\n")   # 182.0 g from the centre
     assert cli.main(["racket", "check", str(path)]) == 0
     captured = capsys.readouterr()
     assert "(+3.0 g, consistent within 5 g); the face centre is used" in captured.out
     assert captured.out.strip().endswith("possible; consistent") and captured.err == ""
 
 
-def test_racket_check_refuses_the_impossible_in_one_line(tmp_path, capsys):
+def test_racket_check_refuses_the_impossible_in_one_line(own_racket_toml, tmp_path, capsys):
     path = tmp_path / "bad.toml"
-    path.write_text(IMPOSSIBLE_TOML)
+    path.write_text(_impossible(own_racket_toml))
     assert cli.main(["racket", "check", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(
@@ -121,10 +112,10 @@ def test_racket_check_refuses_the_impossible_in_one_line(tmp_path, capsys):
     assert "is 694 mm from the butt, beyond the tip: length_mm = 685.0" in err[0]
 
 
-def test_every_racket_file_option_applies_the_same_checks(tmp_path, capsys):
+def test_every_racket_file_option_applies_the_same_checks(own_racket_toml, tmp_path, capsys):
     """``predict --racket-file`` refuses the impossible racket as ``racket check`` does."""
     path = tmp_path / "bad.toml"
-    path.write_text(IMPOSSIBLE_TOML)
+    path.write_text(_impossible(own_racket_toml))
     model_path = beam_model(Racket.from_catalog("IS-10")).save(tmp_path / "model.json")
     out = tmp_path / "wave.csv"
     assert cli.main(["predict", "--racket-file", str(path), "--model", str(model_path),
@@ -133,9 +124,9 @@ def test_every_racket_file_option_applies_the_same_checks(tmp_path, capsys):
     assert f"{path}: racket 'MY-FRAME' is physically impossible" in err and not out.exists()
 
 
-def test_racket_check_refuses_a_model_of_another_racket(tmp_path, capsys):
+def test_racket_check_refuses_a_model_of_another_racket(own_racket_toml, tmp_path, capsys):
     path = tmp_path / "r.toml"
-    path.write_text(OWN_TOML)
+    path.write_text(own_racket_toml)
     model_path = beam_model(Racket.from_catalog("TSL")).save(tmp_path / "tsl.json")
     assert cli.main(["racket", "check", str(path), "--model", str(model_path)]) == 2
     assert "the modal model is of racket 'TSL', " in capsys.readouterr().err
