@@ -82,7 +82,6 @@ def run(args) -> int:
     if len(args.racket_file) > 1:
         raise ValueError(f"give one --racket-file for the one STROKES.mcap: got "
                          f"{len(args.racket_file)}")
-    import pandas as pd
 
     import predict
     import recordings
@@ -91,7 +90,7 @@ def run(args) -> int:
     from predict.catalog import racket_of_recordings
     from predict.validation import extract_strokes
     from predict.validation.crossval import cross_validate, score_fit
-    from predict.validation.result import fitted_predictor, onset_alignment, read_fit
+    from predict.validation.result import FitResult, read_fit
 
     strokes_path, model_path = Path(args.strokes[0]), Path(args.model[0])
     racket_file = args.racket_file[0] if args.racket_file else None
@@ -130,10 +129,9 @@ def run(args) -> int:
                               workers=args.jobs or os.cpu_count() or 1).to_dict()
     else:
         base = predict.Predictor(racket, model, method=given.get("method") or defaults.FIT_METHOD)
-        fitted, hand_arm = fitted_predictor(given, base, where=str(args.fit))
-        alignment = onset_alignment(pd.DataFrame(given.get("per_stroke") or []))
-        data = score_fit(strokes, fitted, hand_arm, settings,
-                         onset_alignment=alignment).to_dict()
+        fit = FitResult.from_dict(given, base, where=str(args.fit))
+        data = score_fit(strokes, fit.predictor(hand_arm=False), fit.hand_arm, settings,
+                         onset_alignment=fit.onset_alignment()).to_dict()
     data["provenance"] = {"tool": f"wristshock {__version__}", "command": "validate",
                           "strokes": _file(strokes_path), "model": _file(model_path),
                           "fit": None if args.fit is None else str(args.fit),

@@ -217,7 +217,9 @@ class FitResult:
         own = getattr(getattr(base, "racket", None), "racket_id", None)
         if racket and own and racket.upper() != own.upper():
             raise FitError(f"{where}: the fit is of racket {racket!r}, the predictor's is {own!r}")
-        if data.get("method") and data["method"] != str(getattr(base, "method", "")):
+        # a handarm predictor's fit is its modal method's
+        modal = getattr(base, "modal_method", None) or getattr(base, "method", "")
+        if data.get("method") and data["method"] != str(modal):
             raise FitError(f"{where}: the fit is for the {data['method']!r} method, the "
                            f"predictor uses {getattr(base, 'method', None)!r}")
         estimates = {}
@@ -346,19 +348,23 @@ def fitted_predictor(data: dict, base, *, where: str = "FIT.json"):
     """The modal predictor a FIT.json describes, for ``base`` (a ``predict.Predictor`` of the
     same racket and modal method), and its hand-arm models (None in version 1 or when none were
     fitted; ``predictor.with_hand_arm(models)`` is then the ``handarm`` predictor). A fit of
-    another racket or method is refused: its knobs mean nothing for this one."""
-    from predict.handarm import HandArm
+    another racket or method is refused: its knobs mean nothing for this one.
 
-    racket = str(data.get("racket", ""))
-    if racket and racket.upper() != base.racket.racket_id.upper():
-        raise FitError(f"{where}: the fit is of racket {racket!r}, the predictor's is "
-                       f"{base.racket.racket_id!r}")
-    if data.get("method") and data["method"] != base.modal_method:
-        raise FitError(f"{where}: the fit is for the {data['method']!r} method, the predictor "
-                       f"uses {base.method!r}")
-    band = (data.get("settings") or {}).get("band_hz")
-    knobs = {knob: float(data[key]["value"]) for key, knob in KNOB_OF.items()}
-    predictor = base.with_hand_arm(None).with_knobs(
-        **knobs, wrist_phase_band_hz=None if band is None else tuple(band))
-    hand_arm = data.get("hand_arm")
-    return predictor, None if not hand_arm else HandArm.from_dict(hand_arm, where=where)
+    Parameters
+    ----------
+    data : dict
+        The FIT.json (:func:`read_fit`).
+    base : predict.Predictor
+        A predictor of the fit's racket and modal method; its hand-arm models are dropped.
+    where : str, optional
+        The file's name in messages.
+
+    Returns
+    -------
+    predictor : predict.Predictor
+        ``base`` at the fitted knobs (the wrist phase applied in the fit's band).
+    hand_arm : predict.handarm.HandArm or None
+        The fit's hand-arm models.
+    """
+    fit = FitResult.from_dict(data, base.with_hand_arm(None), where=where)
+    return fit.predictor(hand_arm=False), fit.hand_arm
