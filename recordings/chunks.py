@@ -64,18 +64,42 @@ class ChunkCache:
         self._data: OrderedDict[int, bytes] = OrderedDict()
 
     def get(self, offset: int) -> bytes | None:
+        """The kept data of the chunk at ``offset``, marked as the most recently used.
+
+        Parameters
+        ----------
+        offset : int
+            File offset of the chunk record, in bytes.
+
+        Returns
+        -------
+        bytes or None
+            The chunk's decompressed data; None when it is not kept.
+        """
         data = self._data.get(offset)
         if data is not None:
             self._data.move_to_end(offset)
         return data
 
     def put(self, offset: int, data: bytes) -> None:
+        """Keep ``data`` as the chunk at ``offset``, the most recently used.
+
+        The least recently used chunks go once more than ``max_chunks`` are kept.
+
+        Parameters
+        ----------
+        offset : int
+            File offset of the chunk record, in bytes.
+        data : bytes
+            The chunk's decompressed data.
+        """
         self._data[offset] = data
         self._data.move_to_end(offset)
         while len(self._data) > self.max_chunks:
             self._data.popitem(last=False)
 
     def clear(self) -> None:
+        """Let every kept chunk go."""
         self._data.clear()
 
 
@@ -85,6 +109,8 @@ class ChunkReader:
     Parameters
     ----------
     con : Container
+        The index of the file, from :func:`~recordings.index.open_container` or a salvage
+        scan.
     cache : ChunkCache, optional
         Where decompressed chunks are kept; a private cache of two chunks by default.
 
@@ -129,7 +155,24 @@ class ChunkReader:
 
     # -- chunks ----------------------------------------------------------------------------
     def data(self, ref: ChunkRef) -> bytes:
-        """The decompressed, CRC-checked data of chunk ``ref``."""
+        """The decompressed, CRC-checked data of chunk ``ref``.
+
+        Parameters
+        ----------
+        ref : ChunkRef
+            One of ``con.chunks``.
+
+        Returns
+        -------
+        bytes
+            ``ref.data`` for a salvaged cut chunk; else the cached copy, or the chunk read
+            from the map, decompressed, CRC-checked and put in the cache.
+
+        Raises
+        ------
+        RecordingError
+            When the chunk record is damaged or its data fails the CRC.
+        """
         if ref.data is not None:
             return ref.data
         data = self.cache.get(ref.offset)
@@ -165,8 +208,30 @@ class ChunkReader:
 
     # -- messages --------------------------------------------------------------------------
     def entries(self, ref: ChunkRef, channel_id: int) -> np.ndarray:
-        """(log_time, offset in the decompressed chunk) of the channel's messages in the
-        chunk, as uint64 (n, 2), in the order of the message index."""
+        """The channel's messages in chunk ``ref``: their log times and offsets.
+
+        They come from the chunk's message index, from ``ref.entries`` after a salvage scan,
+        or, for a file without message indexes, from walking the decompressed chunk.
+
+        Parameters
+        ----------
+        ref : ChunkRef
+            One of ``con.chunks``.
+        channel_id : int
+            The channel's MCAP id.
+
+        Returns
+        -------
+        numpy.ndarray of uint64, shape (n, 2)
+            ``(log_time in ns, offset in bytes of the message record in the decompressed
+            chunk)`` of each message, in the order of the message index (file order when
+            the chunk is walked); empty when the chunk holds none of the channel.
+
+        Raises
+        ------
+        RecordingError
+            When the message index or the chunk is damaged.
+        """
         if ref.entries is not None:
             return ref.entries.get(channel_id, NO_ENTRIES)
         if ref.mi_offsets:
@@ -204,9 +269,34 @@ class ChunkReader:
         return np.array(found, dtype=np.uint64).reshape(-1, 2)
 
     def payloads(self, ref: ChunkRef, channel_id: int, entries) -> tuple[bytes, list]:
-        """The decompressed data of chunk ``ref`` and the ``(start, end)`` positions in it of
-        the payloads of the messages at ``entries`` ((log_time, offset) pairs), each checked
-        to be a message of the channel with that log time."""
+        """Where the payloads of the messages at ``entries`` lie in chunk ``ref``'s data.
+
+        Each entry is checked to be a message record of the channel with that log time.
+
+        Parameters
+        ----------
+        ref : ChunkRef
+            One of ``con.chunks``.
+        channel_id : int
+            The channel's MCAP id.
+        entries : array_like of int, shape (n, 2)
+            ``(log_time in ns, offset in bytes in the decompressed chunk)`` pairs, as
+            :meth:`entries` gives them.
+
+        Returns
+        -------
+        data : bytes
+            The decompressed data of the chunk (:meth:`data`).
+        spans : list of (int, int)
+            ``(start, end)`` byte positions in ``data`` of each payload, in the order of
+            ``entries``.
+
+        Raises
+        ------
+        RecordingError
+            When an entry does not point at a message of the channel with its log time, or a
+            message runs past the chunk.
+        """
         data = self.data(ref)
         n_data = len(data)
         out = []
@@ -233,12 +323,25 @@ class ChunkReader:
 def channel_entries(chunks: ChunkReader, channel_id: int, lo_ns=None, hi_ns=None) -> np.ndarray:
     """The channel's messages that may hold data in ``[lo_ns, hi_ns)``, in log-time order.
 
+    Chunks whose index says they hold no message of the channel, or that start at or after
+    ``hi_ns``, are not looked into.
+
+    Parameters
+    ----------
+    chunks : ChunkReader
+        The open file.
+    channel_id : int
+        The channel's MCAP id.
+    lo_ns, hi_ns : int, optional
+        Bounds of the span as log times, in ns; None leaves that side unbounded. Both are
+        widened by ``rules.LOG_TIME_TOLERANCE_NS`` (1 ns).
+
     Returns
     -------
     numpy.ndarray of uint64, shape (n, 3)
-        ``(log_time, chunk number in con.chunks, offset in the decompressed chunk)``. With
-        ``lo_ns``, the last message that starts at or before it is kept (it may reach into
-        the span).
+        ``(log_time in ns, chunk number in con.chunks, offset in bytes in the decompressed
+        chunk)`` of each message. With ``lo_ns``, the last message that starts at or before
+        it is kept (it may reach into the span).
     """
     parts = []
     for i, ref in enumerate(chunks.con.chunks):
@@ -265,8 +368,19 @@ def channel_entries(chunks: ChunkReader, channel_id: int, lo_ns=None, hi_ns=None
 
 
 def chunk_runs(entries: np.ndarray) -> list[tuple[int, np.ndarray]]:
-    """Split ``channel_entries`` output into runs of consecutive messages of one chunk:
-    ``[(chunk number, (n, 2) array of (log_time, offset)), ...]`` in the same order."""
+    """Split :func:`channel_entries` output into runs of consecutive messages of one chunk.
+
+    Parameters
+    ----------
+    entries : numpy.ndarray of uint64, shape (n, 3)
+        ``(log_time, chunk number, offset)`` rows, as :func:`channel_entries` returns them.
+
+    Returns
+    -------
+    list of (int, numpy.ndarray)
+        ``(chunk number in con.chunks, (m, 2) array of (log_time in ns, offset in bytes))``
+        of each run, in the order of ``entries``; empty for no entries.
+    """
     if not len(entries):
         return []
     chunk_i = entries[:, 1]

@@ -21,9 +21,11 @@ def check(path, *, limit: int = 100) -> list[str]:
     Parameters
     ----------
     path : str or os.PathLike
-    limit : int
-        Stop looking for sample-block violations after this many (they are listed once per
-        channel and rule, with a count).
+        The recording (MCAP file); it is only read.
+    limit : int, optional
+        Stop looking for sample-block violations after this many, 100 by default (they are
+        listed once per channel and rule, with a count); the events are then not checked
+        either.
 
     Returns
     -------
@@ -67,6 +69,23 @@ def message_violations(con: Container, layout: Layout, limit: int) -> list[Viola
 
     A damaged chunk or message index ends the check of the channel it holds (one
     violation); the other channels are still checked.
+
+    Parameters
+    ----------
+    con : Container
+        The opened file.
+    layout : Layout
+        Its layout, from :func:`~recordings.layout.read_layout`; sensor channels without a
+        valid ``sample_rate_hz`` are skipped (that violation is the layout's).
+    limit : int
+        The check stops as soon as this many violations of the block rules are found
+        (those of one chunk's blocks are all kept, so there may be a few more); the
+        remaining sensor channels and the event channels are then not checked.
+
+    Returns
+    -------
+    list of Violation
+        Every violation found, one per block or event and rule, in the order found.
     """
     out: list[Violation] = []
     cache = ChunkCache(2)

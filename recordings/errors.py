@@ -61,7 +61,18 @@ class Violation:
     value: object = None
 
     def error(self, path) -> RecordingError:
-        """The :class:`RecordingError` that reports this violation for file ``path``."""
+        """The :class:`RecordingError` that reports this violation for file ``path``.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file that breaks the rule.
+
+        Returns
+        -------
+        RecordingError
+            The error (not raised), with this violation's record, rule and value.
+        """
         return RecordingError(path, self.record, self.rule, self.value)
 
     def describe(self) -> str:

@@ -29,7 +29,18 @@ OUTPUT_MODE = 0o644
 
 
 def sha256_file(path: str | os.PathLike) -> str:
-    """Hex SHA-256 of a file, read in blocks so memory stays flat."""
+    """Hex SHA-256 of a file, read in blocks so memory stays flat.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    str
+        The digest as 64 lower-case hexadecimal digits.
+    """
     digest = hashlib.sha256()
     with open(path, "rb") as handle:
         for block in iter(lambda: handle.read(_BLOCK_BYTES), b""):
@@ -38,7 +49,18 @@ def sha256_file(path: str | os.PathLike) -> str:
 
 
 def refuse_directory(path: str | os.PathLike) -> None:
-    """An output file name that is an existing directory is an error (before any work)."""
+    """An output file name that is an existing directory is an error (before any work).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file's name.
+
+    Raises
+    ------
+    IsADirectoryError
+        When ``path`` is an existing directory.
+    """
     if Path(path).is_dir():
         raise IsADirectoryError(f"{path} is a directory; give the name of the file to write")
 
@@ -50,6 +72,23 @@ def atomic_path(path: str | os.PathLike, *, mode: int = OUTPUT_MODE) -> Iterator
     The temporary name keeps the destination's suffix, so writers that choose a format from
     the name (matplotlib's ``savefig``, pyuff) still work. On an exception the temporary file
     is removed and ``path`` is left as it was.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The final file name; its folder is made if it is missing.
+    mode : int, optional
+        The permission bits the file gets, :data:`OUTPUT_MODE` (0644) by default.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file (created empty) to write to.
+
+    Raises
+    ------
+    IsADirectoryError
+        When ``path`` is an existing directory.
     """
     path = Path(path)
     refuse_directory(path)
@@ -67,7 +106,20 @@ def atomic_path(path: str | os.PathLike, *, mode: int = OUTPUT_MODE) -> Iterator
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` through a temporary file and a rename."""
+    """Write ``text`` (UTF-8) to ``path`` through a temporary file and a rename.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (replaced if it exists).
+    text : str
+        The whole content.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     path = Path(path)
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
@@ -81,6 +133,17 @@ def jsonable(value):
     bool, tuples lists, mapping keys strings, and non-finite floats (NaN, inf) ``None``
     (JSON has no NaN: ``null`` is how the outputs say "not available"). Anything else is
     returned as it is (and :func:`json.dumps` refuses what it cannot write).
+
+    Parameters
+    ----------
+    value : object
+        Any value, nested dicts, lists and tuples included.
+
+    Returns
+    -------
+    object
+        A new value built of dicts, lists, str, int, float, bool and None (except for what
+        is returned as it is); ``value`` is not changed.
     """
     if isinstance(value, dict):
         return {str(k): jsonable(v) for k, v in value.items()}
@@ -99,6 +162,20 @@ def jsonable(value):
 
 
 def write_json_atomic(path: str | os.PathLike, value, *, indent: int | None = 1) -> Path:
-    """Write ``jsonable(value)`` as strict JSON (``json.dumps`` with ``indent``) to ``path``
-    through a temporary file and a rename; returns the path."""
+    """Write ``jsonable(value)`` as strict JSON to ``path`` through a temporary file and a rename.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (replaced if it exists).
+    value : object
+        What to write, first passed through :func:`jsonable`.
+    indent : int or None, optional
+        ``json.dumps``'s ``indent``: 1 by default; None writes one line.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     return write_text_atomic(path, json.dumps(jsonable(value), indent=indent, allow_nan=False))

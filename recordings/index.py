@@ -75,7 +75,19 @@ class ChunkRef:
         return f"chunk at byte {self.offset}"
 
     def may_hold(self, channel_id: int) -> bool:
-        """False when the index says that the chunk holds no message of the channel."""
+        """False when the index says that the chunk holds no message of the channel.
+
+        Parameters
+        ----------
+        channel_id : int
+            The channel's MCAP id.
+
+        Returns
+        -------
+        bool
+            True when the chunk may hold messages of the channel: it is in ``mi_offsets``
+            or ``entries``, or the chunk has neither (nothing says what it holds).
+        """
         if self.mi_offsets:
             return channel_id in self.mi_offsets
         if self.entries is not None:
@@ -104,7 +116,24 @@ class Container:
     unchunked_messages: int = 0   # Message records outside chunks (not supported)
 
     def error(self, record: str, rule: str, value=None, hint=None) -> RecordingError:
-        """A :class:`RecordingError` about this file."""
+        """A :class:`RecordingError` about this file.
+
+        Parameters
+        ----------
+        record : str
+            The record that breaks the rule (``chunk at byte 1234`` ...).
+        rule : str
+            The rule, in words.
+        value : object, optional
+            The offending value.
+        hint : str, optional
+            What the user can do about it.
+
+        Returns
+        -------
+        RecordingError
+            The error (not raised) for ``path``.
+        """
         return RecordingError(self.path, record, rule, value, hint)
 
     @property
@@ -114,7 +143,28 @@ class Container:
 
 
 def read_at(f, offset: int, n: int) -> bytes:
-    """``n`` bytes at ``offset`` of open file ``f``; :class:`Malformed` past its end."""
+    """``n`` bytes at ``offset`` of open file ``f``; :class:`Malformed` past its end.
+
+    Parameters
+    ----------
+    f : file object
+        A file opened in binary mode (it is seeked).
+    offset : int
+        Where to read, in bytes from the start of the file.
+    n : int
+        How many bytes to read.
+
+    Returns
+    -------
+    bytes
+        Exactly ``n`` bytes.
+
+    Raises
+    ------
+    Malformed
+        When ``offset`` or ``n`` is negative or the bytes run past the end of the file
+        (checked against the file's size before anything is read).
+    """
     # Check against the file size first: a damaged length must not make read() allocate it.
     if offset < 0 or n < 0 or offset + n > os.fstat(f.fileno()).st_size:
         raise Malformed(f"{n} bytes at byte {offset} run past the end of the file")
@@ -128,12 +178,23 @@ def read_at(f, offset: int, n: int) -> bytes:
 def open_container(path) -> Container:
     """Open an intact (finished) recording: footer, summary, header and metadata.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The MCAP file.
+
+    Returns
+    -------
+    Container
+        The file's schemas, channels, metadata and chunk references; no chunk is decoded.
+
     Raises
     ------
     RecordingError
         When the file is not an MCAP file, is truncated or unfinished (no footer or no
         summary: the message says how to salvage it), or its summary or data section
-        fails its CRC.
+        fails its CRC; also when bytes follow an otherwise complete recording (the
+        message says how many and how to cut them off).
 
     Notes
     -----

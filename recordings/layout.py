@@ -56,8 +56,21 @@ class Layout:
 
 
 def read_layout(con: Container) -> tuple[Layout, list[Violation]]:
-    """Check the metadata, channel and schema rules of ``con``; return the parsed layout and
-    the violations found."""
+    """Check the metadata, channel and schema rules of ``con``.
+
+    Parameters
+    ----------
+    con : Container
+        The opened file (or one a salvage scan built).
+
+    Returns
+    -------
+    layout : Layout
+        What the file declares; channels that break a channel rule on their topic or schema
+        are left out of it.
+    violations : list of Violation
+        Every violation found, in the order checked; empty if the layout conforms.
+    """
     out = rules.check_header_profile(con.header_profile)
     if con.unchunked_messages:
         out.append(Violation("data section", "messages must be in chunks (this reader does "
