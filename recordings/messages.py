@@ -39,8 +39,19 @@ _EMPTY_VALUES = np.empty(0, dtype=np.float32)
 
 
 def raise_violation(path) -> OnViolation:
-    """An ``on_violation`` that raises the violation as a
-    :class:`~recordings.errors.RecordingError` about file ``path``."""
+    """An ``on_violation`` that raises the violation as a :class:`RecordingError`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file that the errors name.
+
+    Returns
+    -------
+    callable
+        Takes a :class:`~recordings.errors.Violation` and raises it as a
+        :class:`~recordings.errors.RecordingError` about file ``path``.
+    """
     def on_violation(v: Violation) -> None:
         raise v.error(path)
     return on_violation
@@ -123,12 +134,36 @@ def _runs(chunks: ChunkReader, layout: Layout, topics, lo, hi, spare=()):
 
 def sensor_pieces(chunks: ChunkReader, layout: Layout, topics, lo: int | None = None,
                   hi: int | None = None, *, on_violation: OnViolation) -> Iterator[Piece]:
-    """The checked blocks of sensor ``topics`` with samples in ``[lo, hi)`` (sample-clock
-    indices; None: unbounded), streamed as one :class:`Piece` a channel and chunk, in file
-    order (memory stays flat).
+    """The checked blocks of sensor ``topics`` with samples in ``[lo, hi)``, streamed.
 
-    A block that cannot be decoded is reported and skipped; the block rules are checked on
-    every block decoded, before cutting to the span.
+    One :class:`Piece` a channel and chunk, in file order (memory stays flat). A block that
+    cannot be decoded is reported and skipped; the block rules are checked on every block
+    decoded, before cutting to the span.
+
+    Parameters
+    ----------
+    chunks : ChunkReader
+        The open file.
+    layout : Layout
+        The file's layout (channel ids, ``sample_rate_hz``, ``start_time_ns``).
+    topics : list of str
+        Full sensor topics (``/daq/grip``), keys of ``layout.sensors``.
+    lo, hi : int, optional
+        The span as sample-clock indices; None: unbounded.
+    on_violation : callable
+        Called with each :class:`~recordings.errors.Violation` found
+        (:func:`raise_violation` raises the first).
+
+    Yields
+    ------
+    Piece
+        The blocks of one channel from one chunk, cut to the span; a chunk with nothing of
+        the channel in the span yields none.
+
+    Raises
+    ------
+    RecordingError
+        When a chunk or a message index is damaged (this is raised, not reported).
     """
     _, runs = _runs(chunks, layout, topics, lo, hi)
     previous_end: dict[str, int | None] = dict.fromkeys(topics)
@@ -149,8 +184,7 @@ def sensor_pieces(chunks: ChunkReader, layout: Layout, topics, lo: int | None = 
 def sensor_channels(chunks: ChunkReader, layout: Layout, topics, lo: int | None = None,
                     hi: int | None = None, *, on_violation: OnViolation, spare=(),
                     spare_bytes: int = 0) -> dict[str, Piece]:
-    """All checked blocks of each of ``topics`` in ``[lo, hi)``, one :class:`Piece` a
-    topic (empty when there is nothing), decoded in one pass.
+    """All checked blocks of each of ``topics`` in ``[lo, hi)``, decoded in one pass.
 
     Each block's samples are copied once, into one array a channel (sized from the number
     of messages and the block length, so it rarely grows). The block rules are checked on
@@ -162,6 +196,38 @@ def sensor_channels(chunks: ChunkReader, layout: Layout, topics, lo: int | None 
     in all: the dict then also holds each spare topic decoded whole and clean. A spare that
     would need another chunk, pass the bound, or that breaks a rule (including a damaged
     message index) is left out silently, so that its own read reports what it finds.
+
+    Parameters
+    ----------
+    chunks : ChunkReader
+        The open file.
+    layout : Layout
+        The file's layout (channel ids, ``sample_rate_hz``, ``start_time_ns``).
+    topics : list of str
+        Full sensor topics (``/daq/grip``), keys of ``layout.sensors``.
+    lo, hi : int, optional
+        The span as sample-clock indices; None: unbounded.
+    on_violation : callable
+        Called with each :class:`~recordings.errors.Violation` of ``topics`` found
+        (:func:`raise_violation` raises the first); never for the spare topics.
+    spare : iterable of str, optional
+        Further full sensor topics that may be decoded alongside; none by default.
+    spare_bytes : int, optional
+        The most bytes the spare topics' sample arrays may take in all; 0 (the default)
+        decodes no spare.
+
+    Returns
+    -------
+    dict of str to Piece
+        Topic -> its :class:`Piece`: one for each of ``topics``, in their order (empty
+        arrays when the channel has nothing in the span), then one for each spare topic
+        decoded whole and clean that has samples in the span.
+
+    Raises
+    ------
+    RecordingError
+        When a chunk or a message index of ``topics`` is damaged (this is raised, not
+        reported).
     """
     spare = [topic for topic in spare if topic not in topics] if spare_bytes > 0 else []
     counts, runs = _runs(chunks, layout, topics, lo, hi, spare)
@@ -357,8 +423,34 @@ def _cut(topic: str, firsts: list, lengths: np.ndarray, values: np.ndarray,
 
 def channel_events(chunks: ChunkReader, layout: Layout, topic: str, *,
                    on_violation: OnViolation) -> list[tuple[int, dict]]:
-    """The events of event channel ``topic`` as ``(log_time, payload)``, checked against the
-    event's schema; events that break it are reported and left out."""
+    """The events of event channel ``topic``, checked against the event's schema.
+
+    Events that break it are reported and left out.
+
+    Parameters
+    ----------
+    chunks : ChunkReader
+        The open file.
+    layout : Layout
+        The file's layout (event channel ids, and the ``points`` record a point event must
+        name a point of).
+    topic : str
+        ``/events/point`` or ``/events/stroke``.
+    on_violation : callable
+        Called with each :class:`~recordings.errors.Violation` found, its record naming the
+        message's log time (:func:`raise_violation` raises the first).
+
+    Returns
+    -------
+    list of (int, dict)
+        ``(log_time in ns, payload)`` of each event that conforms, in log-time order; empty
+        when the file has no such channel.
+
+    Raises
+    ------
+    RecordingError
+        When a chunk or a message index is damaged (this is raised, not reported).
+    """
     cid = layout.events.get(topic)
     if cid is None:
         return []

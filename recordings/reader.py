@@ -107,11 +107,11 @@ def _piece_bytes(piece: Piece) -> int:
 
 
 class ChannelCache:
-    """Checked samples of sensor channels that were decoded while the chunks holding them
-    were read for another channel, kept until they are asked for.
+    """Checked samples of sensor channels decoded alongside another one, kept until asked for.
 
-    Keys are ``(topic, lo, hi)``: the full topic and the sample-clock span ``[lo, hi)``
-    (None: unbounded) the piece was cut to; values are :class:`~recordings.messages.Piece`.
+    They were decoded while the chunks holding them were read for another channel. Keys are
+    ``(topic, lo, hi)``: the full topic and the sample-clock span ``[lo, hi)`` (None:
+    unbounded) the piece was cut to; values are :class:`~recordings.messages.Piece`.
     The least recently used go first once the pieces' arrays would take more than
     ``max_bytes``; a piece larger than that is not kept. A piece is handed out once
     (:meth:`take` removes it), so that the caller owns its arrays.
@@ -135,10 +135,12 @@ class ChannelCache:
 
     @property
     def max_bytes(self) -> int:
+        """The most bytes kept."""
         return int(self._lru.maxsize)
 
     @property
     def cached_bytes(self) -> int:
+        """The bytes held now."""
         return int(self._lru.currsize)
 
     def __len__(self) -> int:
@@ -148,20 +150,56 @@ class ChannelCache:
         return key in self._lru
 
     def put(self, key: tuple, piece: Piece) -> None:
+        """Keep ``piece`` under ``key``, letting the least recently used go to make room.
+
+        A piece whose arrays take more than ``max_bytes`` is not kept.
+
+        Parameters
+        ----------
+        key : tuple
+            ``(topic, lo, hi)``: the full topic and the sample-clock span the piece was cut
+            to (None: unbounded).
+        piece : Piece
+            The channel's checked samples in that span.
+        """
         # one larger than the bound would evict everything and still not fit
         if _piece_bytes(piece) <= self.max_bytes:
             self._lru[key] = piece
 
     def take(self, key: tuple) -> Piece | None:
-        """The piece kept under ``key``, removed from the cache (None if there is none)."""
+        """The piece kept under ``key``, removed from the cache.
+
+        Parameters
+        ----------
+        key : tuple
+            ``(topic, lo, hi)``, as given to :meth:`put`.
+
+        Returns
+        -------
+        Piece or None
+            The piece, now the caller's; None if none is kept under ``key``.
+        """
         return self._lru.pop(key, None)
 
     def clear(self) -> None:
+        """Let every kept piece go."""
         self._lru.clear()
 
 
 class Recording:
     """One recording, opened by :func:`read`; the samples stay in the file until asked for.
+
+    Parameters
+    ----------
+    con : Container
+        The opened file (:func:`~recordings.index.open_container`, or a salvage scan).
+    layout : Layout
+        Its layout, free of violations, with a session that names ``kind``, ``racket``
+        and ``synthetic``.
+    salvage_report : SalvageReport, optional
+        What a salvage read recovered and lost; None for an intact file.
+    cache_bytes : int, optional
+        The bound of :attr:`channel_cache`, in bytes (256 MiB by default; 0 keeps none).
 
     Attributes
     ----------
@@ -171,6 +209,7 @@ class Recording:
     kind, racket_id : str
     synthetic : bool
     start_time_ns : int
+        The session's clock origin, the log time of sample 0, in ns.
     points : dict
         Point id -> ``{"x_mm": float, "y_mm": float, "label": str}`` (empty if no record).
     points_record : bool
@@ -250,7 +289,24 @@ class Recording:
         return full
 
     def full_scale(self, topic: str) -> float:
-        """The channel's full scale, in its unit."""
+        """The channel's full scale, in its unit.
+
+        Parameters
+        ----------
+        topic : str
+            ``"/daq/grip"`` or ``"grip"``.
+
+        Returns
+        -------
+        float
+            The ``full_scale`` of the channel's metadata, in the channel's unit (N or
+            m/s^2): the largest magnitude it records.
+
+        Raises
+        ------
+        ValueError
+            When the recording has no such sensor channel.
+        """
         return float(self.channels[self._sensor(topic)]["full_scale"])
 
     # -- access --------------------------------------------------------------------------
@@ -355,11 +411,28 @@ class Recording:
     def samples(self, topic: str, start_s=None, end_s=None) -> tuple[np.ndarray, np.ndarray]:
         """A channel's samples and their times, whole or for ``start_s <= t_s < end_s``.
 
+        Parameters
+        ----------
+        topic : str
+            ``"/daq/grip"`` or ``"grip"``.
+        start_s, end_s : float, optional
+            Bounds of the span, in seconds from ``start_time_ns``; None leaves that side
+            unbounded.
+
         Returns
         -------
-        (t_s, values)
-            float64 seconds from ``start_time_ns`` (``n / fs_hz``; gaps in the recording
-            show as jumps in ``t_s``) and float32 values in the channel's unit.
+        t_s : numpy.ndarray of float64, shape (n,)
+            Seconds from ``start_time_ns`` (``n / fs_hz``; gaps in the recording show as
+            jumps in ``t_s``).
+        values : numpy.ndarray of float32, shape (n,)
+            The samples, in the channel's unit (N or m/s^2).
+
+        Raises
+        ------
+        ValueError
+            When the recording has no such sensor channel.
+        RecordingError
+            When a block of the span breaks a rule of the format or a chunk is damaged.
         """
         full = self._sensor(topic)
         channel = _channel_samples(self.path, self.fs_hz,
@@ -369,7 +442,27 @@ class Recording:
         return channel.t_s, channel.values
 
     def n_samples(self, topic: str) -> int:
-        """How many samples the channel holds (gaps not counted)."""
+        """How many samples the channel holds (gaps not counted).
+
+        The first call decodes and checks every block of the channel; the count is kept.
+
+        Parameters
+        ----------
+        topic : str
+            ``"/daq/grip"`` or ``"grip"``.
+
+        Returns
+        -------
+        int
+            The number of samples.
+
+        Raises
+        ------
+        ValueError
+            When the recording has no such sensor channel.
+        RecordingError
+            When a block breaks a rule of the format or a chunk is damaged.
+        """
         full = self._sensor(topic)
         if self._n_samples.get(full) is None:
             self._n_samples[full] = sum(int(p.lengths.sum()) for p in self._pieces([full]))
@@ -391,7 +484,28 @@ class Recording:
         return self._duration_s
 
     def events(self, topic: str) -> list[tuple[float, dict]]:
-        """The events of ``topic`` ("/events/point" or "point"...) as (t_s, payload)."""
+        """The events of ``topic`` ("/events/point" or "point"...) as (t_s, payload).
+
+        The first call decodes and checks the channel's events; they are kept.
+
+        Parameters
+        ----------
+        topic : str
+            ``"/events/point"``, ``"point"``, ``"/events/stroke"`` or ``"stroke"``.
+
+        Returns
+        -------
+        list of (float, dict)
+            ``t_s``, the event's log time in seconds from ``start_time_ns``, and a copy of
+            its payload, in log-time order; empty when the file has no such channel.
+
+        Raises
+        ------
+        ValueError
+            When ``topic`` is not one of the format's event topics.
+        RecordingError
+            When an event breaks its schema or a chunk is damaged.
+        """
         full = self._event(topic)
         if full not in self._layout.events:
             return []
@@ -409,21 +523,29 @@ def read(path, *, salvage: bool = False, cache_bytes: int = DEFAULT_CACHE_BYTES)
     Parameters
     ----------
     path : str or os.PathLike
-    salvage : bool
+        The MCAP file; it is only read.
+    salvage : bool, optional
         Read a truncated, unfinished or damaged file: every intact chunk is recovered in
         order (and what decodes of a cut last chunk); ``salvage_report`` says what was lost.
-    cache_bytes : int
+        False by default.
+    cache_bytes : int, optional
         The most bytes of decoded samples the recording keeps for channels decoded
         alongside another one (:class:`ChannelCache`; 256 MiB by default, 0 keeps none and
         decodes only what is asked). Memory stays bounded whatever the size of the file:
         beyond the channels asked for, a read holds at most ``cache_bytes`` kept and as
         much again of channels being decoded alongside.
 
+    Returns
+    -------
+    Recording
+        The opened recording; no chunk is decoded yet.
+
     Raises
     ------
     RecordingError
         The file breaks a rule of the format (the message names the file, the record and
-        the rule), or is truncated/unfinished/damaged and ``salvage`` is False.
+        the rule), or is truncated/unfinished/damaged and ``salvage`` is False; with
+        ``salvage``, when no intact chunk is found.
 
     Notes
     -----
