@@ -59,7 +59,19 @@ def _is_number(value) -> bool:
 
 
 def parse_decimal(text: str) -> float | None:
-    """A finite decimal number from metadata text, or None if ``text`` is not one."""
+    """A finite decimal number from metadata text, or None if ``text`` is not one.
+
+    Parameters
+    ----------
+    text : str
+        The text, as :class:`float` reads it (surrounding blanks allowed).
+
+    Returns
+    -------
+    float or None
+        The number; None when ``text`` is not a number, is NaN or infinite, or is not a
+        string or number at all.
+    """
     try:
         value = float(text)
     except (TypeError, ValueError):
@@ -79,8 +91,21 @@ MAX_REACH_MM = 1000.0
 
 
 def racket_length_mm(racket: dict | None) -> tuple[float, str]:
-    """The length that a place on the racket lies within, and whose it is: the racket
-    record's ``length_mm`` when it holds a positive one, else the ITF's largest racket's."""
+    """The length that a place on the racket lies within, and whose it is.
+
+    Parameters
+    ----------
+    racket : dict or None
+        The parsed ``racket`` record (None or empty when there is none).
+
+    Returns
+    -------
+    length_mm : float
+        The racket record's ``length_mm`` when it holds a positive one, else the ITF's
+        largest racket's (:data:`MAX_RACKET_LENGTH_MM`, 736.6 mm).
+    whose : str
+        Whose length it is, in words, for messages.
+    """
     length = (racket or {}).get("length_mm")
     if _is_number(length) and length > 0:
         return float(length), f"the racket's length_mm = {length:g}"
@@ -90,12 +115,32 @@ def racket_length_mm(racket: dict | None) -> tuple[float, str]:
 def off_racket(x_mm: float, y_mm: float, racket: dict | None = None,
                keys: tuple[str, str] = ("x_mm", "y_mm"), *,
                player: bool = False) -> tuple[str, str] | None:
-    """``(key, rule)`` when the place ``(x_mm, y_mm)`` (from the butt along the axis, across
-    it) cannot be on the racket, None when it can. ``racket``: the racket record (its
-    ``length_mm``, see :func:`racket_length_mm`); ``keys``: the names of the two values.
+    """``(key, rule)`` when the place ``(x_mm, y_mm)`` cannot be on the racket, None when it can.
 
-    ``player``: the place may also be on the player holding the racket, behind the butt
-    (``x_mm < 0``: a wrist or an elbow sensor's point), within :data:`MAX_REACH_MM` of it."""
+    A place on the racket lies 0 to its length from the butt, and at most 158.75 mm across
+    the axis (half the ITF's widest racket, :data:`MAX_RACKET_WIDTH_MM`).
+
+    Parameters
+    ----------
+    x_mm, y_mm : float
+        The place, in mm: from the butt along the axis, and across it.
+    racket : dict, optional
+        The racket record (its ``length_mm``, see :func:`racket_length_mm`); None: the
+        ITF's longest racket.
+    keys : (str, str), optional
+        The names of the two values, as the rule names them; ``("x_mm", "y_mm")`` by
+        default.
+    player : bool, optional
+        The place may also be on the player holding the racket, behind the butt
+        (``x_mm < 0``: a wrist or an elbow sensor's point), within :data:`MAX_REACH_MM` of
+        it. False by default.
+
+    Returns
+    -------
+    (str, str) or None
+        The key of the value that is off (one of ``keys``) and the rule, in words; None
+        when the place can be on the racket (or, with ``player``, on the player).
+    """
     length, whose = racket_length_mm(racket)
     half_width = MAX_RACKET_WIDTH_MM / 2
     if player and x_mm < 0.0:
@@ -115,9 +160,25 @@ def off_racket(x_mm: float, y_mm: float, racket: dict | None = None,
 
 
 def stroke_problems(obj: dict, racket: dict | None = None) -> list[tuple[str, str]]:
-    """``(key, rule)`` of each value of a stroke event (one its schema accepts) that no stroke
-    can have: a relative speed that is not positive (the ball approaches the racket, or there
-    is no impact), an impact off the racket."""
+    """``(key, rule)`` of each value of a stroke event that no stroke can have.
+
+    Those are a relative speed that is not positive (the ball approaches the racket, or there
+    is no impact) and an impact off the racket (:func:`off_racket`).
+
+    Parameters
+    ----------
+    obj : dict
+        The stroke event's payload, one its schema accepts (``relative_speed_m_s`` in m/s,
+        ``impact_x_mm`` and ``impact_y_mm`` in mm).
+    racket : dict, optional
+        The racket record (its ``length_mm``); None: the ITF's longest racket.
+
+    Returns
+    -------
+    list of (str, str)
+        The key and the rule, in words, of each impossible value; empty when the stroke
+        can be.
+    """
     out = []
     speed = obj["relative_speed_m_s"]
     if not speed > 0:
@@ -132,11 +193,26 @@ def stroke_problems(obj: dict, racket: dict | None = None) -> list[tuple[str, st
 
 
 def check_point_places(points: dict | None, racket: dict | None) -> list[Violation]:
-    """Every measurement point of the ``points`` record lies on the racket, or behind its butt
-    on the player (a wrist or an elbow sensor's point; :func:`off_racket` with ``player``).
+    """Every measurement point of the ``points`` record lies on the racket or on the player.
 
-    Reported by :func:`recordings.check` and refused by the writer; the reader reads such a
-    file (its samples are good) and the steps that use a point decide what it means."""
+    On the player means behind the butt (a wrist or an elbow sensor's point;
+    :func:`off_racket` with ``player``). Reported by :func:`recordings.check` and refused by
+    the writer; the reader reads such a file (its samples are good) and the steps that use a
+    point decide what it means.
+
+    Parameters
+    ----------
+    points : dict or None
+        The parsed ``points`` record, point id -> ``{"x_mm", "y_mm", "label"}`` (mm); None
+        when there is none.
+    racket : dict or None
+        The parsed ``racket`` record (its ``length_mm``); None: the ITF's longest racket.
+
+    Returns
+    -------
+    list of Violation
+        One for each point that is off the racket and the player.
+    """
     out = []
     for pid, p in (points or {}).items():
         off = off_racket(p["x_mm"], p["y_mm"], racket, player=True)
@@ -146,9 +222,25 @@ def check_point_places(points: dict | None, racket: dict | None) -> list[Violati
 
 
 def check_stroke_annotations(events, racket: dict | None) -> list[Violation]:
-    """Every stroke event ``(log_time, payload)`` has a possible speed and impact
-    (:func:`stroke_problems`). Reported by :func:`recordings.check` and refused by the
-    writer; the reader reads them, and the stroke extraction rejects such a stroke."""
+    """Every stroke event has a possible speed and impact (:func:`stroke_problems`).
+
+    Reported by :func:`recordings.check` and refused by the writer; the reader reads them,
+    and the stroke extraction rejects such a stroke.
+
+    Parameters
+    ----------
+    events : iterable of (int, dict)
+        ``(log_time in ns, payload)`` of each stroke event, payloads that the schema
+        accepts.
+    racket : dict or None
+        The parsed ``racket`` record (its ``length_mm``); None: the ITF's longest racket.
+
+    Returns
+    -------
+    list of Violation
+        One for each impossible value of each event, the record naming its log time (and
+        its label, if it has one).
+    """
     out = []
     for log_time, obj in events:
         for _, rule in stroke_problems(obj, racket):
@@ -159,14 +251,37 @@ def check_stroke_annotations(events, racket: dict | None) -> list[Violation]:
 
 
 def check_header_profile(profile: str) -> list[Violation]:
-    """The MCAP header's profile is empty or ``wristshock-daq/1``."""
+    """The MCAP header's profile is empty or ``wristshock-daq/1``.
+
+    Parameters
+    ----------
+    profile : str
+        The profile of the file's Header record.
+
+    Returns
+    -------
+    list of Violation
+        One violation, or none.
+    """
     if profile not in ("", PROFILE):
         return [Violation("MCAP header", f"profile must be {PROFILE!r} or empty", profile)]
     return []
 
 
 def check_session(session: dict | None) -> list[Violation]:
-    """Rules of the ``session`` metadata record."""
+    """Rules of the ``session`` metadata record.
+
+    Parameters
+    ----------
+    session : dict of str or None
+        The record as stored (every value a string); None when the file has none.
+
+    Returns
+    -------
+    list of Violation
+        One for the missing record, or one for the missing required keys and one for each
+        other broken rule.
+    """
     rec = "metadata 'session'"
     if session is None:
         return [Violation(rec, "the required metadata record 'session' is missing")]
@@ -200,7 +315,21 @@ def check_session(session: dict | None) -> list[Violation]:
 
 
 def parse_points(meta: dict) -> tuple[dict, list[Violation]]:
-    """Parse the ``points`` metadata record into id -> {"x_mm", "y_mm", "label"}."""
+    """Parse the ``points`` metadata record into id -> {"x_mm", "y_mm", "label"}.
+
+    Parameters
+    ----------
+    meta : dict of str
+        The record as stored: point id -> compact JSON object text.
+
+    Returns
+    -------
+    points : dict
+        Point id -> ``{"x_mm": float, "y_mm": float, "label": str}`` (mm; ``label`` ``""``
+        when omitted), for each point that follows the rules.
+    violations : list of Violation
+        One for each point that does not; it is left out of ``points``.
+    """
     points, out = {}, []
     for pid, text in meta.items():
         rec = f"metadata 'points', point {pid!r}"
@@ -228,7 +357,22 @@ def parse_points(meta: dict) -> tuple[dict, list[Violation]]:
 
 
 def parse_racket(meta: dict) -> tuple[dict, list[Violation]]:
-    """Parse the optional ``racket`` metadata record into a dict of floats."""
+    """Parse the optional ``racket`` metadata record into a dict of floats.
+
+    Parameters
+    ----------
+    meta : dict of str
+        The record as stored: key (unit in its name, ``length_mm``, ``mass_g`` ...) ->
+        decimal text.
+
+    Returns
+    -------
+    props : dict of float
+        Key -> value, in the unit its key names, for each value that is a finite decimal
+        number.
+    violations : list of Violation
+        One for each value that is not; it is left out of ``props``.
+    """
     props, out = {}, []
     for key, text in meta.items():
         value = parse_decimal(text)
@@ -245,6 +389,20 @@ def check_sensor_channel(topic: str, metadata: dict) -> list[Violation]:
 
     A sensor's ``point`` need not be in the ``points`` record (the format does not ask it);
     a hammer test needs one accelerometer that is (:func:`check_hammer_points`).
+
+    Parameters
+    ----------
+    topic : str
+        The channel's topic.
+    metadata : dict of str
+        The channel's metadata as stored.
+
+    Returns
+    -------
+    list of Violation
+        One for each broken rule: the topic's form, each missing required key, the
+        quantity and its unit (``N`` for force, ``m/s^2`` for acceleration), and
+        ``sample_rate_hz`` (Hz) and ``full_scale`` that are not positive decimal numbers.
     """
     rec = f"channel {topic}"
     out = []
@@ -269,7 +427,19 @@ def check_sensor_channel(topic: str, metadata: dict) -> list[Violation]:
 
 
 def check_common_rate(channels: dict) -> list[Violation]:
-    """All sensor channels share one sample rate. ``channels``: topic -> metadata."""
+    """All sensor channels share one sample rate.
+
+    Parameters
+    ----------
+    channels : dict
+        Topic -> metadata (dict of str) of the sensor channels; those without a valid
+        ``sample_rate_hz`` are not compared (their own check reports them).
+
+    Returns
+    -------
+    list of Violation
+        One violation, giving every channel's ``sample_rate_hz`` (Hz) as written, or none.
+    """
     rates = {}
     for topic, meta in channels.items():
         value = parse_decimal(meta.get("sample_rate_hz", ""))
@@ -286,6 +456,20 @@ def check_hammer_points(kind: str | None, points: dict | None, channels: dict) -
 
     The driving point is the point of an acceleration sensor that is also in ``points``
     (the reference accelerometer's point is also hit).
+
+    Parameters
+    ----------
+    kind : str or None
+        The session's ``kind``; anything but ``hammer_test`` passes.
+    points : dict or None
+        The parsed ``points`` record (point id -> place); None when there is none.
+    channels : dict
+        Sensor topic -> channel metadata (dict of str).
+
+    Returns
+    -------
+    list of Violation
+        One violation, or none.
     """
     if kind != "hammer_test":
         return []
@@ -303,7 +487,18 @@ def check_hammer_points(kind: str | None, points: dict | None, channels: dict) -
 def check_topics(topics_encodings: dict) -> list[Violation]:
     """Every channel is a sensor (``/daq/...``) or an event channel of the format.
 
-    ``topics_encodings``: topic -> (message_encoding, schema_name, schema_encoding).
+    Sensor channels use message and schema encodings ``protobuf`` and ``protobuf``, event
+    channels ``json`` and ``jsonschema``.
+
+    Parameters
+    ----------
+    topics_encodings : dict
+        Topic -> (message_encoding, schema_name, schema_encoding).
+
+    Returns
+    -------
+    list of Violation
+        One for each channel of an unknown topic or with the wrong encodings.
     """
     out = []
     for topic, (msg_enc, schema_name, schema_enc) in topics_encodings.items():
@@ -323,9 +518,27 @@ def check_topics(topics_encodings: dict) -> list[Violation]:
 
 
 def parse_event(topic: str, data, points: dict | None) -> tuple[dict | None, list[Violation]]:
-    """Decode one JSON event message of ``topic`` and check it against the event's JSON
-    schema (:data:`recordings.schema.EVENT_SCHEMAS`, the schema the toolkit stores in the
-    file) and, for a point event, against the ``points`` record.
+    """Decode one JSON event message of ``topic`` and check it against the event's rules.
+
+    The rules are the event's JSON schema (:data:`recordings.schema.EVENT_SCHEMAS`, the
+    schema the toolkit stores in the file) and, for a point event, the ``points`` record.
+
+    Parameters
+    ----------
+    topic : str
+        ``/events/point`` or ``/events/stroke``.
+    data : bytes-like
+        The message payload (UTF-8 JSON).
+    points : dict or None
+        The parsed ``points`` record; a point event must name one of its points. None:
+        there is no record, and any point is accepted.
+
+    Returns
+    -------
+    payload : dict or None
+        The decoded JSON object; None when it breaks a rule.
+    violations : list of Violation
+        What it breaks; empty when it conforms.
 
     Notes
     -----
@@ -392,6 +605,20 @@ def _event_validator(topic: str):
 def clock_ns(start_time_ns: int, first_sample: int, fs_text: str) -> int:
     """The shared clock: log time of sample ``first_sample``, in integer nanoseconds.
 
+    Parameters
+    ----------
+    start_time_ns : int
+        The session's ``start_time_ns``: log time of sample 0, in ns.
+    first_sample : int
+        The sample-clock index ``n``.
+    fs_text : str
+        The channel's ``sample_rate_hz`` as written (decimal text, Hz).
+
+    Returns
+    -------
+    int
+        The log time, in ns.
+
     Notes
     -----
     ``start_time_ns + round(n * 1e9 / fs)`` evaluated exactly in integers (``fs_text`` is
@@ -413,15 +640,26 @@ def _rate_fraction(fs_text: str) -> tuple[int, int]:
 
 def check_blocks(topic: str, log_times, first_samples, lengths, start_time_ns: int,
                  fs_text: str, previous_end: int | None, nan_blocks=()) -> list[Violation]:
-    """Rules of consecutive sensor blocks of one channel, in their order: each block's
-    log_time is its first sample's time on the shared clock (:func:`clock_ns`), no block
-    starts before the end of any earlier one (``previous_end``: the end of the blocks before
-    these), no NaN.
+    """Rules of consecutive sensor blocks of one channel, in their order.
+
+    Each block's log_time is its first sample's time on the shared clock (:func:`clock_ns`),
+    to within :data:`LOG_TIME_TOLERANCE_NS`; no block starts before the end of any earlier
+    one (``previous_end``: the end of the blocks before these); no NaN.
 
     Parameters
     ----------
+    topic : str
+        The channel's topic, for the violations' records.
     log_times, first_samples, lengths : sequences of int
-        One entry a block.
+        One entry a block: its log time in ns, the sample-clock index of its first sample,
+        and its number of samples.
+    start_time_ns : int
+        The session's ``start_time_ns``, in ns.
+    fs_text : str
+        The channel's ``sample_rate_hz`` as written (decimal text, Hz).
+    previous_end : int or None
+        The sample-clock index just past the blocks checked before these; None when there
+        are none.
     nan_blocks : iterable of (int, int)
         ``(block position, NaN count)`` of the blocks that hold NaN (the caller finds them
         with one pass over the samples, see :func:`nan_blocks`).
@@ -467,8 +705,24 @@ def _block_violations(topic, log_time, first, n, expected, previous_end, n_nan):
 
 
 def nan_blocks(values: np.ndarray, lengths) -> list[tuple[int, int]]:
-    """``(block position, NaN count)`` of the blocks of ``values`` (consecutive blocks of
-    ``lengths`` samples) that hold NaN; one pass over ``values`` when there is none."""
+    """``(block position, NaN count)`` of the blocks of ``values`` that hold NaN.
+
+    One pass over ``values`` when there is none.
+
+    Parameters
+    ----------
+    values : numpy.ndarray, shape (n,)
+        The samples of consecutive blocks, end to end.
+    lengths : array_like of int
+        The number of samples of each block, in order (they add up to ``n``; a block may be
+        empty).
+
+    Returns
+    -------
+    list of (int, int)
+        The position of each block that holds NaN among the blocks (0 for the first) and
+        its number of NaN, in block order; empty when ``values`` holds no NaN.
+    """
     # min() propagates NaN and, unlike sum(), cannot turn inf - inf into a false NaN; one
     # pass, no temporary boolean array (the ndarray method: np.min's wrapper costs more)
     if not len(values):
