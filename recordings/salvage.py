@@ -396,9 +396,19 @@ def _merge(spans):
 def salvage_container(path) -> tuple[Container, SalvageReport]:
     """Scan a file for its intact content (see the module docstring).
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The damaged, truncated or unfinished recording; it is opened read-only.
+
     Returns
     -------
-    (Container, SalvageReport)
+    container : Container
+        What was recovered: the schemas, channels and metadata found, and the intact chunks
+        in file order (with a cut last chunk's decoded prefix in its ``data``), their
+        messages listed in each chunk's ``entries``.
+    report : SalvageReport
+        What was recovered and what was lost.
 
     Raises
     ------
@@ -449,10 +459,22 @@ def write_recording(rec, path, *, compression: str = "zstd", chunk_seconds: floa
     Parameters
     ----------
     rec : Recording
+        The recording to copy, typically one read with ``salvage=True``.
     path : path-like
         The output; it must not be the recording's own file.
-    compression : {"zstd", "lz4", "none"}
-    chunk_seconds : float
+    compression : {"zstd", "lz4", "none"}, optional
+        The chunks' compression, ``zstd`` by default.
+    chunk_seconds : float, optional
+        The most data time a chunk spans, in seconds (1.0 by default; see
+        :class:`~recordings.Writer`).
+
+    Raises
+    ------
+    ValueError
+        When ``path`` is the recording's own file, or when the writer refuses what ``rec``
+        holds that the reader reads (a point off the racket, an impossible stroke).
+    RecordingError
+        When a block or an event of ``rec`` breaks a rule as it is read.
     """
     out = Path(path)
     if out.resolve() == Path(rec.path).resolve():

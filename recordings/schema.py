@@ -63,7 +63,18 @@ EVENT_SCHEMAS = {
 
 
 def event_schema_bytes(topic: str) -> bytes:
-    """The JSON schema of event topic ``topic``, as stored in the file (UTF-8 JSON)."""
+    """The JSON schema of event topic ``topic``, as stored in the file (UTF-8 JSON).
+
+    Parameters
+    ----------
+    topic : str
+        ``/events/point`` or ``/events/stroke`` (a key of :data:`EVENT_SCHEMAS`).
+
+    Returns
+    -------
+    bytes
+        The schema record's data: the schema as JSON with an indent of 1, UTF-8.
+    """
     return json.dumps(EVENT_SCHEMAS[topic][1], indent=1).encode()
 
 
@@ -104,6 +115,11 @@ def sample_block_class():
 
 def schema_defines_sample_block(data: bytes) -> str | None:
     """Check that schema data (a ``FileDescriptorSet``) defines a compatible ``SampleBlock``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        The schema record's data: a serialized ``FileDescriptorSet``.
 
     Returns
     -------
@@ -158,6 +174,11 @@ def encode_block(first_sample: int, samples: np.ndarray) -> bytes:
         Sample-clock index of ``samples[0]``, >= 0.
     samples : numpy.ndarray
         1-D, converted to little-endian float32.
+
+    Returns
+    -------
+    bytes
+        The serialized message (the MCAP message payload).
 
     Notes
     -----
@@ -222,6 +243,26 @@ def decode_block_at(buf, start: int, end: int) -> tuple[int, np.ndarray]:
 
     ``buf`` is ``bytes`` or a ``memoryview`` of bytes; the samples of the fast path are a
     read-only view of it.
+
+    Parameters
+    ----------
+    buf : bytes or memoryview
+        Holds the payload (a decompressed chunk, for instance).
+    start, end : int
+        The payload's byte positions in ``buf``: ``buf[start:end]``.
+
+    Returns
+    -------
+    first_sample : int
+        Sample-clock index of the first sample (0 when the field is omitted).
+    samples : numpy.ndarray of float32, shape (n,)
+        The samples, in the channel's unit; a read-only view of ``buf`` on the fast path,
+        else a new array.
+
+    Raises
+    ------
+    google.protobuf.message.DecodeError
+        If the payload is not a valid ``SampleBlock``.
     """
     pos = start
     first = 0
