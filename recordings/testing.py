@@ -22,9 +22,22 @@ EXAMPLE_RACKET = {"length_mm": 686.0, "mass_g": 310.5, "cg_from_butt_mm": 330.0}
 
 @dataclass(frozen=True)
 class ExampleTruth:
-    """What :func:`write_example` wrote: sensor name -> list of (first_sample, samples)
-    blocks as passed to ``write_samples``, events per topic as (t_s, payload), and the
-    writer's keyword arguments."""
+    """What :func:`write_example` wrote.
+
+    Attributes
+    ----------
+    blocks : dict
+        Sensor name -> list of (first_sample, samples) blocks as passed to
+        ``write_samples`` (float32 arrays).
+    events : dict
+        Events per topic (``/events/point``, ``/events/stroke``) as (t_s, payload), ``t_s``
+        in seconds from ``start_time_ns``.
+    writer_kwargs : dict
+        The writer's keyword arguments.
+    sensors : dict
+        Sensor name -> the keyword arguments of its ``add_sensor`` call (without
+        ``sample_rate_hz``).
+    """
 
     blocks: dict
     events: dict
@@ -32,7 +45,20 @@ class ExampleTruth:
     sensors: dict
 
     def samples(self, name: str) -> tuple[np.ndarray, np.ndarray]:
-        """All samples of a sensor in order, with their sample indices."""
+        """All samples of a sensor in order, with their sample indices.
+
+        Parameters
+        ----------
+        name : str
+            The sensor (``hammer``, ``G``, ``grip`` ...).
+
+        Returns
+        -------
+        n : numpy.ndarray of int64, shape (k,)
+            Sample-clock index of each sample (gaps show as jumps).
+        values : numpy.ndarray of float32, shape (k,)
+            The samples, in the sensor's unit.
+        """
         blocks = self.blocks[name]
         n = np.concatenate([first + np.arange(len(x)) for first, x in blocks])
         return n, np.concatenate([x for _, x in blocks]).astype(np.float32)
@@ -44,17 +70,32 @@ def write_example(path, *, kind="hammer_test", duration_s=2.0, fs_hz=1024.0,
                   sensors=None) -> ExampleTruth:
     """Write a small recording with random float32 samples and a few events.
 
+    Events are written every 0.37 s from 0.1 s: point events cycling through ``P01``,
+    ``P02`` and ``G`` for a hammer test, stroke events for strokes.
+
     Parameters
     ----------
     path : path-like
-    kind : {"hammer_test", "strokes"}
-    duration_s, fs_hz : float
-    compression : {"zstd", "lz4", "none"}
-    seed : int
+        The recording to write.
+    kind : {"hammer_test", "strokes"}, optional
+        The session's kind, ``hammer_test`` by default (with :data:`EXAMPLE_POINTS`).
+    duration_s, fs_hz : float, optional
+        The length in seconds (2.0 by default) and the sample rate in Hz (1024.0 by
+        default); every channel gets ``round(duration_s * fs_hz)`` samples but those of
+        the gap.
+    compression : {"zstd", "lz4", "none"}, optional
+        The chunks' compression, ``zstd`` by default.
+    seed : int, optional
+        Seed of the random samples (standard normal times 10), 0 by default.
     gap_s : (float, float), optional
-        A span with no samples in every channel (a gap in the recording).
+        A span with no samples in every channel (a gap in the recording), ``(start_s,
+        end_s)`` in seconds from ``start_time_ns``; none by default.
+    chunk_seconds : float, optional
+        The writer's ``chunk_seconds``, in seconds (1.0 by default).
     block_lengths : dict, optional
         Sensor name -> samples per ``write_samples`` call (default: different per sensor).
+    start_time_ns : int, optional
+        Log time of sample 0, in ns (``1_700_000_000_000_000_000`` by default).
     sensors : dict, optional
         Sensor name -> add_sensor keyword arguments (default: the hammer test's hammer, G
         and T or the strokes' grip and wrist).
@@ -62,6 +103,7 @@ def write_example(path, *, kind="hammer_test", duration_s=2.0, fs_hz=1024.0,
     Returns
     -------
     ExampleTruth
+        What was written, to compare with what is read back.
     """
     rng = np.random.default_rng(seed)
     if sensors is None:
@@ -125,11 +167,29 @@ def write_example(path, *, kind="hammer_test", duration_s=2.0, fs_hz=1024.0,
 
 def start_foreign_grip_session(mcap_writer, *, racket="R", start_time_ns=0,
                                created="2026-01-01", full_scale="10") -> int:
-    """On a bare ``mcap.writer.Writer`` (already started): the ``session`` metadata of a
-    strokes recording and one ``/daq/grip`` channel at 1000 Hz, as another program that
-    follows the format would write them. Returns the channel id for ``add_message``.
+    """Begin a strokes recording on a bare ``mcap.writer.Writer``, as another program would.
 
-    For tests of what the reader makes of files this package did not write.
+    On the writer (already started): the ``session`` metadata of a strokes recording and
+    one ``/daq/grip`` channel at 1000 Hz, as another program that follows the format would
+    write them. For tests of what the reader makes of files this package did not write.
+
+    Parameters
+    ----------
+    mcap_writer : mcap.writer.Writer
+        A started writer; the messages and ``finish()`` are the caller's.
+    racket : str, optional
+        The session's ``racket``, ``"R"`` by default.
+    start_time_ns : int, optional
+        The session's ``start_time_ns``, in ns (0 by default).
+    created : str, optional
+        The session's ``created``, ``"2026-01-01"`` by default.
+    full_scale : str, optional
+        The channel's ``full_scale`` as written, in m/s^2 (``"10"`` by default).
+
+    Returns
+    -------
+    int
+        The channel id for ``add_message``.
     """
     from recordings.schema import SCHEMA_NAME, sample_block_descriptor_set
 
@@ -147,26 +207,46 @@ def write_interleaved(path, *, duration_s: float, fs_hz: float = 51200.0,
                       sensors=("grip", "wrist", "elbow", "forearm"), compression="lz4",
                       block_samples: int = 4096, chunk_bytes: int = 1 << 20, seed: int = 0,
                       start_time_ns: int = 0, values: dict | None = None) -> dict:
-    """Write a strokes recording the way another MCAP writer following the format may:
-    the plain mcap library, the protobuf library's ``SampleBlock`` class for the payloads,
-    every channel's blocks interleaved in chunks of about ``chunk_bytes`` (the mcap
-    writer's own chunking), ``block_samples`` samples a block.
+    """Write a strokes recording the way another MCAP writer following the format may.
+
+    That is: the plain mcap library, the protobuf library's ``SampleBlock`` class for the
+    payloads, every channel's blocks interleaved in chunks of about ``chunk_bytes`` (the
+    mcap writer's own chunking), ``block_samples`` samples a block.
 
     Parameters
     ----------
+    path : path-like
+        The recording to write.
+    duration_s : float
+        The length, in seconds.
+    fs_hz : float, optional
+        The sample rate in Hz, 51200.0 by default (written as ``repr(float(fs_hz))``).
+    sensors : iterable of str, optional
+        The sensor names (acceleration channels, each at the point of its name);
+        ``grip``, ``wrist``, ``elbow`` and ``forearm`` by default.
+    compression : {"lz4", "zstd", "none"}, optional
+        The chunks' compression, ``lz4`` by default.
+    block_samples : int, optional
+        Samples a block (the last may be shorter), 4096 by default.
+    chunk_bytes : int, optional
+        The mcap writer's chunk size, in bytes of uncompressed data (1 MiB by default).
+    seed : int, optional
+        Seed of the noise, 0 by default.
+    start_time_ns : int, optional
+        Log time of sample 0, in ns (0 by default).
     values : dict, optional
         Sensor name -> the samples to write (``round(duration_s * fs_hz)`` of each); by
         default standard normal noise.
-
-    Notes
-    -----
-    As the mcap library writes by default, the chunks have their CRCs and the data section
-    has none: a damaged chunk is found when it is read, not when the file is opened.
 
     Returns
     -------
     dict
         Sensor topic -> the float32 samples written.
+
+    Notes
+    -----
+    As the mcap library writes by default, the chunks have their CRCs and the data section
+    has none: a damaged chunk is found when it is read, not when the file is opened.
     """
     from mcap.writer import CompressionType
     from mcap.writer import Writer as McapWriter

@@ -69,32 +69,48 @@ class Writer:
         format's own mechanism (a ``.partial`` that the salvage reader can open), not
         :func:`recordings.files.atomic_path`; both files have mode 0644 like every output.
     kind : {"hammer_test", "strokes"}
+        The session's kind.
     racket : str
         Racket id.
-    start_time_ns : int
-        Log time of sample 0.
+    start_time_ns : int, optional
+        Log time of sample 0, in integer ns (0 by default).
     created : str, optional
         ISO 8601 date-time of the session; now (UTC) by default.
-    synthetic : bool
+    synthetic : bool, optional
+        Whether the data was made by a simulator (False by default).
     generator : str, optional
         Command and seed that made synthetic data (required when ``synthetic``).
     extra_session : dict of str, optional
         Further session keys (``operator``, ``daq``, ``description``, ``player``, ``stroke``).
     points : dict, optional
-        Point id -> ``{"x_mm", "y_mm", "label"}``; required for a hammer test.
+        Point id -> ``{"x_mm", "y_mm", "label"}`` (mm; ``label`` optional); required for a
+        hammer test. Every point must lie on the racket or, behind the butt, on the player
+        (:func:`recordings.rules.check_point_places`).
     racket_properties : dict of numbers, optional
-        The ``racket`` metadata record.
-    compression : {"zstd", "lz4", "none"}
-    chunk_seconds : float
+        The ``racket`` metadata record, each key naming its unit (``length_mm``, ``mass_g``
+        ...).
+    compression : {"zstd", "lz4", "none"}, optional
+        The chunks' compression, ``zstd`` by default (None is taken as ``none``).
+    chunk_seconds : float, optional
         A chunk is closed (compressed and written to disk) before it would span this much
-        data time, so that a crash loses at most about this much.
+        data time, so that a crash loses at most about this much; in seconds, 1.0 by
+        default.
+
+    Raises
+    ------
+    ValueError
+        When an argument breaks a rule of the format (the message names the argument and
+        the rule).
+    IsADirectoryError
+        When ``path`` is an existing directory.
 
     Notes
     -----
     Metadata records are written first, outside the chunks, so that a truncated file
     keeps them. Each chunk holds one channel's messages of at most ``chunk_seconds``, so
-    that a reader that wants one channel (or one span) decompresses only its chunks. The mcap library writes Schema and Channel records into the chunk that is
-    open when a channel is registered (the first chunk for sensors added before data).
+    that a reader that wants one channel (or one span) decompresses only its chunks. The
+    mcap library writes Schema and Channel records into the chunk that is open when a
+    channel is registered (the first chunk for sensors added before data).
     Samples are converted to float32; a block's ``log_time`` is
     ``start_time_ns + round(first_sample * 1e9 / sample_rate_hz)`` computed exactly.
     The data section CRC is enabled so that readers can detect damage outside chunks.
@@ -234,6 +250,19 @@ class Writer:
             Informational (model and serial; nominal sensitivity such as ``2.25 mV/N``).
         extra_metadata : dict of str, optional
             Further channel metadata keys, kept as they are.
+
+        Returns
+        -------
+        str
+            The topic, ``/daq/<name>``.
+
+        Raises
+        ------
+        ValueError
+            When the sensor is already registered, its metadata breaks a channel rule, or
+            its ``sample_rate_hz`` differs from the first sensor's.
+        RuntimeError
+            When the writer is not open.
         """
         self._require_open()
         name = str(name)
@@ -301,6 +330,25 @@ class Writer:
         Long arrays are split into blocks of at most 8192 samples. Blocks of one channel must
         come in order without overlap (``first_sample`` >= the end of the previous block);
         a gap is allowed and is a gap in the recording. NaN is refused.
+
+        Parameters
+        ----------
+        name : str
+            The sensor, as given to :meth:`add_sensor`.
+        first_sample : int
+            Sample-clock index of ``samples[0]``; sample ``n`` is at
+            ``n / sample_rate_hz`` seconds from ``start_time_ns``.
+        samples : array_like, shape (n,)
+            The samples in the channel's unit (N or m/s^2), converted to float32; an empty
+            array writes nothing.
+
+        Raises
+        ------
+        ValueError
+            When the sensor is unknown, ``samples`` is not 1-D, the block overlaps an
+            earlier one or holds NaN.
+        RuntimeError
+            When the writer is not open.
         """
         self._require_open()
         if name not in self._sensors:
@@ -328,7 +376,29 @@ class Writer:
         state["end"] = max(state["end"], first_sample + len(values))
 
     def write_event(self, topic_name: str, t_s: float, payload: dict) -> None:
-        """Write one event (``topic_name`` "point" or "stroke") at ``t_s`` from start."""
+        """Write one event (``topic_name`` "point" or "stroke") at ``t_s`` from start.
+
+        Parameters
+        ----------
+        topic_name : str
+            ``"point"`` (``/events/point``) or ``"stroke"`` (``/events/stroke``).
+        t_s : float
+            The event's time in seconds from ``start_time_ns``; its log time is
+            ``start_time_ns + round(t_s * 1e9)`` ns.
+        payload : dict
+            The event's JSON object (``{"point": "P07"}``; a stroke's
+            ``relative_speed_m_s`` in m/s and ``impact_x_mm``, ``impact_y_mm`` in mm ...),
+            checked against its schema, the ``points`` record and, for a stroke, what a
+            stroke can be (:func:`recordings.rules.stroke_problems`).
+
+        Raises
+        ------
+        ValueError
+            When ``topic_name`` is unknown, the payload breaks a rule, or ``t_s`` gives a
+            negative log time.
+        RuntimeError
+            When the writer is not open.
+        """
         self._require_open()
         topic = f"/events/{topic_name}"
         if topic not in EVENT_TOPICS:
