@@ -92,6 +92,25 @@ def detect_format(path) -> str:
     (the dataset delimiter, ASCII in the binary form too); a WAV file with ``RIFF``, its form
     type ``WAVE`` at byte 8; any other text is read as CSV. An MCAP file is refused: it is a
     recording already.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file; its first 256 bytes are read.
+
+    Returns
+    -------
+    str
+        ``"lvm"``, ``"uff58"``, ``"wav"`` or ``"csv"``.
+
+    Raises
+    ------
+    ImportFileError
+        For an MCAP file, or a binary file (a NUL byte in its first 256) of none of these
+        formats.
+    OSError
+        ``FileNotFoundError``, ``IsADirectoryError`` or ``PermissionError`` when ``path``
+        is missing, a directory or not readable.
     """
     path = check_readable(path)
     with open(path, "rb") as fh:
@@ -118,9 +137,32 @@ def read_source(path, *, format: str | None = None, rate_hz: float | None = None
                 segment: int | None = None) -> SourceData:
     """Read a foreign file into :class:`SourceData` (columns on one clock), not yet mapped.
 
-    ``format`` (``lvm``, ``uff58``, ``csv``, ``wav``) overrides :func:`detect_format`. ``rate_hz``
-    replaces the file's rate (and is needed for a CSV without a time column);
-    ``time_column`` and ``delimiter`` are for CSV, ``segment`` for a multi-segment ``.lvm``.
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file (opened read-only).
+    format : {"lvm", "uff58", "csv", "wav"}, optional
+        Overrides :func:`detect_format`.
+    rate_hz : float, optional
+        Replaces the file's rate, in Hz (and is needed for a CSV without a time column); a
+        note says so when it differs.
+    time_column, delimiter : str, optional
+        For CSV (see :func:`recordings.importers.csv.read_csv`).
+    segment : int, optional
+        For a multi-segment ``.lvm``: which one, 1 for the first.
+
+    Returns
+    -------
+    SourceData
+        The file's columns as it has them, its rate in Hz and what its reader noted.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``format``.
+    ImportFileError
+        When the file cannot be read as its format, an option is for another format, or
+        ``rate_hz`` is not a positive number.
     """
     fmt = format or detect_format(path)
     if fmt not in FORMATS:
@@ -153,7 +195,28 @@ MAX_RACKET_WIDTH_MM = rules.MAX_RACKET_WIDTH_MM
 
 
 def parse_point(text: str) -> tuple[str, dict]:
-    """``P01=120,0`` or ``G=70,0,grip`` -> (id, {"x_mm", "y_mm", "label"})."""
+    """``P01=120,0`` or ``G=70,0,grip`` -> (id, {"x_mm", "y_mm", "label"}).
+
+    Parameters
+    ----------
+    text : str
+        ``ID=X_MM,Y_MM[,LABEL]``, the place in mm from the butt along the axis and across
+        it (the command line's ``--point``).
+
+    Returns
+    -------
+    point_id : str
+        The id, stripped of blanks.
+    point : dict
+        ``{"x_mm": float, "y_mm": float, "label": str}`` (``label`` ``""`` when omitted).
+
+    Raises
+    ------
+    ValueError
+        When ``text`` has not that form, a coordinate is not a finite number, or the place
+        is neither on the ITF's longest racket nor, behind the butt, on the player
+        (:func:`recordings.rules.off_racket`).
+    """
     pid, sep, rest = str(text).partition("=")
     fields = [f.strip() for f in rest.split(",")]
     if not sep or not pid.strip() or len(fields) not in (2, 3):
@@ -172,7 +235,25 @@ def parse_point(text: str) -> tuple[str, dict]:
 
 
 def parse_hit_point(text: str) -> tuple[str, float]:
-    """``P07`` (from t = 0) or ``P07@2.5`` (from 2.5 s) -> (point id, t_s)."""
+    """``P07`` (from t = 0) or ``P07@2.5`` (from 2.5 s) -> (point id, t_s).
+
+    Parameters
+    ----------
+    text : str
+        ``ID`` or ``ID@T_S`` (the command line's ``--hit-point``).
+
+    Returns
+    -------
+    point_id : str
+        The id, stripped of blanks.
+    t_s : float
+        From when on the hammer hits that point, in seconds (>= 0; 0.0 without ``@``).
+
+    Raises
+    ------
+    ValueError
+        When the id is empty or ``T_S`` is not a finite number >= 0.
+    """
     pid, sep, t_text = str(text).partition("@")
     if not pid.strip():
         raise ValueError(f"--hit-point takes ID or ID@T_S, got {text!r}")
@@ -219,22 +300,35 @@ class ImportResult:
 
     Attributes
     ----------
-    path : the recording written.
-    source : the file imported; ``format`` its format (``lvm``, ``uff58``, ``csv``).
-    kind, racket : as in the recording's session.
-    fs_hz : the sample rate; ``n_samples`` per channel (the files' together, without the gaps
-        between them); ``duration_s`` = n_samples / fs_hz.
-    channels : one row a sensor: ``column``, ``sensor``, ``topic``, ``quantity``,
-        ``unit`` (recorded), ``unit_label_in_file``, ``unit_of_numbers`` (what the numbers
-        were taken to be in), ``unit_from``, ``scale``, ``point``, ``direction``,
+    path : pathlib.Path
+        The recording written.
+    source : pathlib.Path
+        The file imported (the first, with several).
+    format : str
+        Its format (``lvm``, ``uff58``, ``csv``, ``wav``).
+    kind, racket : str
+        As in the recording's session.
+    fs_hz : float
+        The sample rate, in Hz.
+    n_samples : int
+        Samples per channel (the files' together, without the gaps between them);
+        ``duration_s`` = n_samples / fs_hz, in seconds.
+    channels : pandas.DataFrame
+        One row a sensor: ``column``, ``sensor``, ``topic``, ``quantity``, ``unit``
+        (recorded), ``unit_label_in_file``, ``unit_of_numbers`` (what the numbers were
+        taken to be in), ``unit_from``, ``scale``, ``point``, ``direction``,
         ``full_scale``, ``full_scale_from`` (``given``, ``format`` or ``estimated``),
-        ``n_overload``,
-        ``peak`` (largest magnitude, in ``unit``).
-    notes : every note of the import (also in the recording's ``import_notes``).
-    warnings : the notes that were also warned (the importer decided them).
-    events : event topic -> number of events written (``/events/point``, ``/events/stroke``).
-    racket_properties : the ``racket`` record written (empty when none).
-    files : one row an imported file: ``file`` (name), ``sha256``, ``first_sample`` and
+        ``n_overload``, ``peak`` (largest magnitude, in ``unit``).
+    notes : tuple of str
+        Every note of the import (also in the recording's ``import_notes``).
+    warnings : tuple of str
+        The notes that were also warned (the importer decided them).
+    events : dict
+        Event topic -> number of events written (``/events/point``, ``/events/stroke``).
+    racket_properties : dict
+        The ``racket`` record written (empty when none).
+    files : pandas.DataFrame
+        One row an imported file: ``file`` (name), ``sha256``, ``first_sample`` and
         ``n_samples`` (its place on the recording's clock), ``t_start_s``, ``point``.
     """
 
@@ -254,6 +348,7 @@ class ImportResult:
 
     @property
     def duration_s(self) -> float:
+        """The samples' length in seconds, ``n_samples / fs_hz`` (the gaps not counted)."""
         return self.n_samples / self.fs_hz
 
 
@@ -274,8 +369,26 @@ def _mapping_arg(value, option: str) -> dict | None:
 
 
 def import_file(path, out_path, **options) -> ImportResult:
-    """Import one file (a LabVIEW ``.lvm``, UFF 58, CSV or WAV file) as a ``wristshock-daq/1``
-    recording: :func:`import_files` of ``[path]``, which documents ``options``."""
+    """Import one file (a LabVIEW ``.lvm``, UFF 58, CSV or WAV file) as a recording.
+
+    The recording follows ``wristshock-daq/1``: this is :func:`import_files` of ``[path]``,
+    which documents ``options``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to import (opened read-only).
+    out_path : str or os.PathLike
+        The recording to write (``.mcap``).
+    **options
+        The keyword arguments of :func:`import_files` (``kind``, ``racket``, ``channels``
+        ...).
+
+    Returns
+    -------
+    ImportResult
+        What was written.
+    """
     return import_files([path], out_path, **options)
 
 
@@ -300,70 +413,110 @@ def import_files(paths, out_path, *, kind: str | None = None, racket: str = "unk
 
     Parameters
     ----------
-    paths : the files to import (opened read-only), or one file.
-    out_path : the recording to write (``.mcap``); written to ``OUT.partial`` and renamed.
-    kind : ``hammer_test`` or ``strokes``; by default ``hammer_test`` when a force channel is
-        imported, else ``strokes``.
-    racket : the racket id.
-    channels : column -> ``"SENSOR:QUANTITY:UNIT:POINT[:DIRECTION]"`` (or a
-        :class:`ChannelSpec`), or an iterable of ``"COLUMN=SENSOR:..."`` strings. When given,
-        only these columns are imported. Empty fields take the defaults of
-        :class:`ChannelSpec`.
-    units : column -> unit of its numbers (after ``scales``), overriding the file's label:
+    paths : str, os.PathLike or iterable of them
+        The files to import (opened read-only), or one file.
+    out_path : str or os.PathLike
+        The recording to write (``.mcap``); written to ``OUT.partial`` and renamed. Its
+        folder must exist, and it must not be an input.
+    kind : {"hammer_test", "strokes"}, optional
+        By default ``hammer_test`` when a force channel is imported, else ``strokes``.
+    racket : str, optional
+        The racket id, ``"unknown"`` by default.
+    channels : dict or iterable of str, optional
+        Column -> ``"SENSOR:QUANTITY:UNIT:POINT[:DIRECTION]"`` (or a :class:`ChannelSpec`),
+        or an iterable of ``"COLUMN=SENSOR:..."`` strings. When given, only these columns
+        are imported. Empty fields take the defaults of :class:`ChannelSpec`.
+    units : dict or iterable of str, optional
+        Column -> unit of its numbers (after ``scales``), overriding the file's label:
         ``{"F": "N"}``. Also accepted as ``["F=N"]``.
-    scales : column -> factor the raw numbers are multiplied by.
-    full_scales : column -> full scale in the column's unit (after ``scales``); without
-        one, ``full_scale_margin`` x the data's largest magnitude, with a warning.
-    points : point id -> ``{"x_mm", "y_mm", "label"}`` or ``(x_mm, y_mm[, label])``;
-        required for a hammer test, and it must hold the accelerometers' points.
-    hit_points : ``(point, t_s)`` pairs or ``"P07"`` / ``"P07@2.5"`` strings: from ``t_s``
-        on, the roving hammer hits that point (``/events/point``).
-    rate_hz : the sample rate, replacing the file's (needed for a CSV without time column).
-    start_time : ISO 8601 date-time of time zero of the file's clock (UTC unless it has an
-        offset); by default the file's own date-time (taken as UTC), else 0 and the import
-        time as ``created``. A file whose clock starts later (``X0``, a time column that does
-        not start at 0) has its first sample, and so ``start_time_ns``, that much later.
-    format : ``lvm`` / ``uff58`` / ``csv`` / ``wav``, overriding the detection from the
-        content.
-    time_column, delimiter : CSV only (see :func:`recordings.importers.csv.read_csv`).
-    segment : for an ``.lvm`` file with several segments, which one (1 = the first).
-    compression : ``zstd``, ``lz4`` or ``none``.
-    extra_session : further session keys (``operator``, ``description``, ``player`` ...).
-    events_file : a CSV file of events (:mod:`recordings.importers.events`): for strokes
-        ``t_s``, ``relative_speed_m_s``, ``impact_x_mm``, ``impact_y_mm`` [, ``label``,
-        ``ball_speed_m_s``, ``racket_speed_m_s``, ``notes``] (``/events/stroke``); for a hammer
-        test ``t_s``, ``point`` (``/events/point``, with ``hit_points`` if both are given).
-        Times on the data file's clock; every row is checked before anything is written.
-        ``events_delimiter`` is its delimiter (sniffed by default).
-    racket_properties : the racket's physical properties (the catalogue's fields in their
-        units, numbers only: ``length_mm``, ``mass_g`` ...), written as the ``racket``
-        metadata record. The toolkit's command line takes them from ``--racket-file R.toml``
-        after checking them (``predict.Racket``; this package does not import it).
-    point_from_name : a Python regular expression with a group named ``point``, searched in
-        each file's name: the point that file's tap struck (a hammer test).
-    file_points : a CSV file with the columns ``file`` (a file's name) and ``point``, instead
-        of ``point_from_name``.
-    gap_s : with several files, the time from one file's last sample to the next one's first
-        (> 0; the recording has no samples there).
-    progress : a progress bar over the files on stderr.
+    scales : dict or iterable of str, optional
+        Column -> factor the raw numbers are multiplied by (also as ``"COLUMN=FACTOR"``
+        strings).
+    full_scales : dict or iterable of str, optional
+        Column -> full scale in the column's unit (after ``scales``); without one,
+        ``full_scale_margin`` x the data's largest magnitude, with a warning (also as
+        ``"COLUMN=VALUE"`` strings).
+    full_scale_margin : float, optional
+        The factor (> 1) of that estimate, 1.5 by default.
+    points : dict, optional
+        Point id -> ``{"x_mm", "y_mm", "label"}`` or ``(x_mm, y_mm[, label])``, in mm;
+        required for a hammer test, and it must hold the accelerometers' points. Each
+        must lie on the racket or, behind the butt, on the player.
+    hit_points : iterable, optional
+        ``(point, t_s)`` pairs or ``"P07"`` / ``"P07@2.5"`` strings: from ``t_s`` on, the
+        roving hammer hits that point (``/events/point``). ``t_s`` is in seconds from the
+        first sample (the recording's clock, not the file's).
+    rate_hz : float, optional
+        The sample rate in Hz, replacing the file's (needed for a CSV without time column).
+    start_time : str, optional
+        ISO 8601 date-time of time zero of the file's clock (UTC unless it has an offset);
+        by default the file's own date-time (taken as UTC), else 0 and the import time as
+        ``created``. A file whose clock starts later (``X0``, a time column that does not
+        start at 0) has its first sample, and so ``start_time_ns``, that much later.
+    format : {"lvm", "uff58", "csv", "wav"}, optional
+        Overrides the detection from the content.
+    time_column, delimiter : str, optional
+        CSV only (see :func:`recordings.importers.csv.read_csv`).
+    segment : int, optional
+        For an ``.lvm`` file with several segments, which one (1 = the first).
+    compression : {"zstd", "lz4", "none"}, optional
+        The chunks' compression, ``zstd`` by default.
+    extra_session : dict, optional
+        Further session keys (``operator``, ``description``, ``player`` ...).
+    events_file : str or os.PathLike, optional
+        A CSV file of events (:mod:`recordings.importers.events`): for strokes ``t_s``,
+        ``relative_speed_m_s``, ``impact_x_mm``, ``impact_y_mm`` [, ``label``,
+        ``ball_speed_m_s``, ``racket_speed_m_s``, ``notes``] (``/events/stroke``); for a
+        hammer test ``t_s``, ``point`` (``/events/point``, with ``hit_points`` if both are
+        given). Times on the data file's clock; every row is checked before anything is
+        written.
+    events_delimiter : str, optional
+        ``events_file``'s delimiter (sniffed by default).
+    racket_properties : mapping, optional
+        The racket's physical properties (the catalogue's fields in their units, numbers
+        only: ``length_mm``, ``mass_g`` ...), written as the ``racket`` metadata record.
+        The toolkit's command line takes them from ``--racket-file R.toml`` after checking
+        them (``predict.Racket``; this package does not import it).
+    point_from_name : str, optional
+        A Python regular expression with a group named ``point``, searched in each file's
+        name: the point that file's tap struck (a hammer test).
+    file_points : str or os.PathLike, optional
+        A CSV file with the columns ``file`` (a file's name) and ``point``, instead of
+        ``point_from_name``.
+    gap_s : float, optional
+        With several files, the time in seconds from one file's last sample to the next
+        one's first (> 0, 1.0 by default; the recording has no samples there).
+    progress : bool, optional
+        A progress bar over the files on stderr (False by default).
 
     Returns
     -------
     ImportResult
+        What was written.
 
     Raises
     ------
-    ImportFileError (a ValueError) for a file or mapping that cannot be imported as stated:
-    it names the file, the column, what was found and the option that resolves it;
-    EventsFileError (one of them) for an events file, naming its row and column too.
-    FileNotFoundError for a missing input. With several files: a file that disagrees with
-    the first (format, rate, columns, units) is refused naming both; ``point_from_name``
-    without a group ``point``, or a file it does not match or the map does not name, are
-    refused naming the file.
+    ImportFileError
+        (A ValueError.) For a file or mapping that cannot be imported as stated: it names
+        the file, the column, what was found and the option that resolves it. With several
+        files: a file that disagrees with the first (format, rate, columns, units) is
+        refused naming both; ``point_from_name`` without a group ``point``, or a file it
+        does not match or the map does not name, are refused naming the file.
+    EventsFileError
+        (One of them.) For an events file, naming its row and column too.
+    FileNotFoundError
+        For a missing input, or a missing folder of ``out_path``.
+    ValueError
+        For an option that is refused as given (``kind``, ``racket``, ``gap_s``, an output
+        that is an input, a point off the racket, options that exclude each other).
+    RuntimeError
+        When the written recording fails :func:`recordings.check` (a bug of the importer);
+        it is kept as ``OUT.rejected``.
 
     Warns
     -----
-    ImportNoteWarning for each decision the user did not state.
+    ImportNoteWarning
+        For each decision the user did not state.
     """
     paths = [check_readable(p) for p in ([paths] if isinstance(paths, (str, os.PathLike))
                                          else list(paths))]

@@ -37,7 +37,21 @@ _SNIFF_BYTES = 64 * 1024
 
 
 def split_header(text: str) -> tuple[str, str | None]:
-    """``'hammer [N]'`` -> ``('hammer', 'N')``; ``'F'`` -> ``('F', None)``."""
+    """``'hammer [N]'`` -> ``('hammer', 'N')``; ``'F'`` -> ``('F', None)``.
+
+    Parameters
+    ----------
+    text : str
+        A column heading; the unit may be in brackets or parentheses at its end.
+
+    Returns
+    -------
+    name : str
+        The heading without the unit, stripped of blanks (the whole heading when there is
+        no unit, or nothing before it).
+    unit : str or None
+        The unit label; None when the heading gives none (or empty brackets).
+    """
     text = str(text).strip()
     match = _HEADER_UNIT.match(text)
     if match and match["name"]:
@@ -104,17 +118,29 @@ def read_csv(path, *, time_column: str | None = None, rate_hz: float | None = No
 
     Parameters
     ----------
-    path : the file.
-    time_column : the name of the time column; by default the first column with one of the
-        names of :data:`TIME_COLUMN_NAMES`. ``""`` means: there is none (use ``rate_hz``).
-    rate_hz : the sample rate, for a file without a time column. With a time column it must
+    path : str or os.PathLike
+        The file.
+    time_column : str, optional
+        The name of the time column (its heading, or the name before its unit); by default
+        the first column with one of the names of :data:`TIME_COLUMN_NAMES`. ``""`` means:
+        there is none (use ``rate_hz``).
+    rate_hz : float, optional
+        The sample rate in Hz, for a file without a time column. With a time column it must
         agree with it to 0.1 % and then replaces the rate derived from it.
-    delimiter : the column separator; sniffed when None.
+    delimiter : str, optional
+        The column separator; sniffed when None.
+
+    Returns
+    -------
+    SourceData
+        The data columns (float64, in file order, the time column left out), the rate in
+        Hz and ``t0_s``, the time column's first time in seconds (0 without one).
 
     Raises
     ------
-    ImportFileError (a ValueError) when there is no header or no data, a cell is not a number,
-    the time column is missing, not increasing or not uniform, or ``rate_hz`` disagrees.
+    ImportFileError
+        (A ValueError.) When there is no header or no data, a cell is not a number, the time
+        column is missing, not increasing or not uniform, or ``rate_hz`` disagrees.
     """
     path = check_readable(path)
     if rate_hz is not None and not (math.isfinite(float(rate_hz)) and float(rate_hz) > 0):

@@ -57,8 +57,28 @@ def _columns(kind: str) -> tuple[tuple[str, ...], tuple[str, ...], dict[str, str
 
 
 class EventsFileError(ImportFileError):
-    """An events file that cannot be imported: names the file, the row (with its line in the
-    file) and the column, what was found and the rule."""
+    """An events file that cannot be imported.
+
+    It names the file, the row (with its line in the file) and the column, what was found
+    and the rule.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The events file.
+    message : str
+        What is wrong, in words.
+    row : int, optional
+        The data row, 1 for the first after the header.
+    line : int, optional
+        The row's line in the file, 1 for the first (comments and blank lines counted).
+    column : str, optional
+        The column at fault.
+    found : str, optional
+        The offending cell, as written.
+    hint : str, optional
+        How to go on.
+    """
 
     def __init__(self, path, message: str, *, row: int | None = None, line: int | None = None,
                  column: str | None = None, found: str | None = None, hint: str | None = None):
@@ -183,27 +203,43 @@ def read_events_file(path, kind: str, *, duration_s: float, t0_s: float = 0.0,
 
     Parameters
     ----------
-    path : the CSV file (see the module's notes for its columns).
-    kind : ``strokes`` or ``hammer_test``: which columns the file must have.
-    duration_s : the recording's length, ``n / fs``; ``t0_s`` the file time of its first
-        sample. Every ``t_s`` must lie in ``[t0_s, t0_s + duration_s]``.
-    points : the recording's point ids; a hammer test's ``point`` must be one of them.
-    delimiter : the column separator (sniffed when None).
-    racket : the recording's racket record (its ``length_mm``): a stroke's impact must lie on
+    path : str or os.PathLike
+        The CSV file (see the module's notes for its columns).
+    kind : {"strokes", "hammer_test"}
+        Which columns the file must have.
+    duration_s : float
+        The recording's length, ``n / fs``, in seconds. Every ``t_s`` must lie in
+        ``[t0_s, t0_s + duration_s]``.
+    t0_s : float, optional
+        The file time of its first sample, in seconds (0.0 by default).
+    points : collection of str, optional
+        The recording's point ids; a hammer test's ``point`` must be one of them. None:
+        any point is accepted.
+    delimiter : str, optional
+        The column separator (sniffed when None).
+    racket : dict, optional
+        The recording's racket record (its ``length_mm``): a stroke's impact must lie on
         the racket (``recordings.rules.off_racket``: 0 to ``length_mm`` from the butt, else
         to the ITF's longest racket, 29 in) and its relative speed be positive.
 
     Returns
     -------
-    tuple of FileEvent, in the file's order, their ``t_s`` on the recording's clock.
+    tuple of FileEvent
+        In the file's order, their ``t_s`` on the recording's clock (``t_s - t0_s``, in
+        seconds).
 
     Raises
     ------
-    EventsFileError (an ImportFileError, a ValueError) naming the file, the row and its line,
-    the column, the value and the rule: a missing or unknown column, a text in a number, an
-    empty required cell, a time outside the recording, an unknown point, a payload its
-    schema refuses, a stroke that cannot be (a relative speed that is not positive, an
-    impact off the racket). FileNotFoundError for a missing file.
+    EventsFileError
+        (An ImportFileError, a ValueError.) Naming the file, the row and its line, the
+        column, the value and the rule: a missing or unknown column, a text in a number, an
+        empty required cell, a time outside the recording, an unknown point, a payload its
+        schema refuses, a stroke that cannot be (a relative speed that is not positive, an
+        impact off the racket).
+    FileNotFoundError
+        For a missing file.
+    ValueError
+        For an unknown ``kind``.
     """
     path = check_readable(path)
     if kind not in _TOPIC:

@@ -55,15 +55,25 @@ def read_lvm(path, *, segment: int | None = None) -> SourceData:
 
     Parameters
     ----------
-    path : the file.
-    segment : which data segment to read, 1 for the first; needed only when the file has
-        more than one (each segment is a separate block with its own clock start).
+    path : str or os.PathLike
+        The file.
+    segment : int, optional
+        Which data segment to read, 1 for the first; needed only when the file has more
+        than one (each segment is a separate block with its own clock start).
+
+    Returns
+    -------
+    SourceData
+        The segment's channels (float64, with their ``Y_Unit_Label``), the rate in Hz from
+        ``Delta_X``, ``t0_s`` from ``X0`` (seconds) and the start time from the segment's
+        (or the file's) ``Date`` and ``Time``.
 
     Raises
     ------
-    ImportFileError (a ValueError) when the file is no LabVIEW measurement, has no data, its
-    channels disagree on ``Delta_X`` or ``X0``, a field is not a number, or ``segment`` is
-    missing or out of range.
+    ImportFileError
+        (A ValueError.) When the file is no LabVIEW measurement, has no data, its channels
+        disagree on ``Delta_X`` or ``X0``, a field is not a number, or ``segment`` is
+        missing or out of range.
     """
     path = check_readable(path)
     with open(path, "rb") as fh:

@@ -97,11 +97,24 @@ def _parse_id_date(text: str) -> tuple[str, int] | None:
 def read_uff58(path) -> SourceData:
     """Read the dataset 58 time records of a UFF file (ASCII or binary) into SourceData.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    SourceData
+        One column a record (named ``"1"``, ``"2"`` ...; float64, with the ordinate's units
+        label and quantity hint), the rate in Hz from the abscissa increment, ``t0_s`` the
+        abscissa's start in seconds, and the start time from id line 3 when it holds a date.
+
     Raises
     ------
-    ImportFileError (a ValueError) when the file is no UFF, has no dataset 58, a record is
-    not a time record (function type 1: FRFs and spectra are not recordings), is complex,
-    has an uneven or non-time abscissa, or the records do not share one clock.
+    ImportFileError
+        (A ValueError.) When the file is no UFF, has no dataset 58, a record is not a time
+        record (function type 1: FRFs and spectra are not recordings), is complex, has an
+        uneven or non-time abscissa, or the records do not share one clock.
     """
     path = check_readable(path)
     sets, others = _read_sets(path)

@@ -45,7 +45,19 @@ WAVE_FORM = b"WAVE"
 
 
 def is_wav(head: bytes) -> bool:
-    """Whether a file's first bytes are those of a WAV file."""
+    """Whether a file's first bytes are those of a WAV file.
+
+    Parameters
+    ----------
+    head : bytes
+        The file's first bytes (at least 12 for a True answer).
+
+    Returns
+    -------
+    bool
+        True when bytes 0 to 4 are one of :data:`RIFF_MAGICS` and bytes 8 to 12 are
+        ``WAVE``.
+    """
     return head[:4] in RIFF_MAGICS and head[8:12] == WAVE_FORM
 
 
@@ -93,10 +105,22 @@ def _normalized(path: Path, data: np.ndarray) -> _Normalized:
 def read_wav(path) -> SourceData:
     """Read a WAV file into :class:`SourceData` (see the module docstring).
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    SourceData
+        One column a channel (``ch0``, ``ch1`` ...; float64, integer PCM as fractions of
+        full scale and float as written, no unit label) and the header's rate in Hz.
+
     Raises
     ------
-    ImportFileError (a ValueError) when the file is no WAV file scipy can read, holds no
-    sample, or ends inside a sample frame.
+    ImportFileError
+        (A ValueError.) When the file is no WAV file scipy can read, holds no sample, or
+        ends inside a sample frame.
     """
     path = check_readable(path)
     with open(path, "rb") as fh:
