@@ -106,7 +106,23 @@ RACKETS: dict[str, CatalogueRacket] = {
 
 
 def get(racket_id: str) -> CatalogueRacket:
-    """The catalogue entry of ``racket_id``; ValueError naming the known ids otherwise."""
+    """The catalogue entry of ``racket_id``.
+
+    Parameters
+    ----------
+    racket_id : str
+        A catalogue racket's id: ``IS-10``, ``TSL`` or ``EOS120A``.
+
+    Returns
+    -------
+    CatalogueRacket
+        Its column of Tables 1-3, in SI units.
+
+    Raises
+    ------
+    ValueError
+        When ``racket_id`` is not in the catalogue; the message names the known ids.
+    """
     try:
         return RACKETS[racket_id]
     except KeyError:
@@ -168,9 +184,24 @@ def racket_from_toml(path: str | os.PathLike) -> CatalogueRacket:
     bending and string-bed modes given are that family's lowest, without gaps, and so are the
     torsion modes.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file.
+
+    Returns
+    -------
+    CatalogueRacket
+        The racket in SI units, with ``mode_kinds`` set (the file's ``kind``, or Table 2's
+        rows) and ``source`` the file's path. ``I_GR_kg_m2`` is the parallel-axis value
+        I_GY + M d^2 (d from the grip axis at 70 mm to the CG) when the file gives no
+        ``I_GR_g_m2``, and ``reduced_mass_centre_kg`` is None when it gives no
+        ``reduced_mass_centre_g``.
+
     Raises
     ------
-    RacketFileError (a ValueError) naming the file, the field and the rule.
+    RacketFileError
+        A ValueError naming the file, the field and the rule.
     """
     path = Path(path)
     where = str(path)

@@ -61,11 +61,40 @@ class ContactLaw:
         return float(np.sqrt((self.p + 1) / (self.q + 1)))
 
     def modulus(self, approach_speed_m_s: float) -> float:
-        """K (N/m^p) for an impact starting at ``approach_speed_m_s``."""
+        """K (N/m^p) for an impact starting at ``approach_speed_m_s``.
+
+        Parameters
+        ----------
+        approach_speed_m_s : float
+            The ball's speed relative to the strings at first contact, in m/s; its sign is
+            ignored.
+
+        Returns
+        -------
+        float
+            The modulus ``K = K_30 (|V_0| / 30 m/s)^beta``, in N/m^p.
+        """
         return self.k30 * (abs(approach_speed_m_s) / 30.0) ** self.beta
 
     def force(self, delta_m: float, delta_max_m: float, K: float) -> float:
-        """Contact force for compression ``delta_m`` with largest compression ``delta_max_m``."""
+        """Contact force for compression ``delta_m`` with largest compression ``delta_max_m``.
+
+        Parameters
+        ----------
+        delta_m : float
+            The compression of ball and strings now, in metres (0 or less: no contact).
+        delta_max_m : float
+            The largest compression reached so far in this impact, in metres; at or below
+            ``delta_m`` the force follows the virgin (loading) curve, above it the unloading
+            curve.
+        K : float
+            The modulus of the impact, in N/m^p (:meth:`modulus`).
+
+        Returns
+        -------
+        float
+            The force in newtons, >= 0.
+        """
         if delta_m <= 0.0:
             return 0.0
         if delta_m >= delta_max_m:
@@ -73,7 +102,20 @@ class ContactLaw:
         return K * delta_max_m**self.p * (delta_m / delta_max_m) ** self.q
 
     def clamped(self, speed_m_s: float) -> dict[str, float]:
-        """Contact time, largest compression, peak force and COR on a clamped (rigid) head."""
+        """Contact time, largest compression, peak force and COR on a clamped (rigid) head.
+
+        Parameters
+        ----------
+        speed_m_s : float
+            The ball's approach speed, in m/s (> 0).
+
+        Returns
+        -------
+        dict of str to float
+            ``contact_time_s`` (s), ``delta_max_m`` (m), ``peak_force_n`` (N) and ``cor``
+            (the ball/string COR ``e``, the same at every speed), from the closed forms of
+            the module's docstring.
+        """
         m = self.ball_mass_kg
         K = self.modulus(speed_m_s)
         dm = (m * (self.p + 1) * speed_m_s**2 / (2 * K)) ** (1 / (self.p + 1))

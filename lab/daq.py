@@ -28,6 +28,17 @@ def anti_alias_taps(oversample: int = OVERSAMPLE) -> np.ndarray:
     Kaiser design for 100 dB stop-band attenuation (scipy.signal.kaiserord / firwin); fs is the
     rate after decimation, so the edges are 0.45 / oversample and 0.55 / oversample of the
     oversampled rate (in units of its sample rate, Nyquist = 0.5).
+
+    Parameters
+    ----------
+    oversample : int, optional
+        The oversampled rate over the recording's rate (default ``OVERSAMPLE``, 4).
+
+    Returns
+    -------
+    ndarray, shape (n_taps,)
+        The filter's taps, ``n_taps`` odd (a linear-phase filter with a group delay of
+        ``(n_taps - 1) / 2`` samples); their sum is 1 (unit gain at 0 Hz).
     """
     width = 0.10 / oversample * 2  # transition width relative to the oversampled Nyquist
     numtaps, beta = scipy.signal.kaiserord(100.0, width)
@@ -36,7 +47,20 @@ def anti_alias_taps(oversample: int = OVERSAMPLE) -> np.ndarray:
 
 
 def lsb(full_scale: float, bits: int = ADC_BITS) -> float:
-    """Quantisation step of a bipolar converter spanning -FS .. +FS."""
+    """Quantisation step of a bipolar converter spanning -FS .. +FS.
+
+    Parameters
+    ----------
+    full_scale : float
+        The full scale FS, in the channel's unit.
+    bits : int, optional
+        The converter's resolution in bits (default ``ADC_BITS``, 24).
+
+    Returns
+    -------
+    float
+        The step 2 FS / 2^bits, in the channel's unit.
+    """
     return 2.0 * full_scale / 2**bits
 
 
@@ -48,16 +72,33 @@ def digitise(analog: np.ndarray, *, full_scale: float, noise_rms: float,
 
     Parameters
     ----------
-    analog : array, the exact signal on the oversampled grid (channel unit).
-    full_scale : the channel's full scale (same unit); samples are clipped to +-full_scale.
-    noise_rms : RMS of the sensor and amplifier noise in the recorded band (white, added on the
-        oversampled grid with ``oversample`` times this variance so the band-limited output has
-        about ``noise_rms``).
-    rng : the random generator (the session's seed makes the recording reproducible).
-    hum_amplitude, hum_hz : mains pick-up added to the analog signal (accelerometer cables).
-    fs_hz : recording rate, needed only for the hum.
+    analog : ndarray, shape (n,)
+        The exact signal on the oversampled grid, in the channel's unit.
+    full_scale : float
+        The channel's full scale (same unit); samples are clipped to +-full_scale.
+    noise_rms : float
+        RMS of the sensor and amplifier noise in the recorded band, in the channel's unit
+        (white, added on the oversampled grid with ``oversample`` times this variance so the
+        band-limited output has about ``noise_rms``).
+    rng : numpy.random.Generator
+        The random generator (the session's seed makes the recording reproducible); the
+        noise, then the hum's phase, are drawn from it.
+    oversample : int, optional
+        The oversampled rate over the recording's rate (default ``OVERSAMPLE``, 4).
+    hum_amplitude : float, optional
+        Amplitude of the mains pick-up added to the analog signal (accelerometer cables), in
+        the channel's unit, with a random phase; 0 (the default) adds none.
+    hum_hz : float, optional
+        The mains frequency in Hz (default 50).
+    fs_hz : float or None, optional
+        The recording's rate in Hz, needed only for the hum (None will do when
+        ``hum_amplitude`` is 0).
 
-    Returns float32 samples at the recording's rate.
+    Returns
+    -------
+    ndarray of float32, shape (ceil(n / oversample),)
+        The samples at the recording's rate, in the channel's unit: multiples of the 24-bit
+        step ``lsb(full_scale)`` within +-full_scale.
     """
     x = np.asarray(analog, float)
     noisy = x + rng.normal(0.0, noise_rms * np.sqrt(oversample), size=x.shape)
@@ -78,6 +119,18 @@ def band_limit(analog: np.ndarray, oversample: int = OVERSAMPLE) -> np.ndarray:
     quantisation: what a noise-free converter records of ``analog`` (oversampled grid), at the
     recording's rate. The filter's group delay is compensated, so output sample n is the
     band-limited signal at input sample n * oversample.
+
+    Parameters
+    ----------
+    analog : ndarray, shape (n,)
+        The exact signal on the oversampled grid, in any unit.
+    oversample : int, optional
+        The oversampled rate over the recording's rate (default ``OVERSAMPLE``, 4).
+
+    Returns
+    -------
+    ndarray, shape (ceil(n / oversample),)
+        The band-limited signal at the recording's rate (float64, same unit).
     """
     x = np.asarray(analog, float)
     taps = anti_alias_taps(oversample)
