@@ -129,22 +129,68 @@ class Geometry:
         return self.face_centre_m - self.face_a_m - FRAME_DEPTH_M
 
     def inner_half_width_m(self, x_m: np.ndarray) -> np.ndarray:
-        """Half-width of the string bed at ``x_m`` (0 outside the face)."""
+        """Half-width of the string bed at ``x_m`` (0 outside the face).
+
+        Parameters
+        ----------
+        x_m : array_like
+            Positions along the racket's axis, in metres from the butt.
+
+        Returns
+        -------
+        ndarray
+            The inner ellipse's half-width in metres, of the shape of ``x_m``.
+        """
         u = (np.asarray(x_m, float) - self.face_centre_m) / self.face_a_m
         return self.face_b_m * np.sqrt(np.clip(1.0 - u * u, 0.0, None))
 
     def psi(self, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
-        """String-bed membrane shape: J0(2.405 rho) inside the inner ellipse, 0 on and outside."""
+        """String-bed membrane shape: J0(2.405 rho) inside the inner ellipse, 0 on and outside.
+
+        Parameters
+        ----------
+        x_m, y_m : array_like
+            Points of the face plane, in metres: ``x_m`` from the butt along the axis,
+            ``y_m`` across it from the axis; broadcast against each other.
+
+        Returns
+        -------
+        ndarray
+            The shape (dimensionless, 1 at the face centre), of the broadcast shape.
+        """
         rho = np.hypot((np.asarray(x_m, float) - self.face_centre_m) / self.face_a_m,
                        np.asarray(y_m, float) / self.face_b_m)
         return np.where(rho < 1.0, scipy.special.j0(PSI_ZERO * np.minimum(rho, 1.0)), 0.0)
 
     def on_face(self, x_m: float, y_m: float) -> bool:
-        """True when (x, y) lies on the string bed."""
+        """True when (x, y) lies on the string bed.
+
+        Parameters
+        ----------
+        x_m, y_m : float
+            The point, in metres: from the butt along the axis and across it.
+
+        Returns
+        -------
+        bool
+            True strictly inside the inner ellipse (where :meth:`psi` > 0).
+        """
         return bool(self.psi(x_m, y_m) > 0.0)
 
     def frame_half_width_m(self, x_m: float) -> float:
-        """Half-width of the frame's centre line (hoop) at ``x_m``, for sensors on the frame."""
+        """Half-width of the frame's centre line (hoop) at ``x_m``, for sensors on the frame.
+
+        Parameters
+        ----------
+        x_m : float
+            Position along the axis, in metres from the butt.
+
+        Returns
+        -------
+        float
+            The hoop centre line's distance from the axis, in metres (0 where the hoop does
+            not reach ``x_m``).
+        """
         a = self.face_a_m + FRAME_DEPTH_M / 2
         b = self.face_b_m + FRAME_DEPTH_M / 2
         u = (x_m - self.face_centre_m) / a
@@ -154,8 +200,24 @@ class Geometry:
 def geometry_of(racket: CatalogueRacket) -> Geometry:
     """Face ellipse from the face centre, the length and the tabulated face area.
 
-    ValueError (naming the racket's file, if it has one) when the face leaves no throat: the
-    bridge, where the hoop meets the throat, must lie beyond the handle (HANDLE_END_M).
+    The inner ellipse runs along the axis from the face centre to the frame at the tip
+    (semi-axis ``face_a_m``); its other semi-axis ``face_b_m`` gives it the face area.
+
+    Parameters
+    ----------
+    racket : CatalogueRacket
+        The racket (SI units).
+
+    Returns
+    -------
+    Geometry
+        Its plan form, in metres.
+
+    Raises
+    ------
+    ValueError
+        (naming the racket's file, if it has one) when the face leaves no throat: the
+        bridge, where the hoop meets the throat, must lie beyond the handle (HANDLE_END_M).
     """
     a = racket.length_m - FRAME_DEPTH_M - racket.face_centre_from_butt_m
     where = f"{racket.source}: " if racket.source else ""
@@ -173,7 +235,23 @@ def geometry_of(racket: CatalogueRacket) -> Geometry:
 
 
 def racket_of(racket: str | CatalogueRacket) -> CatalogueRacket:
-    """The catalogue's racket of an id, or the racket given (a racket of a file)."""
+    """The catalogue's racket of an id, or the racket given (a racket of a file).
+
+    Parameters
+    ----------
+    racket : str or CatalogueRacket
+        A catalogue id (``IS-10``, ``TSL``, ``EOS120A``) or a racket.
+
+    Returns
+    -------
+    CatalogueRacket
+        The catalogue's entry for an id; ``racket`` itself otherwise.
+
+    Raises
+    ------
+    ValueError
+        For an id that is not in the catalogue (:func:`lab.catalogue.get`).
+    """
     return racket if isinstance(racket, CatalogueRacket) else get_racket(racket)
 
 
@@ -183,6 +261,18 @@ def mode_map_of(racket: CatalogueRacket) -> tuple[tuple[str, int], ...]:
     The catalogue's from the table; a racket of a file from its ``mode_kinds``: "torsion" in
     family "T", "bending" and "string_bed" in family "BS" (they couple through the strings'
     mass), each numbered in order of frequency within its family.
+
+    Parameters
+    ----------
+    racket : CatalogueRacket
+        A catalogue racket or a racket of a file.
+
+    Returns
+    -------
+    tuple of (str, int)
+        One ``(family, index)`` pair for each of the racket's modes, in the order of its
+        ``f_hz``: the family ``"BS"`` or ``"T"`` and the index of the FE mode in that family
+        (0 for the lowest).
     """
     if racket.mode_kinds is None:
         return TABLE2_MODE_MAP[racket.racket_id]
@@ -197,8 +287,23 @@ def mode_map_of(racket: CatalogueRacket) -> tuple[tuple[str, int], ...]:
 
 
 def extra_string_bed_hz(racket: CatalogueRacket) -> float | None:
-    """The string bed's fixed frequency when the racket's tabulated modes do not hold it
-    (:data:`EXTRA_STRING_BED_HZ`, :data:`STRING_BED_HZ_AT_55_LB`); None when they do."""
+    """The string bed's fixed frequency when the racket's tabulated modes do not hold it.
+
+    From :data:`EXTRA_STRING_BED_HZ` for a catalogue racket, from
+    :data:`STRING_BED_HZ_AT_55_LB` for a racket of a file.
+
+    Parameters
+    ----------
+    racket : CatalogueRacket
+        A catalogue racket or a racket of a file.
+
+    Returns
+    -------
+    float or None
+        The uncoupled string-bed frequency in Hz; None when the tabulated modes hold the
+        string-bed mode (then it is fitted), and for a catalogue racket that is not in
+        :data:`EXTRA_STRING_BED_HZ`.
+    """
     if racket.mode_kinds is None:
         return EXTRA_STRING_BED_HZ.get(racket.racket_id)
     if "string_bed" in racket.mode_kinds:
@@ -252,12 +357,38 @@ class Mesh:
         return 3 * self.n_nodes
 
     def element_of(self, x_m: float) -> int:
+        """The element that holds ``x_m``.
+
+        Parameters
+        ----------
+        x_m : float
+            Position along the axis, in metres from the butt.
+
+        Returns
+        -------
+        int
+            The index e of the element from node e to node e + 1 (``x_nodes_m[e] <= x_m <
+            x_nodes_m[e + 1]``), clamped to the first and the last element outside the mesh
+            (the tip itself is in the last).
+        """
         e = int(np.searchsorted(self.x_nodes_m, x_m, side="right") - 1)
         return min(max(e, 0), self.n_nodes - 2)
 
 
 def make_mesh(geom: Geometry) -> Mesh:
-    """Nodes about ``ELEMENT_M`` apart, with nodes at the handle end and the bridge."""
+    """Nodes about ``ELEMENT_M`` apart, with nodes at the handle end and the bridge.
+
+    Parameters
+    ----------
+    geom : Geometry
+        The racket's plan form.
+
+    Returns
+    -------
+    Mesh
+        Nodes from the butt (0) to the tip (``geom.length_m``), evenly spaced within the
+        handle, the throat and the head.
+    """
     breaks = [0.0, HANDLE_END_M, geom.bridge_m, geom.length_m]
     xs = [0.0]
     for lo, hi in zip(breaks[:-1], breaks[1:]):
@@ -357,7 +488,20 @@ class AssembledModel:
     M: np.ndarray
 
     def interpolation(self, x_m: float, y_m: float) -> np.ndarray:
-        """Row vector N with u(x, y) = N @ q (normal displacement, +z)."""
+        """Row vector N with u(x, y) = N @ q (normal displacement, +z).
+
+        Parameters
+        ----------
+        x_m, y_m : float
+            The point, in metres: from the butt along the axis and across it from the axis.
+            Beyond the butt or the tip, the end element's value at its end is used.
+
+        Returns
+        -------
+        ndarray, shape (n_dof,)
+            The interpolation row: Hermite bending terms, linear roll terms times ``y_m``
+            and the string bed's ``psi(x, y)``; u in metres for q in metres and radians.
+        """
         mesh = self.mesh
         e = mesh.element_of(x_m)
         x0, x1 = mesh.x_nodes_m[e], mesh.x_nodes_m[e + 1]
@@ -372,7 +516,18 @@ class AssembledModel:
         return n
 
     def frame_interpolation(self, x_m: float, y_m: float) -> np.ndarray:
-        """As :meth:`interpolation` without the string-bed term: the frame's motion at (x, y)."""
+        """As :meth:`interpolation` without the string-bed term: the frame's motion at (x, y).
+
+        Parameters
+        ----------
+        x_m, y_m : float
+            The point, in metres (as :meth:`interpolation`).
+
+        Returns
+        -------
+        ndarray, shape (n_dof,)
+            The interpolation row with 0 for the string-bed DOF.
+        """
         n = self.interpolation(x_m, y_m)
         n[self.mesh.s_dof] = 0.0
         return n
@@ -497,6 +652,30 @@ def solve_masses(racket: CatalogueRacket, geom: Geometry, mesh: Mesh,
     The four rigid-body properties are linear in the four parameters (the consistent Hermite
     mass matrix integrates 1, x, x^2 exactly for piecewise-constant densities), so this is one
     4 x 4 linear solve. ValueError if a parameter comes out negative.
+
+    Parameters
+    ----------
+    racket : CatalogueRacket
+        The racket whose mass (kg), CG (m from the butt), I_GY and I_GX (kg m^2) are met.
+    geom : Geometry
+        Its plan form.
+    mesh : Mesh
+        The mesh of ``geom``.
+    basis : MassBasis
+        The line masses and polar inertias of each mass parameter on ``mesh``, with the
+        strings'.
+
+    Returns
+    -------
+    tuple of float
+        ``(mu_handle_kg_m, mu_throat_kg_m, hoop_mass_kg, tip_mass_kg)``: the handle's and
+        the throat's line masses in kg/m, the hoop's and the tip's masses in kg.
+
+    Raises
+    ------
+    ValueError
+        Naming the racket (and its file, if it has one) when a parameter comes out zero or
+        negative.
     """
     xn = mesh.x_nodes_m
     x0, x1 = xn[:-1], xn[1:]
@@ -570,6 +749,23 @@ def eigen(model: AssembledModel, K_extra: np.ndarray | None = None,
     Bending (w, theta, s) and torsion (phi) do not couple in this symmetric model (no term of
     K or M joins them), so the two blocks are solved apart: the same modes, several times
     faster. The modes are then merged in order of frequency.
+
+    Parameters
+    ----------
+    model : AssembledModel
+        The racket's K and M.
+    K_extra : ndarray, shape (n_dof, n_dof), optional
+        A stiffness added to K (N/m on the deflections, N m/rad on the roll angles), such as
+        :func:`suspension_stiffness`; None (the default) adds none: the free-free racket.
+    rigid_below_hz : float, optional
+        Modes below this frequency (Hz, default 20) are labelled ``"R"``.
+
+    Returns
+    -------
+    FEModes
+        All ``n_dof`` modes in order of frequency: ``f_hz`` (Hz, 0 for negative round-off
+        eigenvalues), M-orthonormal shapes ``phi`` (n_dof, n_dof) whose largest component
+        is positive, and their labels (:class:`FEModes`).
     """
     K = model.K if K_extra is None else model.K + K_extra
     M = model.M
@@ -608,6 +804,23 @@ def build_racket_model(racket: str | CatalogueRacket) -> AssembledModel:
     shock and its node). A frame given a single bending mode keeps the head-to-handle ratio
     at :data:`DEFAULT_EI_HEAD_RATIO`; one given no string-bed mode has its string bed fixed
     (:func:`extra_string_bed_hz`).
+
+    Parameters
+    ----------
+    racket : str or CatalogueRacket
+        A catalogue id or a racket of a file (:func:`lab.catalogue.racket_from_toml`).
+
+    Returns
+    -------
+    AssembledModel
+        The free-free K and M (SI units) with the geometry, mesh and parameters that made
+        them; the same object for the same racket while it stays in the cache (8 rackets).
+
+    Raises
+    ------
+    ValueError
+        When the racket's geometry or mass distribution cannot be built
+        (:func:`geometry_of`, :func:`solve_masses`), or for an unknown id.
     """
     return _cached_model(racket_of(racket))
 
@@ -701,11 +914,38 @@ class ModalBasis:
     tabulated: dict[str, int] = field(default_factory=dict)  # "row1".."row4" -> column
 
     def kind(self, k: int) -> str:
+        """The kind of mode ``k``.
+
+        Parameters
+        ----------
+        k : int
+            A column of ``phi``.
+
+        Returns
+        -------
+        str
+            ``"rigid"`` (rigid-body or suspension mode), ``"bending"``, ``"torsion"`` or
+            ``"string_bed"``.
+        """
         lab = self.labels[k]
         return "rigid" if lab == "R" else KIND_NAMES[lab[0]]
 
     def shapes_at(self, x_m: float, y_m: float, *, frame_only: bool = False) -> np.ndarray:
-        """Mode-shape values (n_modes,) of the normal displacement at (x, y)."""
+        """Mode-shape values (n_modes,) of the normal displacement at (x, y).
+
+        Parameters
+        ----------
+        x_m, y_m : float
+            The point, in metres: from the butt along the axis and across it from the axis.
+        frame_only : bool, optional
+            Leave out the string bed's own motion: the frame's displacement at (x, y), as a
+            contact on the frame sees it (default False).
+
+        Returns
+        -------
+        ndarray, shape (n_modes,)
+            The displacement along +z per unit modal coordinate, in 1/sqrt(kg).
+        """
         n = (self.model.frame_interpolation(x_m, y_m) if frame_only
              else self.model.interpolation(x_m, y_m))
         return n @ self.phi
@@ -727,6 +967,30 @@ def modal_basis(racket: str | CatalogueRacket, *, f_max_hz: float = 8000.0,
     Solved with one BLAS thread whoever calls it, as a session does (``session.make_session``):
     the eigen-solution's last bits depend on the threads' summation order, and a basis that a
     cache keeps must not depend on who asked first.
+
+    Parameters
+    ----------
+    racket : str or CatalogueRacket
+        A catalogue id or a racket of a file.
+    f_max_hz : float, optional
+        The highest FE frequency kept, in Hz (default 8000).
+    suspension : bool, optional
+        Hang the racket on elastic cords (default False: free-free, the rigid-body modes at
+        0 Hz).
+    suspension_zeta : float, optional
+        The damping ratio of the suspension modes (default 0.03); free-free rigid-body modes
+        get 0.
+
+    Returns
+    -------
+    ModalBasis
+        The modes in order of FE frequency, the rigid-body or suspension modes first.
+
+    Raises
+    ------
+    ValueError
+        When the FE model does not have exactly three modes below 20 Hz, or when the racket
+        cannot be built (:func:`build_racket_model`).
     """
     with threadpool_limits(1):
         return _modal_basis(racket, f_max_hz, suspension, suspension_zeta)
@@ -771,6 +1035,18 @@ def suspension_stiffness(model: AssembledModel) -> np.ndarray:
 
     Stiffnesses chosen so that the three rigid-body modes fall at roughly 2 to 5 Hz, as for a
     racket hung on bungee cords; they shift the flexible modes by far less than 0.1 %.
+
+    Parameters
+    ----------
+    model : AssembledModel
+        The racket (its mass, length and I_GX size the springs).
+
+    Returns
+    -------
+    ndarray, shape (n_dof, n_dof)
+        The cords' stiffness, to add to K: N/m on the deflections of the nodes nearest to
+        10 mm short of the tip and to 20 mm beyond the handle's end, N m/rad on the tip's
+        roll angle.
     """
     mesh = model.mesh
     Ke = np.zeros((mesh.n_dof, mesh.n_dof))
@@ -785,7 +1061,19 @@ def suspension_stiffness(model: AssembledModel) -> np.ndarray:
 
 
 def first_bending_node_m(basis: ModalBasis) -> float:
-    """x of the first-bending node on the handle side (linear interpolation of w)."""
+    """x of the first-bending node on the handle side (linear interpolation of w).
+
+    Parameters
+    ----------
+    basis : ModalBasis
+        A modal model with a mode labelled ``"B1"``.
+
+    Returns
+    -------
+    float
+        The node nearest the butt (the first sign change of the mode's deflection from the
+        butt), in metres from the butt.
+    """
     k = basis.labels.index("B1")
     mesh = basis.model.mesh
     w = basis.phi[0:3 * mesh.n_nodes:3, k]
