@@ -81,14 +81,38 @@ class HammerPlan:
 
 
 def sensor_positions(geom: fm.Geometry) -> dict[str, tuple[float, float]]:
-    """G on the handle bevel; T on the hoop 40 mm from the tip, on the +y side."""
+    """G on the handle bevel; T on the hoop 40 mm from the tip, on the +y side.
+
+    Parameters
+    ----------
+    geom : lab.fe_model.Geometry
+        The racket's plan form.
+
+    Returns
+    -------
+    dict of str to (float, float)
+        ``{"G": (x, y), "T": (x, y)}``: each accelerometer's position in metres, x from the
+        butt along the axis, y across it.
+    """
     x_t = geom.length_m - 0.040
     return {"G": G_POINT_M, "T": (x_t, geom.frame_half_width_m(x_t))}
 
 
 def test_points(geom: fm.Geometry) -> tuple[Point, ...]:
-    """G, the centre-line points P01.. (butt to tip) and the face points F01..
-    (``|y| >= 40 mm``)."""
+    """G, the centre-line points P01.. (butt to tip) and the face points F01.. (``|y| >= 40 mm``).
+
+    Parameters
+    ----------
+    geom : lab.fe_model.Geometry
+        The racket's plan form.
+
+    Returns
+    -------
+    tuple of Point
+        The driving point ``G`` (70 mm, 8 mm), ``N_CENTRELINE`` points evenly from 10 mm to
+        8 mm short of the tip on the axis (each labelled handle, throat, face centre line or
+        tip), and ten face points in pairs on either side of the axis; positions in metres.
+    """
     pts = [Point("G", *G_POINT_M, "driving point: grip accelerometer (bevel)")]
     xs = np.linspace(0.010, geom.length_m - 0.008, N_CENTRELINE)
     for i, x in enumerate(xs, 1):
@@ -108,7 +132,26 @@ def test_points(geom: fm.Geometry) -> tuple[Point, ...]:
 
 
 def plan_hammer_test(basis: fm.ModalBasis, rng: np.random.Generator) -> HammerPlan:
-    """Order of points, hit times, forces, durations and faults."""
+    """Order of points, hit times, forces, durations and faults.
+
+    The hammer visits the points of :func:`test_points` in their order, ``HITS_PER_POINT``
+    hits each, the next hit once the slowest flexible mode has decayed by
+    ``DECAY_TIME_CONSTANTS`` time constants (0.35 s at least).
+
+    Parameters
+    ----------
+    basis : lab.fe_model.ModalBasis
+        The suspended racket's modal model (its geometry and its modes' decay).
+    rng : numpy.random.Generator
+        The random generator of the session (forces, durations, spacing and faults).
+
+    Returns
+    -------
+    HammerPlan
+        The points, the ``(t_s, point id)`` events of each move, the hits (times in seconds
+        from the recording's start, peak forces in newtons, durations in seconds, faults) and
+        the recording's duration in seconds.
+    """
     geom = basis.model.geom
     pts = test_points(geom)
     flex = basis.flexible
@@ -168,6 +211,24 @@ def simulate_hammer_test(basis: fm.ModalBasis, plan: HammerPlan,
     (``HAMMER_NOISE_N``, ``ACCEL_NOISE_M_S2``); the mains hum stays as it is. The random draws
     are the same for every scale, so a scaled session differs from the default one only by
     its noise.
+
+    Parameters
+    ----------
+    basis : lab.fe_model.ModalBasis
+        The suspended racket's modal model; its modes below ``F_MAX_MODEL_HZ`` respond.
+    plan : HammerPlan
+        The hits (:func:`plan_hammer_test`).
+    rng : numpy.random.Generator
+        The random generator of the session (noise and hum phases).
+    noise_scale : float, optional
+        The factor on the sensors' noise RMS (default 1).
+
+    Returns
+    -------
+    HammerSignals
+        At ``FS_HZ`` (12800 Hz), ``ceil(plan.duration_s * FS_HZ)`` float32 samples a
+        channel: the hammer's force in newtons and the accelerations of ``G`` and ``T`` in
+        m/s^2 (+z), with each channel's full scale in its unit.
     """
     geom = basis.model.geom
     sens = sensor_positions(geom)

@@ -22,7 +22,20 @@ _BLOCK = 1024
 
 
 def poles(f_hz: np.ndarray, zeta: np.ndarray) -> np.ndarray:
-    """lam_k = -zeta w + i w sqrt(1 - zeta^2) (rad/s)."""
+    """lam_k = -zeta w + i w sqrt(1 - zeta^2) (rad/s).
+
+    Parameters
+    ----------
+    f_hz : array_like
+        The modes' undamped natural frequencies, in Hz.
+    zeta : array_like
+        Their damping ratios (below 1), of the same shape.
+
+    Returns
+    -------
+    ndarray of complex
+        The poles in rad/s, of the shape of ``f_hz``.
+    """
     w = 2 * np.pi * np.asarray(f_hz, float)
     z = np.asarray(zeta, float)
     return -z * w + 1j * w * np.sqrt(1 - z * z)
@@ -36,7 +49,15 @@ def _I(lam: np.ndarray, W: float, u: np.ndarray) -> np.ndarray:
 
 
 class BlockExp:
-    """Table of exp(lam m dt), m < 1024, reused for every pulse of one modal model."""
+    """Table of exp(lam m dt), m < 1024, reused for every pulse of one modal model.
+
+    Parameters
+    ----------
+    lam : array_like of complex, shape (n_modes,)
+        The model's poles, in rad/s (:func:`poles`).
+    dt_s : float
+        The grid step, in seconds.
+    """
 
     def __init__(self, lam: np.ndarray, dt_s: float):
         self.lam = np.asarray(lam, complex)
@@ -51,13 +72,26 @@ def half_sine_acceleration(be: BlockExp, gains: np.ndarray, t0_s: float, dur_s: 
 
     Parameters
     ----------
-    be : exponential table of the model's poles at the grid step.
-    gains : (n_modes, n_sensors) products phi_ik phi_jk (1/kg) of each sensor i and the
-        struck point j.
-    t0_s, dur_s, amp_n : the pulse's start, duration T and peak force F0.
-    n_len : number of samples to compute from the first sample at or after t0.
+    be : BlockExp
+        Exponential table of the model's poles at the grid step dt.
+    gains : ndarray, shape (n_modes, n_sensors)
+        Products phi_ik phi_jk (1/kg) of each sensor i and the struck point j.
+    t0_s : float
+        The pulse's start, in seconds (on the grid's clock, sample 0 at 0).
+    dur_s : float
+        Its duration T, in seconds.
+    amp_n : float
+        Its peak force F0, in newtons.
+    n_len : int
+        Number of samples to compute from the first sample at or after t0.
 
-    Returns (n0, accel) with accel of shape (n_len, n_sensors) for samples n0 .. n0 + n_len - 1.
+    Returns
+    -------
+    n0 : int
+        The first sample at or after ``t0_s``.
+    accel : ndarray, shape (n_len, n_sensors)
+        The accelerations (m/s^2, +z, the model at rest before the pulse) for samples
+        n0 .. n0 + n_len - 1.
     """
     lam = be.lam
     dt = be.dt_s
@@ -88,7 +122,29 @@ def half_sine_acceleration(be: BlockExp, gains: np.ndarray, t0_s: float, dur_s: 
 
 def half_sine_force(t0_s: float, dur_s: float, amp_n: float, dt_s: float,
                     n_len: int) -> tuple[int, np.ndarray]:
-    """The pulse itself on the same grid: (n0, force) with force of length n_len."""
+    """The pulse itself on the same grid: (n0, force) with force of length n_len.
+
+    Parameters
+    ----------
+    t0_s : float
+        The pulse's start, in seconds (sample 0 at 0).
+    dur_s : float
+        Its duration, in seconds.
+    amp_n : float
+        Its peak force, in newtons.
+    dt_s : float
+        The grid step, in seconds.
+    n_len : int
+        Number of samples to compute.
+
+    Returns
+    -------
+    n0 : int
+        The first sample at or after ``t0_s``.
+    force : ndarray, shape (n_len,)
+        ``amp_n sin(pi t / dur_s)`` in newtons at the samples n0 .. n0 + n_len - 1 (t from
+        the pulse's start), 0 after the pulse.
+    """
     n0 = int(np.ceil(t0_s / dt_s - 1e-9))
     t = n0 * dt_s - t0_s + np.arange(n_len) * dt_s
     return n0, np.where(t <= dur_s, amp_n * np.sin(np.pi * np.clip(t, 0, dur_s) / dur_s), 0.0)
