@@ -154,7 +154,25 @@ class Player:
 
     @classmethod
     def from_dict(cls, data: dict) -> "Player":
-        """The player that :meth:`to_dict` wrote (its ``derived`` values are ignored)."""
+        """The player that :meth:`to_dict` wrote (its ``derived`` values are ignored).
+
+        Parameters
+        ----------
+        data : dict
+            The form of :meth:`to_dict` (a truth file's ``player``): every field of
+            :class:`Player`, ``grip_span_m`` as a list of two numbers (m); keys that are not
+            fields are ignored.
+
+        Returns
+        -------
+        Player
+            The player, checked as any other.
+
+        Raises
+        ------
+        ValueError
+            When a field breaks the rules of :class:`Player`.
+        """
         names = {f.name for f in fields(cls)}
         values = {k: v for k, v in data.items() if k in names}
         values["grip_span_m"] = tuple(values["grip_span_m"])
@@ -225,8 +243,24 @@ DEFAULT_PLAYER = next(iter(PLAYERS))
 
 
 def get(name: str | None = None) -> Player:
-    """The player ``name`` of :data:`PLAYERS` (None: the default); ValueError naming the known
-    players otherwise."""
+    """The player ``name`` of :data:`PLAYERS` (None: the default).
+
+    Parameters
+    ----------
+    name : str or None, optional
+        A key of :data:`PLAYERS` (``kawazoe`` or ``firm``); None (the default) gives the
+        default player, ``kawazoe``.
+
+    Returns
+    -------
+    Player
+        The registry's player.
+
+    Raises
+    ------
+    ValueError
+        Naming the known players, for any other name.
+    """
     if name is None:
         return PLAYERS[DEFAULT_PLAYER]
     try:

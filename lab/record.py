@@ -52,6 +52,21 @@ class SynthSession:
 
 
 def rigid_truth(model: fm.AssembledModel) -> dict:
+    """The truth's ``rigid_body`` record: the FE model's rigid-body properties beside Table 1's.
+
+    Parameters
+    ----------
+    model : lab.fe_model.AssembledModel
+        The racket's FE model.
+
+    Returns
+    -------
+    dict
+        ``mass_kg``, ``cg_from_butt_mm``, ``I_GY_kg_m2``, ``I_GX_kg_m2`` and ``I_GR_kg_m2``
+        (about the grip axis, 70 mm) of the assembled mass matrix; ``table1``, the racket's
+        tabulated values in the same units; ``I_GR_parallel_axis_kg_m2`` and
+        ``I_GR_table_consistent`` (:class:`lab.catalogue.CatalogueRacket`).
+    """
     rb = model.rigid_body()
     rk = model.racket
     return {
@@ -67,7 +82,24 @@ def rigid_truth(model: fm.AssembledModel) -> dict:
 
 
 def check_noise_scale(noise_scale: float) -> float:
-    """``noise_scale`` as a float; ValueError unless it is a finite number > 0."""
+    """``noise_scale`` as a float; ValueError unless it is a finite number > 0.
+
+    Parameters
+    ----------
+    noise_scale : float
+        The factor on the sensors' noise RMS, as given (a number, or anything ``float()``
+        converts).
+
+    Returns
+    -------
+    float
+        The factor.
+
+    Raises
+    ------
+    ValueError
+        When it is not a number, not finite or not > 0.
+    """
     try:
         value = float(noise_scale)
     except (TypeError, ValueError):
@@ -78,8 +110,24 @@ def check_noise_scale(noise_scale: float) -> float:
 
 
 def noise_truth(noise_scale: float, noise_rms: dict[str, float]) -> dict:
-    """The truth's record of a scaled sensor noise; empty at the default scale 1, so that a
-    default session's truth is the same as before the option existed."""
+    """The truth's record of a scaled sensor noise.
+
+    Empty at the default scale 1, so that a default session's truth is the same as before the
+    option existed.
+
+    Parameters
+    ----------
+    noise_scale : float
+        The factor on the sensors' noise RMS.
+    noise_rms : dict of str to float
+        Channel name -> the scaled noise RMS, in the channel's unit.
+
+    Returns
+    -------
+    dict
+        ``noise_scale``, ``noise_rms`` and ``noise_note`` (what they mean); empty when
+        ``noise_scale`` is 1.
+    """
     if noise_scale == 1.0:
         return {}
     return {"noise_scale": noise_scale, "noise_rms": noise_rms,
@@ -89,8 +137,22 @@ def noise_truth(noise_scale: float, noise_rms: dict[str, float]) -> dict:
 
 
 def racket_truth(racket: CatalogueRacket) -> dict:
-    """The truth's record of a racket of a file (its path and the modes its frame was tuned
-    to); empty for a catalogue racket, so that a catalogue session's truth is as before."""
+    """The truth's record of a racket of a file: its path and the modes its frame was tuned to.
+
+    Empty for a catalogue racket, so that a catalogue session's truth is as before.
+
+    Parameters
+    ----------
+    racket : lab.catalogue.CatalogueRacket
+        The session's racket.
+
+    Returns
+    -------
+    dict
+        ``racket_file`` (the file's path), ``racket_modes_target`` (the file's ``f_hz`` in
+        Hz, ``zeta`` and ``kind``) and ``racket_modes_target_note``; empty for a catalogue
+        racket.
+    """
     if not racket.source:
         return {}
     return {"racket_file": racket.source,
@@ -102,7 +164,19 @@ def racket_truth(racket: CatalogueRacket) -> dict:
 
 
 def i_gr_note(racket: str | CatalogueRacket) -> str | None:
-    """The parallel-axis warning for a racket whose tabulated I_GR is inconsistent."""
+    """The parallel-axis warning for a racket whose tabulated I_GR is inconsistent.
+
+    Parameters
+    ----------
+    racket : str or lab.catalogue.CatalogueRacket
+        A catalogue id or a racket of a file.
+
+    Returns
+    -------
+    str or None
+        The note (values in g m^2, g and mm), for the truth and the command line; None when
+        the tabulated I_GR agrees with I_GY + M d^2 within 2 %.
+    """
     rk = fm.racket_of(racket)
     if rk.I_GR_consistent:
         return None
@@ -117,7 +191,27 @@ def i_gr_note(racket: str | CatalogueRacket) -> str | None:
 
 def modes_truth(basis: fm.ModalBasis, f_max_hz: float, hand_held: np.ndarray | None = None
                 ) -> tuple[list[dict], np.ndarray]:
-    """Truth ``modes`` (flexible modes below f_max_hz) and the column indices they came from."""
+    """Truth ``modes`` (flexible modes below f_max_hz) and the column indices they came from.
+
+    Parameters
+    ----------
+    basis : lab.fe_model.ModalBasis
+        The session's modal model.
+    f_max_hz : float
+        The highest frequency kept, in Hz (inclusive).
+    hand_held : ndarray or None, optional
+        The hand-held damping ratio of each mode kept, in their order; None (the default):
+        none is recorded.
+
+    Returns
+    -------
+    modes : list of dict
+        One dict a mode, in the basis's order: ``f_hz`` (Hz), ``zeta``, ``kind``,
+        ``label``, ``fe_f_hz`` (the FE frequency, Hz), ``table2_row`` (1 to 4 for a
+        tabulated mode, None otherwise), and ``zeta_hand_held`` with ``hand_held``.
+    cols : ndarray of int
+        The columns of ``basis.phi`` of those modes.
+    """
     rows = {k: r for r, k in basis.tabulated.items()}
     cols = [k for k in range(basis.n_rigid, len(basis.f_hz)) if basis.f_hz[k] <= f_max_hz]
     out = []
@@ -135,7 +229,24 @@ def modes_truth(basis: fm.ModalBasis, f_max_hz: float, hand_held: np.ndarray | N
 def modal_constants(basis: fm.ModalBasis, cols: np.ndarray,
                     sensors: dict[str, tuple[float, float]],
                     points: dict[str, tuple[float, float]]) -> dict:
-    """``{sensor: {point: [A_k ...]}}`` in 1/kg, modes in truth order."""
+    """``{sensor: {point: [A_k ...]}}`` in 1/kg, modes in truth order.
+
+    Parameters
+    ----------
+    basis : lab.fe_model.ModalBasis
+        The session's modal model.
+    cols : ndarray of int
+        The columns of the modes (the ``cols`` of :func:`modes_truth`).
+    sensors, points : dict of str to (float, float)
+        Sensor names and point ids -> their ``(x, y)`` in metres.
+
+    Returns
+    -------
+    dict
+        Sensor -> point -> the modal constants ``A_k = phi_k(sensor) phi_k(point)`` in 1/kg,
+        one a mode of ``cols``, from the whole shapes (frame and string bed,
+        :meth:`lab.fe_model.ModalBasis.shapes_at`).
+    """
     out = {}
     for s, (xs, ys) in sensors.items():
         phi_s = basis.shapes_at(xs, ys)[cols]
