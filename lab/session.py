@@ -34,8 +34,34 @@ CREATED = "2025-12-06T10:00:00+00:00"
 
 def hammer_session(racket: str | CatalogueRacket, seed: int, *,
                    noise_scale: float = 1.0) -> SynthSession:
-    """Simulate a roving-hammer test of ``racket`` (a catalogue id or a racket of a file) with
-    random seed ``seed``; the sensors' noise RMS is ``noise_scale`` times the default."""
+    """Simulate a roving-hammer test of ``racket`` with random seed ``seed``.
+
+    ``racket`` is a catalogue id or a racket of a file; the sensors' noise RMS is
+    ``noise_scale`` times the default.
+
+    Parameters
+    ----------
+    racket : str or lab.catalogue.CatalogueRacket
+        A catalogue id or a racket of a file (:func:`lab.catalogue.racket_from_toml`).
+    seed : int
+        The seed of the session's random generator (forces, faults, noise).
+    noise_scale : float, optional
+        The factor on the hammer's and the accelerometers' noise RMS (a finite number > 0,
+        default 1); the hum is not scaled.
+
+    Returns
+    -------
+    SynthSession
+        The ``hammer_test`` session at 12800 Hz: the channels ``hammer`` (N), ``G`` and
+        ``T`` (m/s^2), the ``point`` events, the points (mm), the racket's properties and
+        the truth (:mod:`lab.record`; its format in lab/README.md).
+
+    Raises
+    ------
+    ValueError
+        For a ``noise_scale`` that is not a finite number > 0, an unknown id or a racket
+        that cannot be built.
+    """
     noise_scale = check_noise_scale(noise_scale)
     rng = np.random.default_rng(seed)
     basis = fm.modal_basis(racket, suspension=True, f_max_hz=hm.F_MAX_MODEL_HZ)
@@ -117,10 +143,11 @@ def make_session(racket: str | CatalogueRacket, kind: str, seed: int, *,
     name of :data:`lab.players.PLAYERS`; None is the default player.
 
     ``noise_scale`` (a finite number > 0) multiplies the RMS of every sensor's noise: the
-    hammer's and the accelerometers' (hammer test), the grip's and the wrist's (strokes), to
-    make hard cases; the random draws stay the same, so only the noise changes. At the default
-    1 the session is the one the samples were made with, and its truth does not mention the
-    scale; otherwise the truth has ``noise_scale`` and the scaled ``noise_rms``.
+    hammer's and the accelerometers' (hammer test), the grip's, the wrist's and the elbow's
+    (strokes), to make hard cases; the random draws stay the same, so only the noise
+    changes. At the default 1 the session is the one the samples were made with, and its
+    truth does not mention the scale; otherwise the truth has ``noise_scale`` and the scaled
+    ``noise_rms``.
 
     Runs with one BLAS thread: the problems are small (threads only cost), and a fixed
     summation order makes a session reproducible byte for byte on one machine. Another CPU's
@@ -128,6 +155,32 @@ def make_session(racket: str | CatalogueRacket, kind: str, seed: int, *,
     elsewhere (FE frequencies up to 3e-3 apart between the samples' machine and OpenBLAS's
     Haswell kernels), which moves the mode shapes and the accelerations; the hammer's plan
     and force do not move (tests/lab/test_samples.py).
+
+    Parameters
+    ----------
+    racket : str or lab.catalogue.CatalogueRacket
+        A catalogue id or a racket of a file.
+    kind : str
+        ``"hammer_test"`` or ``"strokes"`` (``KINDS``).
+    seed : int
+        The seed of the session's random generator.
+    noise_scale : float, optional
+        The factor on every sensor's noise RMS (default 1).
+    player : lab.players.Player or str or None, optional
+        The player of a strokes session; None (the default) is the default player, and the
+        only value a hammer test takes.
+
+    Returns
+    -------
+    SynthSession
+        The session, from :func:`hammer_session` or :func:`lab.strokes.strokes_session`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``kind``, a player given to a hammer test, a ``noise_scale`` that is
+        not a finite number > 0, an unknown racket id or player name, or a racket that cannot
+        be built.
     """
     from threadpoolctl import threadpool_limits
 
@@ -144,7 +197,18 @@ def make_session(racket: str | CatalogueRacket, kind: str, seed: int, *,
 
 
 def truth_path(recording_path: str | os.PathLike) -> Path:
-    """``X.mcap`` -> ``X.truth.json`` beside it."""
+    """``X.mcap`` -> ``X.truth.json`` beside it.
+
+    Parameters
+    ----------
+    recording_path : str or os.PathLike
+        The recording's path; a name without ``.mcap`` gets ``.truth.json`` appended whole.
+
+    Returns
+    -------
+    pathlib.Path
+        The truth file's path, in the recording's folder.
+    """
     p = Path(recording_path)
     stem = p.name[:-5] if p.name.endswith(".mcap") else p.name
     return p.with_name(stem + ".truth.json")
@@ -155,6 +219,25 @@ def write_session(session: SynthSession, path: str | os.PathLike, *, generator: 
 
     Returns the truth file's path. Both files appear complete or not at all (the writer renames
     its .partial file; the truth goes to a temporary file first).
+
+    Parameters
+    ----------
+    session : SynthSession
+        The session (:func:`make_session`).
+    path : str or os.PathLike
+        The recording's path, ``X.mcap``; the truth goes to :func:`truth_path` of it.
+    generator : str
+        What made the session, for the recording's metadata and the truth's ``generator``.
+
+    Returns
+    -------
+    pathlib.Path
+        The truth file's path.
+
+    Raises
+    ------
+    ValueError
+        When the truth holds a NaN or an infinity (``json.dumps`` with ``allow_nan=False``).
     """
     path = Path(path)
     with Writer(path, kind=session.kind, racket=session.racket_id,

@@ -43,8 +43,24 @@ _LEAD_S = 0.005
 
 
 def roving_points(geom: fm.Geometry, n_points: int = N_POINTS) -> tuple[hm.Point, ...]:
-    """G, then the points of the lab's hammer test (:func:`lab.hammer.test_points`) taken
-    evenly: two thirds from the centre line, the rest from the face (off the axis)."""
+    """G, then points of the lab's hammer test (:func:`lab.hammer.test_points`) taken evenly.
+
+    Two thirds from the centre line, the rest from the face (off the axis).
+
+    Parameters
+    ----------
+    geom : lab.fe_model.Geometry
+        The racket's plan form.
+    n_points : int, optional
+        How many points, ``G`` included (default ``N_POINTS``, 16).
+
+    Returns
+    -------
+    tuple of lab.hammer.Point
+        ``G`` first, then ``n_points - 1`` points: ``(n_points - 1) // 3`` of the face's
+        (at most all ten), the others of the centre line's, each set spread evenly over
+        its list; positions in metres.
+    """
     points = hm.test_points(geom)
     centre = [p for p in points if p.point_id.startswith("P")]
     face = [p for p in points if p.point_id.startswith("F")]
@@ -55,7 +71,20 @@ def roving_points(geom: fm.Geometry, n_points: int = N_POINTS) -> tuple[hm.Point
 
 
 def file_name(point_id: str, tap: int) -> str:
-    """``P07_tap3.wav``: the point and the tap (from 1)."""
+    """``P07_tap3.wav``: the point and the tap (from 1).
+
+    Parameters
+    ----------
+    point_id : str
+        The struck point's id.
+    tap : int
+        The tap's number at that point, from 1.
+
+    Returns
+    -------
+    str
+        The file's name.
+    """
     return f"{point_id}_tap{tap}.wav"
 
 
@@ -66,13 +95,22 @@ def write_triggered_wavs(racket_id: str, out_dir, *, seed: int = 0, n_points: in
 
     Parameters
     ----------
-    racket_id : a catalogue racket (``IS-10``, ``TSL``, ``EOS120A``).
-    out_dir : the folder (created if missing).
-    seed : the random generator's seed (forces, durations, noise).
-    n_points, taps : points (G first) and taps a point.
-    pretrigger_s : the file's time before the trigger (the pulse's start).
-    record_s : each file's length; default: until the slowest mode is down to 1 %
-        (``lab.hammer.DECAY_TIME_CONSTANTS`` time constants).
+    racket_id : str
+        A catalogue racket (``IS-10``, ``TSL``, ``EOS120A``).
+    out_dir : str or os.PathLike
+        The folder (created if missing).
+    seed : int, optional
+        The random generator's seed (forces, durations, noise; default 0).
+    n_points : int, optional
+        Points struck, G first (default ``N_POINTS``, 16; :func:`roving_points`).
+    taps : int, optional
+        Taps a point (default ``TAPS``, 5).
+    pretrigger_s : float, optional
+        The file's time before the trigger (the pulse's start), in seconds (default
+        ``PRETRIGGER_S``, 1 ms).
+    record_s : float or None, optional
+        Each file's length in seconds; None (the default): until the slowest mode is down to
+        1 % (``lab.hammer.DECAY_TIME_CONSTANTS`` time constants).
 
     Returns
     -------
