@@ -111,15 +111,45 @@ class CoupledSystem:
         return A
 
     def contact_row(self, x_m: float, y_m: float) -> np.ndarray:
-        """Frame displacement at the impact point as b @ q (string-bed term excluded)."""
+        """Frame displacement at the impact point as b @ q (string-bed term excluded).
+
+        Parameters
+        ----------
+        x_m, y_m : float
+            The impact point, in metres: from the butt along the axis and across it.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            The row b: the frame's mode shapes at the point (1/sqrt(kg)) for the racket's
+            modal coordinates, 0 for the arm's.
+        """
         b = np.zeros(self.n)
         b[:self.n_racket] = self.basis.shapes_at(x_m, y_m, frame_only=True)
         return b
 
 
 def coupled_system(basis: fm.ModalBasis, player: Player) -> CoupledSystem:
-    """Assemble the racket-hand-arm system from the racket's free-free modal basis and the
-    player (whose parameters are the same whichever racket it holds)."""
+    """Assemble the racket-hand-arm system from the racket's free-free modal basis and the player.
+
+    The player's parameters are the same whichever racket it holds.
+
+    Parameters
+    ----------
+    basis : lab.fe_model.ModalBasis
+        The racket's free-free modal model (:func:`free_free_basis`); every mode of it is
+        a coordinate of the system.
+    player : lab.players.Player
+        The hand, arm, grip and sensor mounts.
+
+    Returns
+    -------
+    CoupledSystem
+        The system in q: the racket's modal coordinates (in sqrt(kg) m), then ``ARM_DOFS``
+        (m, and rad for the hand's pitch and roll); ``m_diag`` holds 1 for each modal
+        coordinate, then the masses in kg and the hand's inertias in kg m^2; K and C are in
+        SI units.
+    """
     nr = len(basis.f_hz)
     n = nr + len(ARM_DOFS)
     ih, ith, ips, if_, iu, is_, ie = range(nr, n)
@@ -179,6 +209,19 @@ def hand_held_modes(system: CoupledSystem) -> tuple[np.ndarray, np.ndarray]:
     From the complex eigenvalues of the state matrix: for racket mode k, the eigenvector whose
     kinetic energy is most in racket mode k (``|v_k|^2`` over ``v^H M v``) is that mode held in the
     hand; ``zeta = -Re(lambda)/|lambda|``. Rigid-body columns get NaN.
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The racket held by the player.
+
+    Returns
+    -------
+    f_hz : ndarray, shape (n_racket,)
+        The held mode's undamped natural frequency ``|lambda| / (2 pi)``, in Hz, for each
+        column of the racket's basis.
+    zeta : ndarray, shape (n_racket,)
+        Its damping ratio.
     """
     lam, vec = scipy.linalg.eig(system.state_matrix())
     n = system.n
@@ -201,6 +244,19 @@ def hand_held_modes_truth(system: CoupledSystem, f_max_hz: float) -> dict[str, d
 
     Every flexible mode whose free-free frequency is at most ``f_max_hz``, from
     :func:`hand_held_modes` (the coupled system's complex eigenvalues), in the basis's order.
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The racket held by the player.
+    f_max_hz : float
+        The highest free-free frequency of a mode kept, in Hz.
+
+    Returns
+    -------
+    dict of str to dict
+        Mode label (``B1``, ``T1`` ...) -> ``{"f_hz": hand-held frequency in Hz, "zeta":
+        hand-held damping ratio}``.
     """
     f_hh, z_hh = hand_held_modes(system)
     basis = system.basis
@@ -210,16 +266,44 @@ def hand_held_modes_truth(system: CoupledSystem, f_max_hz: float) -> dict[str, d
 
 @lru_cache(maxsize=8)
 def free_free_basis(racket: str | CatalogueRacket) -> fm.ModalBasis:
-    """The racket's free-free modal basis up to ``F_MAX_HZ`` (a catalogue id or a racket of a
-    file)."""
+    """The racket's free-free modal basis up to ``F_MAX_HZ`` (6 kHz).
+
+    Parameters
+    ----------
+    racket : str or lab.catalogue.CatalogueRacket
+        A catalogue id or a racket of a file.
+
+    Returns
+    -------
+    lab.fe_model.ModalBasis
+        The free-free modal model (:func:`lab.fe_model.modal_basis`); the same object for
+        the same racket while it stays in the cache (8 rackets).
+    """
     return fm.modal_basis(racket, suspension=False, f_max_hz=F_MAX_HZ)
 
 
 def session_system(racket: str | CatalogueRacket, player: Player | str | None = None
                    ) -> CoupledSystem:
-    """The coupled system a strokes session of ``racket`` swung by ``player`` uses (a
-    :class:`~lab.players.Player`, a name of :data:`lab.players.PLAYERS` or None: the
-    default)."""
+    """The coupled system a strokes session of ``racket`` swung by ``player`` uses.
+
+    Parameters
+    ----------
+    racket : str or lab.catalogue.CatalogueRacket
+        A catalogue id or a racket of a file.
+    player : lab.players.Player or str or None, optional
+        A :class:`~lab.players.Player`, a name of :data:`lab.players.PLAYERS` or None: the
+        default.
+
+    Returns
+    -------
+    CoupledSystem
+        :func:`coupled_system` of the racket's :func:`free_free_basis` and the player.
+
+    Raises
+    ------
+    ValueError
+        For an unknown player name or racket id.
+    """
     if not isinstance(player, Player):
         player = pl.get(player)
     return coupled_system(free_free_basis(racket), player)
@@ -258,6 +342,37 @@ def simulate_stroke(system: CoupledSystem, law: ContactLaw, x_m: float, y_m: flo
 
     ``t0_offset_s`` shifts the grid relative to the first contact (impact at t = 0 falls
     between samples in general). The grid must start before contact (t_start < 0).
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The racket held by the player, at rest before the impact.
+    law : lab.contact.ContactLaw
+        The ball/string contact (:func:`lab.contact.tuned_contact_law`).
+    x_m, y_m : float
+        The impact point, in metres: from the butt along the axis and across it; the ball
+        acts on the frame's motion there.
+    speed_m_s : float
+        The ball's speed towards the face relative to the racket, in m/s (> 0; the ball
+        moves along -z).
+    t_start_s : float
+        Time of the grid's first sample from the first contact, in seconds (< 0).
+    fs_hz : float
+        The grid's rate in Hz (the oversampled rate when the outputs go to the DAQ).
+    n_samples : int
+        Length of the grid.
+    t0_offset_s : float, optional
+        Added to every time of the grid, in seconds (default 0).
+
+    Returns
+    -------
+    StrokeResult
+        ``t_s``: the grid's times from the first contact (s); the grip's, the wrist's and
+        the elbow's accelerations (m/s^2, +z) and the contact force (N, >= 0) on the grid;
+        the contact time (s), the peak force (N), the COR (the ball's rebound relative to
+        the racket's rigid-body motion at the point, over ``speed_m_s``), the ball's
+        velocity after separation (m/s, +z), and the energy (J) and linear momentum
+        (kg m/s) balances at separation.
     """
     n = system.n
     minv = 1.0 / system.m_diag
@@ -412,6 +527,21 @@ def decay_rate(signal: np.ndarray, fs_hz: float, f_hz: float) -> float:
     from where E has fallen to 80 % of its value at the envelope's peak to where it reaches
     5 %. Unlike a fit of ln e between thresholds it does not jump when a weak slow tail
     crosses a threshold. For a single mode sigma = zeta w.
+
+    Parameters
+    ----------
+    signal : ndarray, shape (n,)
+        The signal, in any unit, from before the shock to its end.
+    fs_hz : float
+        Its sample rate, in Hz.
+    f_hz : float
+        The frequency of the mode whose decay is measured, in Hz (the band is a 4th-order
+        Butterworth band-pass from 0.6 to 1.5 times it, run forwards and backwards).
+
+    Returns
+    -------
+    float
+        The decay rate sigma, in 1/s.
     """
     sos = scipy.signal.butter(4, [0.6 * f_hz, 1.5 * f_hz], btype="bandpass", fs=fs_hz,
                               output="sos")
@@ -430,12 +560,32 @@ def early_decay_rate(signal: np.ndarray, t_s: np.ndarray, fs_hz: float, f_hz: fl
                      window_s: tuple[float, float] = (0.001, 0.015)) -> float:
     """Decay rate sigma (1/s) of the visible shock: the slope of the log envelope early on.
 
-    The signal (sampled at times ``t_s`` from the first contact) is band-passed around ``f_hz`` as in
-    :func:`decay_rate`; sigma is minus the slope of a straight-line fit of ln e(t) over
-    ``window_s`` after the end of the contact (1 to 15 ms by default), the part of the
-    waveform that a plot of the shock shows and that Kawazoe's damped sinusoids are fitted
-    to. Where a fast-decaying component (the tissue's own ringing) dominates the start of a
-    signal, this rate is larger than the late rate of :func:`decay_rate`.
+    The signal (sampled at times ``t_s`` from the first contact) is band-passed around
+    ``f_hz`` as in :func:`decay_rate`; sigma is minus the slope of a straight-line fit of
+    ln e(t) over ``window_s`` after the end of the contact (1 to 15 ms by default), the part
+    of the waveform that a plot of the shock shows and that Kawazoe's damped sinusoids are
+    fitted to. Where a fast-decaying component (the tissue's own ringing) dominates the start
+    of a signal, this rate is larger than the late rate of :func:`decay_rate`.
+
+    Parameters
+    ----------
+    signal : ndarray, shape (n,)
+        The signal, in any unit.
+    t_s : ndarray, shape (n,)
+        Its sample times from the first contact, in seconds.
+    fs_hz : float
+        Its sample rate, in Hz.
+    f_hz : float
+        The frequency of the mode whose decay is measured, in Hz.
+    t_contact_end_s : float
+        The end of the contact, in seconds from the first contact (the contact time).
+    window_s : (float, float), optional
+        The fit's window, in seconds after the end of the contact (default 1 to 15 ms).
+
+    Returns
+    -------
+    float
+        The decay rate sigma, in 1/s.
     """
     sos = scipy.signal.butter(4, [0.6 * f_hz, 1.5 * f_hz], btype="bandpass", fs=fs_hz,
                               output="sos")
@@ -447,15 +597,53 @@ def early_decay_rate(signal: np.ndarray, t_s: np.ndarray, fs_hz: float, f_hz: fl
 
 def reference_stroke(system: CoupledSystem, law: ContactLaw, *, fs_hz: float = 51200.0,
                      speed_m_s: float = 27.0, duration_s: float = 0.2) -> StrokeResult:
-    """Face centre, 27 m/s, noise-free: the stroke on which the wrist's decay is measured."""
+    """Face centre, 27 m/s, noise-free: the stroke on which the wrist's decay is measured.
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The racket held by the player.
+    law : lab.contact.ContactLaw
+        The ball/string contact.
+    fs_hz : float, optional
+        The grid's rate in Hz (default 51200).
+    speed_m_s : float, optional
+        The ball's relative speed in m/s (default 27).
+    duration_s : float, optional
+        The grid's length in seconds (default 0.2), from 5 ms before the first contact.
+
+    Returns
+    -------
+    StrokeResult
+        The stroke (:func:`simulate_stroke`) at the face centre on the axis.
+    """
     return simulate_stroke(system, law, system.basis.model.geom.face_centre_m, 0.0, speed_m_s,
                            t_start_s=-0.005, fs_hz=fs_hz, n_samples=int(duration_s * fs_hz))
 
 
 def measured_decay_ratio(system: CoupledSystem, law: ContactLaw,
                          stroke: StrokeResult | None = None, fs_hz: float = 51200.0) -> float:
-    """Decay rate of the wrist signal over that of the grip signal (:func:`decay_rate` in the
-    band of the hand-held first mode)."""
+    """Decay rate of the wrist signal over that of the grip signal.
+
+    :func:`decay_rate` of each in the band of the hand-held first mode.
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The racket held by the player.
+    law : lab.contact.ContactLaw
+        The ball/string contact.
+    stroke : StrokeResult or None, optional
+        The stroke, sampled at ``fs_hz``; None (the default): :func:`reference_stroke` at
+        ``fs_hz``.
+    fs_hz : float, optional
+        The stroke's sample rate in Hz (default 51200).
+
+    Returns
+    -------
+    float
+        The wrist's decay rate over the grip's.
+    """
     res = stroke if stroke is not None else reference_stroke(system, law, fs_hz=fs_hz)
     k1 = system.basis.labels.index("B1")
     f1 = hand_held_modes(system)[0][k1]
@@ -464,7 +652,25 @@ def measured_decay_ratio(system: CoupledSystem, law: ContactLaw,
 
 def measured_early_decay_ratio(system: CoupledSystem, law: ContactLaw, stroke: StrokeResult,
                                fs_hz: float = 51200.0) -> float:
-    """:func:`early_decay_rate` of the wrist over the grip's, on the reference stroke."""
+    """:func:`early_decay_rate` of the wrist over the grip's, on the reference stroke.
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The racket held by the player.
+    law : lab.contact.ContactLaw
+        The ball/string contact (not used: the stroke is given).
+    stroke : StrokeResult
+        The stroke (:func:`reference_stroke`), sampled at ``fs_hz``.
+    fs_hz : float, optional
+        The stroke's sample rate in Hz (default 51200).
+
+    Returns
+    -------
+    float
+        The wrist's early decay rate over the grip's, in the band of the hand-held first
+        mode.
+    """
     k1 = system.basis.labels.index("B1")
     f1 = hand_held_modes(system)[0][k1]
     rates = [early_decay_rate(x, stroke.t_s, fs_hz, f1, t_contact_end_s=stroke.contact_time_s)
@@ -483,6 +689,18 @@ def arm_apparent_mass(system: CoupledSystem, f_hz: float) -> complex:
     the handle puts on the hand is its opposite. F / a = e^T f / w^2 then, with a = -w^2.
     At low frequency it tends to the mass of the whole arm chain (real, positive); the
     driving-point mechanical impedance is F / v = i w F / a (ISO 10068's quantity).
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The racket held by the player.
+    f_hz : float
+        The frequency of the handle's motion, in Hz (> 0).
+
+    Returns
+    -------
+    complex
+        The apparent mass F / a, in kg.
     """
     nr = system.n_racket
     w = 2 * np.pi * f_hz
@@ -498,7 +716,20 @@ def arm_apparent_mass(system: CoupledSystem, f_hz: float) -> complex:
 
 
 def arm_apparent_mass_kg(system: CoupledSystem, f_hz: float) -> float:
-    """``|F / a|`` of hand and arm at the grip (:func:`arm_apparent_mass`)."""
+    """``|F / a|`` of hand and arm at the grip (:func:`arm_apparent_mass`).
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The racket held by the player.
+    f_hz : float
+        The frequency of the handle's motion, in Hz (> 0).
+
+    Returns
+    -------
+    float
+        The apparent mass's magnitude, in kg.
+    """
     return abs(arm_apparent_mass(system, f_hz))
 
 
@@ -546,6 +777,31 @@ def floor_nrmse(system: CoupledSystem, law: ContactLaw, recorded: dict[str, np.n
     ``fs_hz``); the window is ``window_s`` about ``t_impact_s``, from the first sample at or
     after its start to the last at or before its end. NRMSE = ||recorded - noise-free|| /
     ||recorded|| over the window.
+
+    Parameters
+    ----------
+    system : CoupledSystem
+        The session's racket and player.
+    law : lab.contact.ContactLaw
+        The ball/string contact.
+    recorded : dict of str to ndarray
+        Signal name -> the whole recorded channel, in m/s^2.
+    t_impact_s : float
+        The first contact, in seconds on the recording's clock.
+    x_m, y_m : float
+        The impact point, in metres: from the butt along the axis and across it.
+    speed_m_s : float
+        The ball's relative speed, in m/s.
+    fs_hz : float, optional
+        The recording's rate in Hz (default ``FS_HZ``, 12800).
+    window_s : (float, float), optional
+        The window's start and end about ``t_impact_s``, in seconds (default
+        ``FLOOR_WINDOW_S``, -5 ms to 100 ms).
+
+    Returns
+    -------
+    dict of str to float
+        Signal name (the keys of ``recorded``) -> the NRMSE (dimensionless).
     """
     ov = daq.OVERSAMPLE
     n_lo = int(np.ceil((t_impact_s + window_s[0]) * fs_hz))
@@ -578,6 +834,24 @@ def plan_strokes(geom: fm.Geometry, rng: np.random.Generator, n: int = N_STROKES
     A third along the centre line from the throat to the tip (evenly, jittered), a third off
     the axis by 30 mm to 60 % of the half-width (either side), a third clustered about the
     face centre, slightly towards the throat; speeds 20 to 35 m/s, stratified.
+
+    Parameters
+    ----------
+    geom : lab.fe_model.Geometry
+        The racket's plan form.
+    rng : numpy.random.Generator
+        The random generator of the session.
+    n : int, optional
+        Number of strokes (default ``N_STROKES``, 24).
+    spacing_s : float, optional
+        The least time between strokes, in seconds (default 0.6); each gap is 1 to 1.1 times
+        it.
+
+    Returns
+    -------
+    tuple of PlannedStroke
+        In the order of play, the first at 0.3 s: its time of first contact (s), its impact
+        point (m) and its relative speed (m/s).
     """
     xc, a, b = geom.face_centre_m, geom.face_a_m, geom.face_b_m
     n1 = n // 3
@@ -667,10 +941,39 @@ def _floor_medians(strokes_truth: list) -> dict:
 def strokes_session(racket: str | CatalogueRacket, seed: int, *,
                     player: Player | str | None = None,
                     noise_scale: float = 1.0) -> SynthSession:
-    """Simulate a session of strokes of ``racket`` (a catalogue id or a racket of a file)
-    swung by ``player`` (a :class:`~lab.players.Player`, a name of :data:`lab.players.PLAYERS`,
-    or None: the default) with random seed ``seed``; the grip's and the wrist's and the
-    elbow's sensor noise RMS is ``noise_scale`` times the default (the hum is not scaled)."""
+    """Simulate a session of strokes of ``racket`` swung by ``player`` with random seed ``seed``.
+
+    ``racket`` is a catalogue id or a racket of a file, ``player`` a
+    :class:`~lab.players.Player`, a name of :data:`lab.players.PLAYERS`, or None: the default;
+    the grip's and the wrist's and the elbow's sensor noise RMS is ``noise_scale`` times the
+    default (the hum is not scaled).
+
+    Parameters
+    ----------
+    racket : str or lab.catalogue.CatalogueRacket
+        A catalogue id or a racket of a file.
+    seed : int
+        The seed of the session's random generator (the plan, the annotations' errors,
+        noise).
+    player : lab.players.Player or str or None, optional
+        The player (default None: the default player).
+    noise_scale : float, optional
+        The factor on the sensors' noise RMS (a finite number > 0, default 1).
+
+    Returns
+    -------
+    SynthSession
+        The ``strokes`` session at ``FS_HZ`` (12800 Hz): the channels ``grip``, ``wrist``
+        and ``elbow`` (m/s^2, +z), one ``stroke`` event a stroke (at the annotated time, with
+        the annotated speed in m/s, point in mm and label), the point ``G``, the racket's
+        properties, the truth and the player's name.
+
+    Raises
+    ------
+    ValueError
+        For a ``noise_scale`` that is not a finite number > 0, an unknown player name or
+        racket id, or a racket that cannot be built.
+    """
     noise_scale = check_noise_scale(noise_scale)
     player = player if isinstance(player, Player) else pl.get(player)
     rng = np.random.default_rng(seed)
