@@ -73,7 +73,19 @@ CATALOGUE_RACKETS = ("IS-10", "TSL", "EOS120A")
 WRIST_SPEED_M_S = 27.0
 
 def dong_2013_impedance(f_hz: float) -> complex:
-    """Driving-point impedance F / v (N s/m) of the DONG_2013_XH model at ``f_hz``."""
+    """Driving-point impedance F / v (N s/m) of the DONG_2013_XH model at ``f_hz``.
+
+    Parameters
+    ----------
+    f_hz : float
+        The handle's frequency of vibration, in Hz (> 0).
+
+    Returns
+    -------
+    complex
+        The impedance in N s/m: the force on the handle over its velocity, the handle
+        carrying the skin masses M3 and M4.
+    """
     p = DONG_2013_XH
     w = 2 * np.pi * f_hz
     s = 1j * w
@@ -94,20 +106,63 @@ def dong_2013_impedance(f_hz: float) -> complex:
 
 
 def lab_impedance(system: st.CoupledSystem, f_hz: float) -> complex:
-    """The lab's driving-point impedance F / v (N s/m) at the grip (st.arm_apparent_mass)."""
+    """The lab's driving-point impedance F / v (N s/m) at the grip (st.arm_apparent_mass).
+
+    Parameters
+    ----------
+    system : lab.strokes.CoupledSystem
+        The racket held by the player.
+    f_hz : float
+        The handle's frequency of vibration, in Hz (> 0).
+
+    Returns
+    -------
+    complex
+        The impedance ``i w F / a`` of hand and arm, in N s/m.
+    """
     return complex(2j * np.pi * f_hz * st.arm_apparent_mass(system, f_hz))
 
 
 def impedance_ratios(system: st.CoupledSystem,
                      bands_hz: tuple[float, ...] = THIRD_OCTAVES_HZ) -> np.ndarray:
-    """``|Z_lab| / |Z_Dong|`` at each band centre."""
+    """``|Z_lab| / |Z_Dong|`` at each band centre.
+
+    Parameters
+    ----------
+    system : lab.strokes.CoupledSystem
+        The racket held by the player.
+    bands_hz : tuple of float, optional
+        The band centres in Hz (default ``THIRD_OCTAVES_HZ``, 16 to 500 Hz).
+
+    Returns
+    -------
+    ndarray, shape (n_bands,)
+        The ratios of the magnitudes (:func:`lab_impedance` over
+        :func:`dong_2013_impedance`), one a band.
+    """
     return np.array([abs(lab_impedance(system, f)) / abs(dong_2013_impedance(f))
                      for f in bands_hz])
 
 
 def elbow_peaks_g(system: st.CoupledSystem, law=None) -> dict[str, float]:
-    """The lab's elbow-sensor peak ``|a|`` (g) at 11.1 m/s: at the face centre and 100 mm beyond
-    it (the published measurement's two impact points)."""
+    """The lab's elbow-sensor peak ``|a|`` (g) at 11.1 m/s, at two impact points.
+
+    At the face centre and 100 mm beyond it (the published measurement's two impact points).
+
+    Parameters
+    ----------
+    system : lab.strokes.CoupledSystem
+        The racket held by the player.
+    law : lab.contact.ContactLaw or None, optional
+        The ball/string contact; None (the default): :func:`lab.contact.tuned_contact_law`.
+
+    Returns
+    -------
+    dict of str to float
+        ``centre`` and ``off_centre_100_mm`` (100 mm towards the tip, on the axis) -> the
+        elbow sensor's peak ``|a|`` over the 0.1 s after the impact, in g (9.80665 m/s^2),
+        noise-free.
+    """
     law = st.tuned_contact_law() if law is None else law
     xc = system.basis.model.geom.face_centre_m
     out = {}
@@ -119,8 +174,27 @@ def elbow_peaks_g(system: st.CoupledSystem, law=None) -> dict[str, float]:
 
 
 def wrist_figures(system: st.CoupledSystem, law=None, fs_hz: float = 51200.0) -> dict:
-    """The wrist sensor's peak ``|a|`` (g) and its dominant frequency (Hz: the largest line of its
-    amplitude spectrum above 10 Hz) at the face centre at 27 m/s, noise-free, over 0.2 s."""
+    """The wrist sensor's peak ``|a|`` (g), dominant frequency (Hz) and early decay ratio.
+
+    Of the stroke at the face centre at 27 m/s, noise-free, over 0.2 s; the dominant
+    frequency is the largest line of the wrist signal's amplitude spectrum above 10 Hz.
+
+    Parameters
+    ----------
+    system : lab.strokes.CoupledSystem
+        The racket held by the player.
+    law : lab.contact.ContactLaw or None, optional
+        The ball/string contact; None (the default): :func:`lab.contact.tuned_contact_law`.
+    fs_hz : float, optional
+        The simulation's rate in Hz (default 51200).
+
+    Returns
+    -------
+    dict of str to float
+        ``peak_g`` (g, 9.80665 m/s^2), ``dominant_hz`` (Hz) and ``decay_ratio_early``
+        (the wrist's over the grip's, :func:`lab.strokes.measured_early_decay_ratio` of the
+        same stroke).
+    """
     law = st.tuned_contact_law() if law is None else law
     res = st.reference_stroke(system, law, fs_hz=fs_hz, speed_m_s=WRIST_SPEED_M_S)
     spec = np.abs(np.fft.rfft(res.wrist_m_s2))
@@ -132,8 +206,24 @@ def wrist_figures(system: st.CoupledSystem, law=None, fs_hz: float = 51200.0) ->
 
 
 def b1_ratio(racket_id: str, player: Player) -> dict[str, float]:
-    """The first bending mode of ``racket_id`` held by ``player``: free-free and hand-held
-    frequency and damping ratio, and the ratio of the damping ratios (Kawazoe's multiplier)."""
+    """The first bending mode of ``racket_id`` held by ``player``, free-free and hand-held.
+
+    Its free-free and hand-held frequency and damping ratio, and the ratio of the damping
+    ratios (Kawazoe's multiplier).
+
+    Parameters
+    ----------
+    racket_id : str
+        A catalogue id (or a racket of a file, which the lab takes as well).
+    player : lab.players.Player
+        The player.
+
+    Returns
+    -------
+    dict of str to float
+        ``f_free_hz`` and ``f_hand_held_hz`` (Hz), ``zeta_free``, ``zeta_hand_held`` and
+        ``ratio`` (hand-held over free-free damping ratio).
+    """
     system = st.session_system(racket_id, player)
     basis = system.basis
     k1 = basis.labels.index("B1")
@@ -144,7 +234,21 @@ def b1_ratio(racket_id: str, player: Player) -> dict[str, float]:
 
 
 def b1_ratios(player: Player, rackets: tuple[str, ...] = CATALOGUE_RACKETS) -> dict:
-    """:func:`b1_ratio` for each racket, with their geometric and arithmetic means."""
+    """:func:`b1_ratio` for each racket, with their geometric and arithmetic means.
+
+    Parameters
+    ----------
+    player : lab.players.Player
+        The player.
+    rackets : tuple of str, optional
+        The rackets' ids (default ``CATALOGUE_RACKETS``, the catalogue's three).
+
+    Returns
+    -------
+    dict
+        ``rackets`` (id -> :func:`b1_ratio`), the ratios' ``geometric_mean`` and
+        ``arithmetic_mean``, and ``spread`` (largest over smallest ratio, minus 1).
+    """
     per = {r: b1_ratio(r, player) for r in rackets}
     ratios = np.array([v["ratio"] for v in per.values()])
     return {"rackets": per, "geometric_mean": float(np.exp(np.mean(np.log(ratios)))),
@@ -160,6 +264,26 @@ def calibrate_grip_damping(player: Player, target: float = KAWAZOE_HAND_HELD_MUL
     How the kawazoe player's ``c_grip_n_s_m`` was set, once (lab/players.py keeps the result
     as a constant): a calibration of the player against the catalogue's average, not a
     per-racket solve; no session calls it.
+
+    Parameters
+    ----------
+    player : lab.players.Player
+        The player whose ``c_grip_n_s_m`` is sought (its other parameters are kept).
+    target : float, optional
+        The geometric mean of the first mode's hand-held over free-free damping ratio
+        (default ``KAWAZOE_HAND_HELD_MULTIPLIER``, 2.5).
+    rackets : tuple of str, optional
+        The rackets' ids (default ``CATALOGUE_RACKETS``).
+
+    Returns
+    -------
+    float
+        The grip damping in N s/m, searched between 0.1 and 2000 N s/m.
+
+    Raises
+    ------
+    ValueError
+        When no damping in that range meets ``target`` (``scipy.optimize.brentq``).
     """
     def err(log_c: float) -> float:
         trial = replace(player, c_grip_n_s_m=float(np.exp(log_c)))
@@ -169,8 +293,28 @@ def calibrate_grip_damping(player: Player, target: float = KAWAZOE_HAND_HELD_MUL
 
 
 def comparison(racket_id: str, player: Player | str | None = None) -> dict:
-    """The lab's side of the README's tables for one racket held by ``player`` (a Player, a
-    name of lab.players.PLAYERS, None: the default)."""
+    """The lab's side of the README's tables for one racket held by ``player``.
+
+    ``player`` is a Player, a name of lab.players.PLAYERS, or None: the default.
+
+    Parameters
+    ----------
+    racket_id : str
+        A catalogue id.
+    player : lab.players.Player or str or None, optional
+        The player (default None: the default player).
+
+    Returns
+    -------
+    dict
+        ``player`` (its name); ``impedance_n_s_m`` and ``impedance_ratio`` (band centre in
+        Hz -> ``|Z|`` in N s/m, and its ratio to Dong's) and ``bands_within_2x`` (the
+        fraction of the bands with a ratio between 0.5 and 2); ``contact_hz`` (1/(2 T_c) of
+        the reference stroke, Hz) and ``apparent_mass_at_contact_kg`` there (kg);
+        ``f1_free_hz``, ``f1_hand_held_hz`` (Hz), ``zeta1_free``, ``zeta1_hand_held`` and
+        ``hand_held_multiplier`` (:func:`b1_ratio`); ``elbow_peak_g``
+        (:func:`elbow_peaks_g`) and ``wrist`` (:func:`wrist_figures`).
+    """
     player = player if isinstance(player, Player) else pl.get(player)
     system = st.session_system(racket_id, player)
     law = st.tuned_contact_law()
