@@ -63,8 +63,17 @@ class CatalogueRacket:
         return abs(self.I_GR_kg_m2 / self.I_GR_parallel_axis_kg_m2 - 1.0) < 0.02
 
     def properties_for_recording(self) -> dict[str, float]:
-        """The ``racket`` metadata record of docs/recording_format.rst (catalogue values, table
-        units)."""
+        """The ``racket`` metadata record of docs/recording_format.rst.
+
+        Catalogue values, in the table's units.
+
+        Returns
+        -------
+        dict of str to float
+            Field (its unit in the key: mm, g, g m^2, cm^2, lb) -> value; without
+            ``string_tension_lb`` when it is unknown; a racket of a file adds
+            ``face_centre_from_butt_mm`` and, when known, ``reduced_mass_centre_g``.
+        """
         out = {
             "length_mm": self.length_m * 1e3,
             "mass_g": self.mass_kg * 1e3,

@@ -126,7 +126,13 @@ class ContactLaw:
 
 @lru_cache(maxsize=1)
 def tuned_contact_law() -> ContactLaw:
-    """The law tuned to T_c(20 m/s) = 3.8 ms, T_c(30 m/s) = 2.8 ms, e = 0.82 (clamped head)."""
+    """The law tuned to T_c(20 m/s) = 3.8 ms, T_c(30 m/s) = 2.8 ms, e = 0.82 (clamped head).
+
+    Returns
+    -------
+    ContactLaw
+        The tuned law (SI units), the same object at every call (cached).
+    """
     p = P_LOADING
     q = (p + 1) / E_CLAMPED**2 - 1
     (v1, t1), (v2, t2) = sorted(TARGETS_S.items())

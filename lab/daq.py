@@ -115,7 +115,9 @@ def digitise(analog: np.ndarray, *, full_scale: float, noise_rms: float,
 
 
 def band_limit(analog: np.ndarray, oversample: int = OVERSAMPLE) -> np.ndarray:
-    """The anti-alias FIR and the decimation of :func:`digitise`, without noise, clipping or
+    """What a noise-free converter records of ``analog``, at the recording's rate.
+
+    The anti-alias FIR and the decimation of :func:`digitise`, without noise, clipping or
     quantisation: what a noise-free converter records of ``analog`` (oversampled grid), at the
     recording's rate. The filter's group delay is compensated, so output sample n is the
     band-limited signal at input sample n * oversample.

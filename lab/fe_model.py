@@ -533,7 +533,14 @@ class AssembledModel:
         return n
 
     def rigid_vectors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """DOF vectors of unit translation (+z), unit pitch about the butt and unit roll."""
+        """DOF vectors of unit translation (+z), unit pitch about the butt and unit roll.
+
+        Returns
+        -------
+        translation, pitch, roll : ndarray, shape (n_dof,)
+            The DOF values of the rigid motions: 1 m along z; 1 rad of pitch about the butt
+            (w = x, theta = 1); 1 rad of roll about the axis.
+        """
         n = self.mesh.n_nodes
         tr = np.zeros(self.mesh.n_dof)
         pitch = np.zeros(self.mesh.n_dof)
@@ -545,7 +552,14 @@ class AssembledModel:
         return tr, pitch, roll
 
     def rigid_body(self) -> dict[str, float]:
-        """Mass, CG from the butt, I_GY, I_GX and I_GR (70 mm) of the assembled mass matrix."""
+        """Mass, CG from the butt, I_GY, I_GX and I_GR (70 mm) of the assembled mass matrix.
+
+        Returns
+        -------
+        dict of str to float
+            ``mass_kg`` (kg), ``cg_from_butt_m`` (m), ``I_GY_kg_m2``, ``I_GX_kg_m2`` and
+            ``I_GR_kg_m2`` (kg m^2).
+        """
         tr, pitch, roll = self.rigid_vectors()
         m = tr @ self.M @ tr
         s1 = tr @ self.M @ pitch
@@ -957,8 +971,9 @@ class ModalBasis:
 
 def modal_basis(racket: str | CatalogueRacket, *, f_max_hz: float = 8000.0,
                 suspension: bool = False, suspension_zeta: float = 0.03) -> ModalBasis:
-    """The racket's modal model: FE shapes up to ``f_max_hz`` with Table-2/3 values imposed
-    (a racket of a file: its [modes]).
+    """The racket's modal model: FE shapes up to ``f_max_hz`` with Table-2/3 values imposed.
+
+    For a racket of a file, its [modes] are imposed.
 
     ``racket`` is a catalogue id or a racket of a file (:func:`lab.catalogue.racket_from_toml`).
     With ``suspension`` the racket hangs on elastic cords (:func:`suspension_stiffness`): the

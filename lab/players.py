@@ -143,8 +143,17 @@ class Player:
                 + self.elbow_sensor_kg)
 
     def to_dict(self) -> dict:
-        """Every field (the span as a list) and the mounts' springs and dampers, for a truth
-        file; ``from_dict`` reads it back."""
+        """Every field (the span as a list) and the mounts' springs and dampers, for a truth file.
+
+        ``from_dict`` reads it back.
+
+        Returns
+        -------
+        dict
+            The fields in their units (``grip_span_m`` as a list), and ``derived``: the
+            mounts' ``k_*_mount_n_m`` (N/m) and ``c_*_mount_n_s_m`` (N s/m) and
+            ``total_mass_kg`` (kg).
+        """
         out = asdict(self)
         out["grip_span_m"] = list(self.grip_span_m)
         out["derived"] = {key: getattr(self, key) for key in (

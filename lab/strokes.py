@@ -102,6 +102,13 @@ class CoupledSystem:
         return len(self.m_diag)
 
     def state_matrix(self) -> np.ndarray:
+        """The state matrix A of the free system: x' = A x with x = [q, q'].
+
+        Returns
+        -------
+        ndarray, shape (2 n, 2 n)
+            ``[[0, I], [-M^-1 K, -M^-1 C]]``, M the diagonal ``m_diag`` (no contact force).
+        """
         n = self.n
         minv = 1.0 / self.m_diag
         A = np.zeros((2 * n, 2 * n))

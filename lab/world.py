@@ -258,8 +258,10 @@ def b1_ratios(player: Player, rackets: tuple[str, ...] = CATALOGUE_RACKETS) -> d
 
 def calibrate_grip_damping(player: Player, target: float = KAWAZOE_HAND_HELD_MULTIPLIER,
                            rackets: tuple[str, ...] = CATALOGUE_RACKETS) -> float:
-    """The grip damping (N s/m) for which ``player``'s first-mode ratio over ``rackets`` has
-    the geometric mean ``target``.
+    """The grip damping (N s/m) that calibrates ``player`` to the multiplier ``target``.
+
+    The grip damping for which ``player``'s first-mode ratio over ``rackets`` has the
+    geometric mean ``target``.
 
     How the kawazoe player's ``c_grip_n_s_m`` was set, once (lab/players.py keeps the result
     as a constant): a calibration of the player against the catalogue's average, not a
