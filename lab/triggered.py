@@ -119,7 +119,9 @@ def write_triggered_wavs(racket_id: str, out_dir, *, seed: int = 0, n_points: in
         (``{"G": {point: [A_k ...]}}``, 1/kg, receptance, mode order of ``modes``),
         ``points`` (id -> ``x_mm``, ``y_mm``, ``label``), ``full_scale`` (channel -> the unit
         a file's 1.0 stands for), ``channels`` (``ch0`` hammer, ``ch1`` G), ``taps`` (file,
-        point, peak force, duration), ``pretrigger_s``, ``record_s``.
+        point, tap, peak force in N, duration in s, and ``pulse_start_s``, the pulse's start
+        in s from the file's first sample), ``pretrigger_s``, ``record_s`` (the files'
+        length in s, a whole number of samples).
     """
     from scipy.io import wavfile
     from threadpoolctl import threadpool_limits
