@@ -63,8 +63,17 @@ class CatalogueRacket:
         return abs(self.I_GR_kg_m2 / self.I_GR_parallel_axis_kg_m2 - 1.0) < 0.02
 
     def properties_for_recording(self) -> dict[str, float]:
-        """The ``racket`` metadata record of docs/recording_format.rst (catalogue values, table
-        units)."""
+        """The ``racket`` metadata record of docs/recording_format.rst.
+
+        Catalogue values, in the table's units.
+
+        Returns
+        -------
+        dict of str to float
+            Field (its unit in the key: mm, g, g m^2, cm^2, lb) -> value; without
+            ``string_tension_lb`` when it is unknown; a racket of a file adds
+            ``face_centre_from_butt_mm`` and, when known, ``reduced_mass_centre_g``.
+        """
         out = {
             "length_mm": self.length_m * 1e3,
             "mass_g": self.mass_kg * 1e3,
@@ -106,7 +115,23 @@ RACKETS: dict[str, CatalogueRacket] = {
 
 
 def get(racket_id: str) -> CatalogueRacket:
-    """The catalogue entry of ``racket_id``; ValueError naming the known ids otherwise."""
+    """The catalogue entry of ``racket_id``.
+
+    Parameters
+    ----------
+    racket_id : str
+        A catalogue racket's id: ``IS-10``, ``TSL`` or ``EOS120A``.
+
+    Returns
+    -------
+    CatalogueRacket
+        Its column of Tables 1-3, in SI units.
+
+    Raises
+    ------
+    ValueError
+        When ``racket_id`` is not in the catalogue; the message names the known ids.
+    """
     try:
         return RACKETS[racket_id]
     except KeyError:
@@ -168,9 +193,24 @@ def racket_from_toml(path: str | os.PathLike) -> CatalogueRacket:
     bending and string-bed modes given are that family's lowest, without gaps, and so are the
     torsion modes.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file.
+
+    Returns
+    -------
+    CatalogueRacket
+        The racket in SI units, with ``mode_kinds`` set (the file's ``kind``, or Table 2's
+        rows) and ``source`` the file's path. ``I_GR_kg_m2`` is the parallel-axis value
+        I_GY + M d^2 (d from the grip axis at 70 mm to the CG) when the file gives no
+        ``I_GR_g_m2``, and ``reduced_mass_centre_kg`` is None when it gives no
+        ``reduced_mass_centre_g``.
+
     Raises
     ------
-    RacketFileError (a ValueError) naming the file, the field and the rule.
+    RacketFileError
+        A ValueError naming the file, the field and the rule.
     """
     path = Path(path)
     where = str(path)

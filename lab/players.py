@@ -143,8 +143,17 @@ class Player:
                 + self.elbow_sensor_kg)
 
     def to_dict(self) -> dict:
-        """Every field (the span as a list) and the mounts' springs and dampers, for a truth
-        file; ``from_dict`` reads it back."""
+        """Every field (the span as a list) and the mounts' springs and dampers, for a truth file.
+
+        ``from_dict`` reads it back.
+
+        Returns
+        -------
+        dict
+            The fields in their units (``grip_span_m`` as a list), and ``derived``: the
+            mounts' ``k_*_mount_n_m`` (N/m) and ``c_*_mount_n_s_m`` (N s/m) and
+            ``total_mass_kg`` (kg).
+        """
         out = asdict(self)
         out["grip_span_m"] = list(self.grip_span_m)
         out["derived"] = {key: getattr(self, key) for key in (
@@ -154,7 +163,25 @@ class Player:
 
     @classmethod
     def from_dict(cls, data: dict) -> "Player":
-        """The player that :meth:`to_dict` wrote (its ``derived`` values are ignored)."""
+        """The player that :meth:`to_dict` wrote (its ``derived`` values are ignored).
+
+        Parameters
+        ----------
+        data : dict
+            The form of :meth:`to_dict` (a truth file's ``player``): every field of
+            :class:`Player`, ``grip_span_m`` as a list of two numbers (m); keys that are not
+            fields are ignored.
+
+        Returns
+        -------
+        Player
+            The player, checked as any other.
+
+        Raises
+        ------
+        ValueError
+            When a field breaks the rules of :class:`Player`.
+        """
         names = {f.name for f in fields(cls)}
         values = {k: v for k, v in data.items() if k in names}
         values["grip_span_m"] = tuple(values["grip_span_m"])
@@ -225,8 +252,24 @@ DEFAULT_PLAYER = next(iter(PLAYERS))
 
 
 def get(name: str | None = None) -> Player:
-    """The player ``name`` of :data:`PLAYERS` (None: the default); ValueError naming the known
-    players otherwise."""
+    """The player ``name`` of :data:`PLAYERS` (None: the default).
+
+    Parameters
+    ----------
+    name : str or None, optional
+        A key of :data:`PLAYERS` (``kawazoe`` or ``firm``); None (the default) gives the
+        default player, ``kawazoe``.
+
+    Returns
+    -------
+    Player
+        The registry's player.
+
+    Raises
+    ------
+    ValueError
+        Naming the known players, for any other name.
+    """
     if name is None:
         return PLAYERS[DEFAULT_PLAYER]
     try:
