@@ -62,11 +62,29 @@ def _command_name(args: argparse.Namespace) -> str:
 
 
 def check_files(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
-    """Before the command runs, for every file option of it (``options.file_options``: the
+    """Check the command's file options before it runs.
+
+    Before the command runs, for every file option of it (``options.file_options``: the
     options whose type is an ``options.InputFile`` or ``options.OutputFile``): every output
     can be written there (``outputs.check_output_file`` / ``check_output_dir``: the folder
     exists or can be made, and a file can be created in it), and no output is one of the
-    inputs, the same file by another name (a symbolic or a hard link) included."""
+    inputs, the same file by another name (a symbolic or a hard link) included.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The ``wristshock`` parser that parsed ``args`` (its actions give the option types).
+    args : argparse.Namespace
+        The parsed options.
+
+    Raises
+    ------
+    ValueError
+        An output is one of the inputs (the message names both options).
+    OSError
+        An output cannot be written (``IsADirectoryError``, ``NotADirectoryError`` or
+        ``PermissionError``, whose ``filename`` is the output).
+    """
     from wristshock.outputs import check_output_dir, check_output_file
 
     given = list(options.file_options(parser, args))
@@ -94,8 +112,23 @@ def check_files(parser: argparse.ArgumentParser, args: argparse.Namespace) -> No
 
 
 def check_values(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
-    """Before the command runs, every numeric option with a rule (``options.Number``) follows
-    it; the error names the option, the rule and the value."""
+    """Check the command's numeric options before it runs.
+
+    Before the command runs, every numeric option with a rule (``options.Number``) follows
+    it; the error names the option, the rule and the value.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The ``wristshock`` parser that parsed ``args`` (its actions give the option types).
+    args : argparse.Namespace
+        The parsed options.
+
+    Raises
+    ------
+    ValueError
+        A value breaks its option's rule.
+    """
     for option, kind, value in options.number_options(parser, args):
         problem = kind.problem(value)
         if problem is not None:
@@ -110,6 +143,20 @@ def _describe_os_error(exc: OSError) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one ``wristshock`` command, its errors turned into a line on stderr.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program's name; None: ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status: the command's (0 when it returns None, 1 when a check failed), 2
+        after a ``ValueError`` or ``OSError`` (bad input), 130 when interrupted. ``--help``,
+        ``--version`` and argparse's own usage errors exit through ``SystemExit`` instead.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     name = _command_name(args)

@@ -56,6 +56,27 @@ def check_output_file(path: str | os.PathLike, option: str = "-o") -> Path:
 
     The rules: it is not an existing directory, its folder (or the nearest one that exists,
     since missing folders are created) is a folder, and a file can be created there.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file.
+    option : str, optional
+        The option that gave it, as the user spells it, for the messages (default ``-o``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``; nothing is created.
+
+    Raises
+    ------
+    IsADirectoryError
+        ``path`` is an existing directory.
+    NotADirectoryError
+        Its nearest existing ancestor is a file.
+    PermissionError
+        No file can be created in that folder.
     """
     path = Path(path)
     if path.is_dir():
@@ -70,6 +91,25 @@ def check_output_dir(path: str | os.PathLike, option: str) -> Path:
 
     The rules: it is not an existing file, and files can be created in it (or in the nearest
     folder above it that exists, where it will be made).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output folder.
+    option : str
+        The option that gave it, as the user spells it, for the messages.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``; nothing is created.
+
+    Raises
+    ------
+    NotADirectoryError
+        ``path`` or its nearest existing ancestor is a file.
+    PermissionError
+        No file can be created in that folder.
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
@@ -82,7 +122,23 @@ def check_output_dir(path: str | os.PathLike, option: str) -> Path:
 
 def write_csv(frame: pd.DataFrame, path: str | os.PathLike, *,
               float_format: str | None = None) -> Path:
-    """``frame`` as CSV without its index (``float_format`` None: full precision)."""
+    """``frame`` as CSV without its index (``float_format`` None: full precision).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table.
+    path : str or os.PathLike
+        The file to write, through a temporary file and a rename (module notes); missing
+        folders are created, an existing file is replaced.
+    float_format : str, optional
+        A ``%`` format of the floats, e.g. ``"%.6g"``; None: full precision.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     path = Path(path)
     with atomic_path(path) as tmp:
         frame.to_csv(tmp, index=False, float_format=float_format)
