@@ -32,6 +32,18 @@ from wristshock.predict_guards import check_model_racket
 
 
 def register(subparsers) -> argparse.ArgumentParser:
+    """Add ``wristshock validate`` (module notes).
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``validate`` parser; its ``func`` is :func:`run`.
+    """
     parser = subparsers.add_parser(
         "validate", help="held-out validation of the predictor against measured strokes",
         description=options.plain_text(__doc__.split("\n\n")[1] + "\n\n"
@@ -68,6 +80,24 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
+    """Run ``wristshock validate``: write VALIDATION.json and print its :func:`table`.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options; ``--leave-racket-out`` hands them to :func:`run_leave_racket_out`.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+
+    Raises
+    ------
+    ValueError
+        Options that exclude each other, not one STROKES.mcap with one ``--model`` and at most
+        one ``--racket-file``, or a model or racket that does not fit the strokes.
+    """
     if args.leave_racket_out:
         return run_leave_racket_out(args)
     if args.per_session:
@@ -150,7 +180,27 @@ def _file(path) -> dict:
 
 
 def run_leave_racket_out(args) -> int:
-    """``validate --leave-racket-out``: VALIDATION.json version 2 (module notes)."""
+    """``validate --leave-racket-out``: VALIDATION.json version 2 (module notes).
+
+    Writes the file and prints its :func:`racket_out_table`; the held-out players' notes
+    become warnings.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+
+    Raises
+    ------
+    ValueError
+        ``--fit``, ``--player`` or ``--racket`` given, ``--jobs`` below 1, fewer than two
+        rackets, or a racket given more than once.
+    """
     from predict.validation.crossval import cross_validate
     from wristshock.commands_player import load_pairs, stderr_progress
     from wristshock.players import SessionFiles, leave_racket_out
@@ -203,7 +253,20 @@ def run_leave_racket_out(args) -> int:
 
 
 def table(data: dict) -> str:
-    """The held-out figures as a table for the terminal."""
+    """The held-out figures as a table for the terminal.
+
+    Parameters
+    ----------
+    data : dict
+        VALIDATION.json version 1 (``wristshock-validation/1``), as :func:`run` writes it.
+
+    Returns
+    -------
+    str
+        The lines of the table, without a final newline: per method and signal the held-out
+        NRMSE, the in-sample one, the correlation, the peak-to-peak ratio and rank
+        correlation; the floor, and the hand-held modes and the ablation when there are any.
+    """
     how = (f"{data['folds']}-fold held out" if data["folds"] else
            "a given player, every stroke" if "hand_held" in data else
            "a given fit, every stroke")
@@ -255,7 +318,20 @@ def _first_mode(entry: dict, method: str) -> str:
 def racket_out_table(data: dict) -> str:
     """VALIDATION.json version 2 as a table for the terminal: per racket and method the
     held-out NRMSE of each signal, the wrist's peak-to-peak ratio, the held first mode; the
-    ranking."""
+    ranking.
+
+    Parameters
+    ----------
+    data : dict
+        VALIDATION.json version 2 (``wristshock-validation/2``), as
+        :func:`run_leave_racket_out` writes it.
+
+    Returns
+    -------
+    str
+        The lines of the table, without a final newline; the held first mode in Hz, the
+        ranking's mean wrist peak-to-peak in m/s^2 (metres per second squared).
+    """
     lines = ["leave one racket out: each racket scored by the player fitted on the others' "
              "strokes (held-out medians over its strokes)",
              f"  {'racket':9s} {'method':20s} {'grip':>6s} {'wrist':>6s} {'elbow':>6s} "

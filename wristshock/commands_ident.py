@@ -1,4 +1,4 @@
-"""Subcommands of `wristshock` (group: ident): modal identification of a hammer test."""
+"""Subcommands of ``wristshock`` (group: ident): modal identification of a hammer test."""
 
 from __future__ import annotations
 
@@ -16,7 +16,14 @@ PLOTS = ("frf_*.png", "stabilization.png", "mode_shapes.png", "mac.png")
 
 
 def register(subparsers) -> None:
-    """Add this group's subcommands to the `wristshock` parser."""
+    """Add this group's subcommands to the ``wristshock`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands; ``ident`` is added, its ``func``
+        :func:`run_ident`.
+    """
     p = subparsers.add_parser(
         "ident",
         help="modal identification of a hammer test (or of UFF 58 FRFs) into MODEL.json",
@@ -107,6 +114,26 @@ def _uff_paths(prefix: str) -> tuple[Path, Path]:
 
 
 def run_ident(args: argparse.Namespace) -> int:
+    """Run ``wristshock ident``: write MODEL.json (and the ``--uff`` files and ``--plots``).
+
+    Prints the table of modes and the identification's figures, then each file written.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+
+    Raises
+    ------
+    ValueError
+        No stable mode in the band (nothing is written), or a recording that cannot be
+        identified.
+    """
     from ident.identify import UFF_SUFFIXES, identify_detailed
 
     # every output was checked before the identification (minutes on a real hammer test):

@@ -101,7 +101,18 @@ examples:
 
 
 def register(recordings_subparsers) -> argparse.ArgumentParser:
-    """Add ``import`` to the ``wristshock recordings`` subcommands; returns its parser."""
+    """Add ``import`` to the ``wristshock recordings`` subcommands; returns its parser.
+
+    Parameters
+    ----------
+    recordings_subparsers : argparse._SubParsersAction
+        The subcommands of the ``wristshock recordings`` parser.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``import`` parser; its ``func`` is :func:`run`.
+    """
     from recordings.importers import DEFAULT_GAP_S, FORMATS
 
     p = recordings_subparsers.add_parser(
@@ -196,7 +207,31 @@ def register(recordings_subparsers) -> argparse.ArgumentParser:
 def load_points(args, racket_properties: dict | None = None) -> dict | None:
     """Points from ``--points FILE.json`` and ``--point`` options (a point given twice is an
     error), each on the racket (``recordings.rules.off_racket``: within the length of
-    ``racket_properties``, the ``--racket-file``'s, when given)."""
+    ``racket_properties``, the ``--racket-file``'s, when given).
+
+    A point may also lie behind the butt, on the player (a wrist or an elbow sensor's point,
+    within reach).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options (``points``, ``point``).
+    racket_properties : dict, optional
+        The racket record of ``--racket-file``; None (or no ``length_mm`` in it): the points
+        lie within the ITF's longest racket, 29 in.
+
+    Returns
+    -------
+    dict or None
+        Point id -> ``{"x_mm": .., "y_mm": .., "label": ..}`` (millimetres from the butt
+        along the axis, and across it); None when no point is given.
+
+    Raises
+    ------
+    ValueError
+        ``--points`` is not a JSON object of objects, a point is given twice, or a point is
+        off the racket.
+    """
     from recordings.importers import parse_point
     from recordings.rules import off_racket
 
@@ -273,7 +308,27 @@ def _delimiter(args):
 
 
 def run(args) -> int:
-    """Carry out ``wristshock recordings import``; returns the exit status (0)."""
+    """Carry out ``wristshock recordings import``; returns the exit status (0).
+
+    With ``--list``, only prints each file's columns; else writes the recording and prints
+    what it holds, the importer's notes on stderr.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+
+    Raises
+    ------
+    ValueError
+        No ``-o`` without ``--list``, a ``--racket`` that differs from the ``--racket-file``'s
+        id, or files the importer refuses.
+    """
     from recordings.importers import ImportNoteWarning, import_files
 
     if args.list:

@@ -1,4 +1,4 @@
-"""Subcommands of `wristshock` (group: player): ``player fit``.
+"""Subcommands of ``wristshock`` (group: player): ``player fit``.
 
 ``wristshock player fit STROKES.mcap... --model MODEL.json... -o PLAYER.json`` identifies one
 player's hand-arm substructure (``predict.player``: a passive lumped chain at the grip, with
@@ -33,7 +33,14 @@ PAPER_WRIST_MULTIPLIER = defaults.WRIST_MULTIPLIER
 
 
 def register(subparsers) -> None:
-    """Add this group's subcommands to the `wristshock` parser."""
+    """Add this group's subcommands to the ``wristshock`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands; ``player`` is added, with ``player fit``
+        (its ``func`` :func:`run_fit`).
+    """
     group = subparsers.add_parser(
         "player", help="a player's hand-arm substructure: fit it to strokes",
         description="A player's hand-arm substructure (PLAYER.json), the racket-independent "
@@ -77,7 +84,20 @@ class Pair:
 
 
 def check_counts(strokes, models, racket_files=()) -> None:
-    """One ``--model`` (and, when given, one ``--racket-file``) a strokes recording."""
+    """One ``--model`` (and, when given, one ``--racket-file``) a strokes recording.
+
+    Parameters
+    ----------
+    strokes, models : sequence
+        The strokes recordings and the models given for them.
+    racket_files : sequence, optional
+        The ``--racket-file`` options; empty: none given.
+
+    Raises
+    ------
+    ValueError
+        The counts differ (the message gives both).
+    """
     if len(models) != len(strokes):
         raise ValueError(f"give one --model per strokes recording, in their order: got "
                          f"{len(strokes)} STROKES.mcap and {len(models)} --model")
@@ -91,7 +111,31 @@ def load_pairs(strokes, models, racket_files=(), *, say=None, coupling: bool = T
     """The :class:`Pair` of each strokes recording and its model (same order): the racket
     from ``racket_files`` (``-`` or none: the catalogue, else the recording's racket record),
     a model of another racket refused, and with ``coupling`` the model checked for what the
-    coupling to a player needs (``predict.held.CouplingError``, naming the file)."""
+    coupling to a player needs (``predict.held.CouplingError``, naming the file).
+
+    Parameters
+    ----------
+    strokes, models : sequence of str or os.PathLike
+        The strokes recordings and their models, one model a recording (:func:`check_counts`).
+    racket_files : sequence of str, optional
+        One racket TOML file a recording (``-`` for one that needs none), or empty.
+    say : callable, optional
+        Called with a progress line for each recording read (:func:`stderr_progress`); None:
+        silent.
+    coupling : bool, optional
+        Check each model for the coupling to a player (default True).
+
+    Returns
+    -------
+    list of Pair
+        One a recording, in the order given.
+
+    Raises
+    ------
+    ValueError
+        Counts that differ, a racket that cannot be found, a model of another racket, or
+        (with ``coupling``) a model the coupling cannot use.
+    """
     import predict
     import recordings
     from ident import ModalModel
@@ -126,14 +170,41 @@ def load_pairs(strokes, models, racket_files=(), *, say=None, coupling: bool = T
 
 def load_player(path):
     """PLAYER.json (``predict.player.Player.load``: another format or version is refused,
-    naming the file and the field)."""
+    naming the file and the field).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The PLAYER.json file.
+
+    Returns
+    -------
+    predict.player.Player
+
+    Raises
+    ------
+    predict.player.PlayerError
+        The file cannot be read or breaks the format.
+    """
     from predict.player import Player
 
     return Player.load(path)
 
 
 def stderr_progress(enabled: bool):
-    """A function that prints a progress line on stderr (None when disabled)."""
+    """A function that prints a progress line on stderr (None when disabled).
+
+    Parameters
+    ----------
+    enabled : bool
+        False for ``--no-progress``.
+
+    Returns
+    -------
+    callable or None
+        ``say(message)``, which prints ``wristshock: message`` on stderr; None when not
+        ``enabled``.
+    """
     if not enabled:
         return None
 
@@ -145,6 +216,21 @@ def stderr_progress(enabled: bool):
 
 # ---------------------------------------------------------------------- player fit
 def run_fit(args) -> int:
+    """Run ``wristshock player fit``: write PLAYER.json and print its :func:`summary`.
+
+    The player's label is ``--name``, else the recordings' player when they name one, else
+    ``player``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+    """
     from predict.validation.player import fit_player, session_of
 
     say = stderr_progress(not args.no_progress)
@@ -169,7 +255,21 @@ def _interval(value: float, ci) -> str:
 
 
 def hand_held_lines(player, pairs) -> list:
-    """Each racket's predicted hand-held first mode beside Kawazoe's multipliers."""
+    """Each racket's predicted hand-held first mode beside Kawazoe's multipliers.
+
+    Parameters
+    ----------
+    player : predict.player.Player
+        The fitted player.
+    pairs : sequence of Pair
+        The recordings it was fitted on; a racket given twice is shown once.
+
+    Returns
+    -------
+    list of str
+        The lines for the terminal, indented: a heading, one line a racket
+        (:func:`hand_held_text`), a note on the wrist.
+    """
     from predict.validation.racket_out import held_modes_table
 
     lines = [f"  hand-held first mode of each racket, held by this player (the coupling's "
@@ -190,7 +290,23 @@ def hand_held_lines(player, pairs) -> list:
 
 
 def hand_held_text(racket: str, table: dict) -> str:
-    """One racket's first held mode (``held_modes_table``'s first entry) in words."""
+    """One racket's first held mode (``held_modes_table``'s first entry) in words.
+
+    Parameters
+    ----------
+    racket : str
+        The racket's id.
+    table : dict
+        ``predict.validation.racket_out.held_modes_table``: mode label -> ``f_hz``, ``zeta``,
+        ``f_free_hz``, ``zeta_free``, ``multiplier`` and, when the player has a covariance,
+        ``f_ci95_hz`` and ``zeta_ci95``.
+
+    Returns
+    -------
+    str
+        The free-free and the held frequency (Hz) and damping ratio, and the hand-held
+        multiplier, with their 95 % intervals when known, beside Kawazoe's multiplier.
+    """
     label, mode = next(iter(table.items()))
     f_ci, z_ci = mode.get("f_ci95_hz"), mode.get("zeta_ci95")
     multiplier = mode["multiplier"]
@@ -203,7 +319,20 @@ def hand_held_text(racket: str, table: dict) -> str:
 
 def summary(player, pairs) -> str:
     """The fitted player for the terminal: parameters with intervals, the hand-held first
-    modes, the in-sample NRMSE and the timing."""
+    modes, the in-sample NRMSE and the timing.
+
+    Parameters
+    ----------
+    player : predict.player.Player
+        The fitted player (its ``fitted_on`` gives the sessions, the NRMSE and the timing).
+    pairs : sequence of Pair
+        The recordings it was fitted on.
+
+    Returns
+    -------
+    str
+        The lines, without a final newline; the timing in ms.
+    """
     from predict.player import PlayerParameters
 
     fitted_on = player.fitted_on or {}
