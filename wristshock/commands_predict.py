@@ -1,4 +1,4 @@
-"""Subcommands of `wristshock` (group: predict): `predict` (one stroke) and `sweep` (the face).
+"""Subcommands of ``wristshock`` (group: predict): ``predict`` (one stroke), ``sweep`` (the face).
 
 WAVE.csv columns: t_s, force_n, grip_m_s2, wrist_m_s2 (and elbow_m_s2 where the fit's
 hand-arm model has an elbow). SWEEP.csv columns: x_mm, y_mm, speed_m_s, reduced_mass_kg,
@@ -197,7 +197,14 @@ def _knobs() -> list[argparse.ArgumentParser]:
 
 
 def register(subparsers) -> None:
-    """Add this group's subcommands to the `wristshock` parser."""
+    """Add this group's subcommands to the ``wristshock`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands; ``predict`` and ``sweep`` are added, their
+        ``func`` :func:`run_predict` and :func:`run_sweep`.
+    """
     p = subparsers.add_parser(
         "predict", help="one predicted stroke -> WAVE.csv", parents=_knobs(),
         description="Predict the force, grip, wrist (and elbow) waveforms of one stroke.")
@@ -231,6 +238,28 @@ def register(subparsers) -> None:
 
 
 def run_predict(args) -> int:
+    """Run ``wristshock predict``: write WAVE.csv (module notes) and print the stroke's figures.
+
+    The figures: reduced mass (kg), contact time (ms), peak force (N), COR, rebound power and
+    each signal's peak-to-peak (m/s^2 and g).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+
+    Raises
+    ------
+    ValueError
+        Options that do not go together (the method, the knobs, ``--fit`` and ``--player``),
+        no racket, a model of another racket without ``--other-racket-model``, a speed out of
+        range, or a time window too short for the contact.
+    """
     racket = _racket(args)
     model = _model(args, racket)
     predictor = _checked_predictor(args, racket, model)
@@ -256,6 +285,27 @@ def run_predict(args) -> int:
 
 
 def run_sweep(args) -> int:
+    """Run ``wristshock sweep``: write SWEEP.csv (module notes) and print the sweet spots.
+
+    One grid of ``--nx`` by ``--ny`` impact points a speed; for each speed the feel (lowest
+    wrist peak-to-peak), the first mode's node, the centre of percussion and the largest
+    COR, positions in mm. ``--plots`` draws the first speed given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+
+    Raises
+    ------
+    ValueError
+        As :func:`run_predict`.
+    """
     from tqdm import tqdm
 
     from predict import centreline_sweep_of, grid_sweep_of, sweet_spots_of

@@ -35,7 +35,18 @@ that breaks the parallel-axis rule) are warned. Every --racket-file applies the 
 
 
 def register(subparsers) -> argparse.ArgumentParser:
-    """Add the ``racket`` group with ``check`` to the ``wristshock`` parser."""
+    """Add the ``racket`` group with ``check`` to the ``wristshock`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``racket check`` parser; its ``func`` is :func:`run_check`.
+    """
     group = subparsers.add_parser("racket", help="check a racket described in TOML",
                                   description="A racket of your own, described in TOML.")
     sub = group.add_subparsers(dest="racket_command", metavar="SUBCOMMAND")
@@ -59,7 +70,21 @@ def _signed_percent(found: float, expected: float) -> str:
 
 def describe(racket, model=None) -> list[str]:
     """The lines ``racket check`` prints for ``racket`` (a :class:`predict.Racket`) and the
-    optional modal model."""
+    optional modal model.
+
+    Parameters
+    ----------
+    racket : predict.Racket
+        The racket, as built (and checked) from its properties.
+    model : ident.ModalModel, optional
+        A modal model of the racket; None: no line on the first mode's node.
+
+    Returns
+    -------
+    list of str
+        The racket's id, then indented lines (module notes): lengths and positions in mm from
+        the butt, masses in g, inertias in g m^2, the face in cm^2, the first mode in Hz.
+    """
     from predict import first_mode_node_mm, racket_arm
     from predict.catalog import REDUCED_MASS_TOLERANCE_G
     from predict.defaults import ARM_MASS_KG
@@ -119,7 +144,24 @@ def describe(racket, model=None) -> list[str]:
 
 def run_check(args) -> int:
     """Carry out ``wristshock racket check``; 0 when the racket is possible (warnings, if any,
-    on stderr); an impossible one raises (exit 2)."""
+    on stderr); an impossible one raises (exit 2).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+
+    Raises
+    ------
+    ValueError
+        An impossible racket (``predict.catalog.RacketError``), or a ``--model`` of another
+        racket.
+    """
     import predict
 
     racket = predict.Racket.from_toml(args.file)

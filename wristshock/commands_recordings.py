@@ -9,7 +9,14 @@ from wristshock import commands_import, commands_synth, options
 
 
 def register(subparsers) -> None:
-    """Add the ``recordings`` group and its subcommands to the ``wristshock`` parser."""
+    """Add the ``recordings`` group and its subcommands to the ``wristshock`` parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands; ``recordings`` is added, with ``info``,
+        ``check``, ``salvage``, ``import`` and ``synth``.
+    """
     group = subparsers.add_parser(
         "recordings", help="read, check, salvage, import and simulate recordings",
         description="Recordings of the format wristshock-daq/1 (MCAP files).")
@@ -53,7 +60,21 @@ def _fmt(value: float) -> str:
 
 
 def run_info(args) -> int:
-    """``wristshock recordings info FILE``."""
+    """``wristshock recordings info FILE``.
+
+    Prints the recording's session, its channels (units, full scale, point, samples), its
+    points (mm), its racket record and the number of events of each topic.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+    """
     import recordings
 
     rec = recordings.read(args.file)
@@ -92,7 +113,20 @@ def run_info(args) -> int:
 
 
 def run_check(args) -> int:
-    """``wristshock recordings check FILE``: 0 if it conforms, 1 with the broken rules."""
+    """``wristshock recordings check FILE``: 0 if it conforms, 1 with the broken rules.
+
+    The broken rules are printed, one a line.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status: 0 when the file conforms, 1 when it breaks a rule.
+    """
     import recordings
 
     problems = recordings.check(args.file)
@@ -107,7 +141,20 @@ def run_check(args) -> int:
 
 
 def run_salvage(args) -> int:
-    """``wristshock recordings salvage FILE -o OUT``."""
+    """``wristshock recordings salvage FILE -o OUT``.
+
+    Writes what can be read of FILE to OUT and prints what was recovered and what was lost.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+    """
     import recordings
     from recordings.salvage import write_recording
 

@@ -68,7 +68,31 @@ def single_command(racket: str, kind: str, out: str, seed: int, noise_scale: flo
                    player: str | None = None, racket_file: str | None = None) -> str:
     """The command that makes this recording (the recording's ``generator``); the noise scale
     appears only when it is not the default, so the samples' commands stay as they were; the
-    player (strokes) always, so that the command remakes the session whatever the default."""
+    player (strokes) always, so that the command remakes the session whatever the default.
+
+    Parameters
+    ----------
+    racket : str
+        The catalogue racket (``--racket``); not used when ``racket_file`` is given.
+    kind : str
+        ``"hammer_test"`` or ``"strokes"``.
+    out : str
+        The recording's name (``-o``), as it is to appear in the command.
+    seed : int
+        The random seed.
+    noise_scale : float, optional
+        The factor on the sensors' noise RMS (default 1, left out of the command); written
+        with ``%g`` when that gives it back exactly, else with its ``repr``.
+    player : str, optional
+        The lab's player (strokes); None: no ``--player``.
+    racket_file : str, optional
+        The racket's TOML file, given as ``--racket-file`` instead of ``--racket``.
+
+    Returns
+    -------
+    str
+        ``wristshock recordings synth ...``, one line.
+    """
     short = f"{noise_scale:g}"
     text = short if float(short) == noise_scale else repr(noise_scale)  # remakes it exactly
     scale = f" --noise-scale {text}" if noise_scale != 1.0 else ""
@@ -79,7 +103,14 @@ def single_command(racket: str, kind: str, out: str, seed: int, noise_scale: flo
 
 
 def register(subparsers) -> None:
-    """Add ``synth`` to the ``wristshock recordings`` subcommands."""
+    """Add ``synth`` to the ``wristshock recordings`` subcommands.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The subcommands of the ``wristshock recordings`` parser; ``synth``'s ``func`` is
+        :func:`run_synth`.
+    """
     from lab.catalogue import RACKETS
     from lab.players import DEFAULT_PLAYER, PLAYERS
 
@@ -181,6 +212,29 @@ def _check_choice(args) -> None:
 
 
 def run_synth(args) -> int:
+    """Run ``wristshock recordings synth``: one recording and its truth, or the ``--all`` set.
+
+    Prints the lab's notes and how long it took (module notes).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+
+    Raises
+    ------
+    ValueError
+        Options that do not go together (``--all`` with ``--racket``, ``--racket-file``,
+        ``--player`` or a noise scale other than 1; ``--only`` without ``--all``), a missing
+        racket or kind, an unknown player, or an ``-o`` that is not a ``.mcap`` name.
+    FileExistsError
+        OUT.mcap or its truth exists and ``--overwrite`` is not given; nothing is written.
+    """
     t0 = time.perf_counter()
     if args.all and args.noise_scale != 1.0:
         raise ValueError(f"--noise-scale {args.noise_scale:g} makes one recording; --all "
