@@ -76,7 +76,20 @@ class RacketData:
 
     @classmethod
     def of(cls, r: RacketResult) -> RacketData:
-        """The comparison's view of a pipeline result."""
+        """The comparison's view of a pipeline result.
+
+        Parameters
+        ----------
+        r : RacketResult
+            One racket's results.
+
+        Returns
+        -------
+        RacketData
+            The first mode of the model (NaN without modes), the fit's hand-held multiplier
+            (NaN without a fit), the sweep, the face centre, the used strokes and the median
+            wrist correlation of the primary fitted method (NaN without metrics).
+        """
         fitted = r.primary_fitted_metrics
         corr = (float(np.nanmedian(fitted["corr_wrist"]))
                 if len(fitted) and "corr_wrist" in fitted else math.nan)
@@ -90,7 +103,19 @@ class RacketData:
                    used_strokes=r.used_strokes, wrist_corr=corr)
 
     def has_line(self, quantity: str) -> bool:
-        """Whether the sweep gives ``quantity`` along the long axis."""
+        """Whether the sweep gives ``quantity`` along the long axis.
+
+        Parameters
+        ----------
+        quantity : str
+            A sweep column, e.g. ``"cor"`` or ``"wrist_pp_m_s2"``.
+
+        Returns
+        -------
+        bool
+            True when there is a sweep that is not empty, has the column, and the face centre
+            is known.
+        """
         return (self.sweep is not None and not self.sweep.empty and quantity in self.sweep
                 and self.face_centre_mm is not None)
 
@@ -98,7 +123,25 @@ class RacketData:
 def centreline(sweep: pd.DataFrame, centre_mm: float, quantity: str,
                dx_mm: np.ndarray) -> np.ndarray:
     """``quantity`` of ``sweep`` along its long axis (y = 0) at ``dx_mm`` from the face centre,
-    linearly interpolated; NaN outside the swept line (or everywhere when it has < 2 points)."""
+    linearly interpolated; NaN outside the swept line (or everywhere when it has < 2 points).
+
+    Parameters
+    ----------
+    sweep : pandas.DataFrame
+        SWEEP.csv columns: ``x_mm``, ``quantity`` and ``y_mm`` (without ``y_mm`` every row is
+        taken as on the axis).
+    centre_mm : float
+        The face centre, mm from the butt.
+    quantity : str
+        The column to read.
+    dx_mm : numpy.ndarray
+        Places along the axis, mm from the face centre (towards the tip positive).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``quantity`` at ``dx_mm``, of its shape; NaN everywhere when the column is missing.
+    """
     line = sweep[np.isclose(sweep["y_mm"], 0.0)] if "y_mm" in sweep else sweep
     line = line.sort_values("x_mm")
     if len(line) < 2 or quantity not in line:
@@ -114,6 +157,17 @@ def comparison_table(rackets: Sequence[RacketData]) -> pd.DataFrame:
     ``<q>_face_mean`` and ``<q>_centre`` for q in cor, rebound_power, wrist_pp_m_s2 (the
     swept face's mean and the value at the face centre), ``measured_wrist_pp_per_speed`` and
     ``measured_grip_pp_per_speed`` (medians over the used strokes).
+
+    Parameters
+    ----------
+    rackets : sequence of RacketData
+        The rackets, in the table's order.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a racket; a figure its data cannot give is missing (NaN). The peak-to-peaks
+        in m/s^2 (metres per second squared), per speed in (m/s^2)/(m/s), frequency in Hz.
     """
     rows = []
     for r in rackets:
@@ -143,7 +197,22 @@ def fraction_above(first: RacketData, others: Sequence[RacketData],
                    quantity: str) -> float | None:
     """The fraction of the long axis (the part every sweep covers) where ``first`` has more
     ``quantity`` than every racket of ``others``; None when a sweep lacks it or fewer than
-    three points of the axis are covered by all."""
+    three points of the axis are covered by all.
+
+    Parameters
+    ----------
+    first : RacketData
+        The racket tested (IS-10 in the comparison).
+    others : sequence of RacketData
+        The rackets it is compared with.
+    quantity : str
+        A sweep column, e.g. ``"cor"`` or ``"rebound_power"``.
+
+    Returns
+    -------
+    float or None
+        The fraction, 0 to 1, of the covered points of the 1 mm grid (module notes).
+    """
     every = [first, *others]
     if not all(r.has_line(quantity) for r in every):
         return None
@@ -199,6 +268,19 @@ def conclusion_statements(rackets: Sequence[RacketData],
     rackets (predicted over the face, measured per unit speed); then a caution for each
     racket whose predicted wrist waveform does not follow the measured one. ``table`` is
     :func:`comparison_table` of ``rackets`` (computed when not given).
+
+    Parameters
+    ----------
+    rackets : sequence of RacketData
+        The rackets compared; IS-10 and at least one other are needed.
+    table : pandas.DataFrame, optional
+        Their :func:`comparison_table`.
+
+    Returns
+    -------
+    list of str
+        The sentences; a claim the data cannot test is left out. Without IS-10 and another
+        racket, one sentence that says so.
     """
     table = comparison_table(rackets) if table is None else table
     ids = [r.racket for r in rackets]
@@ -233,7 +315,19 @@ def prediction_statements(r: RacketResult) -> str | None:
     """What the per-stroke metrics of the primary fitted method say about one racket, in
     words: the median NRMSE and correlation of the grip and the wrist, and whether the
     predicted waveform follows the measured one (correlation >= 0.8), roughly (>= 0.5) or not.
-    None without metrics."""
+    None without metrics.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+
+    Returns
+    -------
+    str or None
+        One sentence, ``"<racket> (<method>, fitted): grip: ...; wrist: ...."``; None also
+        when the metrics have neither signal's NRMSE and correlation.
+    """
     if r.metrics is None or not len(r.metrics):
         return None
     m = r.primary_fitted_metrics
@@ -257,7 +351,23 @@ def match_paper_modes(racket: str, f_hz: np.ndarray,
                       paper: Mapping[str, Mapping] = PAPER_MODES) -> tuple[list, list] | None:
     """For each identified frequency, the paper's mode nearest in frequency, if within
     :data:`PAPER_MATCH_RTOL`: ``(paper_f_hz, paper_zeta)`` lists (NaN where none is close),
-    matched by frequency, not by shape. None when the paper has no such racket."""
+    matched by frequency, not by shape. None when the paper has no such racket.
+
+    Parameters
+    ----------
+    racket : str
+        The racket's id, a key of ``paper``.
+    f_hz : numpy.ndarray
+        The identified natural frequencies, Hz.
+    paper : mapping, optional
+        Racket id -> ``{"f_hz": [...], "zeta": [...]}``; default :data:`PAPER_MODES`.
+
+    Returns
+    -------
+    tuple of (list of float, list of float) or None
+        The paper's frequencies (Hz) and damping ratios, one each a frequency of ``f_hz``;
+        None also when ``f_hz`` is empty. Two identified modes may match the same paper mode.
+    """
     modes = paper.get(racket)
     if not modes or not len(f_hz):
         return None

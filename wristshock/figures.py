@@ -34,7 +34,22 @@ DPI = 90
 
 
 def new_figure(width_in: float = 7.5, height_in: float = 3.6, **subplots: Any):
-    """A pyplot-free matplotlib figure with a constrained layout, and its axes."""
+    """A pyplot-free matplotlib figure with a constrained layout, and its axes.
+
+    Parameters
+    ----------
+    width_in, height_in : float, optional
+        The figure's size in inches (default 7.5 by 3.6).
+    **subplots
+        Passed to ``matplotlib.figure.Figure.subplots`` (``nrows``, ``ncols``, ``sharex``,
+        ``squeeze`` ...); none: one axes.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : matplotlib.axes.Axes or numpy.ndarray of them
+        As ``subplots`` returns them.
+    """
     from matplotlib.figure import Figure as MplFigure
 
     fig = MplFigure(figsize=(width_in, height_in), layout="constrained")
@@ -44,7 +59,15 @@ def new_figure(width_in: float = 7.5, height_in: float = 3.6, **subplots: Any):
 
 def readable_log_axis(ax: Any, which: str = "y") -> None:
     """Label a log axis at 1, 2 and 5 of each decade as plain numbers: matplotlib labels only
-    the decades, so an axis spanning less than two of them shows one label or none."""
+    the decades, so an axis spanning less than two of them shows one label or none.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Axes with a log-scaled axis.
+    which : str, optional
+        ``"y"`` (the default) for the vertical axis, anything else for the horizontal one.
+    """
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     axis = ax.yaxis if which == "y" else ax.xaxis
@@ -54,7 +77,19 @@ def readable_log_axis(ax: Any, which: str = "y") -> None:
 
 
 def block(fig: Any, caption: str) -> Figure:
-    """A matplotlib figure rendered into a report block."""
+    """A matplotlib figure rendered into a report block.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure, rendered at once (PNG at :data:`DPI`).
+    caption : str
+        The block's caption, also its alternative text.
+
+    Returns
+    -------
+    wristshock.report.Figure
+    """
     return Figure.from_matplotlib(fig, caption, dpi=DPI)
 
 
@@ -62,7 +97,19 @@ def block(fig: Any, caption: str) -> Figure:
 def ident_figures(ident_result) -> list[Figure]:
     """The identification's diagnostic figures, drawn by ``ident.plot``: the stabilization
     diagram, FRF fits (the driving point, the point nearest the tip, one across the face),
-    the mode shapes and their auto-MAC. ``ident_result`` is ``ident.identify.IdentResult``."""
+    the mode shapes and their auto-MAC. ``ident_result`` is ``ident.identify.IdentResult``.
+
+    Parameters
+    ----------
+    ident_result : ident.identify.IdentResult
+        The identification of one hammer test, with its FRFs and its poles.
+
+    Returns
+    -------
+    list of wristshock.report.Figure
+        The stabilization diagram, the FRFs (each point once), then the mode shapes and the
+        auto-MAC when the model has modes.
+    """
     from ident import plot as ident_plot
 
     model = ident_result.model
@@ -88,7 +135,21 @@ MAC_FLAG = 0.5
 
 def mac_caption(model, racket: str) -> str:
     """The auto-MAC figure's caption: what it shows, and each off-diagonal value above
-    ``MAC_FLAG`` with the pair of modes and what such a value means."""
+    ``MAC_FLAG`` with the pair of modes and what such a value means.
+
+    Parameters
+    ----------
+    model : ident.ModalModel
+        The identified model; the MAC is of the modal constants of its first response.
+    racket : str
+        The racket's id, which begins the caption.
+
+    Returns
+    -------
+    str
+        The caption; the pairs above ``MAC_FLAG`` by decreasing MAC, with their frequencies
+        in Hz.
+    """
     from ident.stabilization import mac_matrix
 
     response = model.responses[0]
@@ -119,7 +180,20 @@ FLAT_FRACTION = 0.05
 
 
 def flat_on_centreline(model) -> list[float]:
-    """The frequencies (Hz) of the modes that barely move on the centreline's points."""
+    """The frequencies (Hz) of the modes that barely move on the centreline's points.
+
+    Parameters
+    ----------
+    model : ident.ModalModel
+        The identified model; the shapes are those of its first response, the centreline's
+        points those at y = 0.
+
+    Returns
+    -------
+    list of float
+        The frequencies (Hz) of the modes whose largest ``|phi|`` there is below
+        :data:`FLAT_FRACTION` of any mode's; empty with fewer than two points on the axis.
+    """
     shapes = model.mode_shapes(model.responses[0])
     on_axis = [p for p in shapes.index if abs(float(model.points[p].get("y_mm", 0.0))) < 1e-6]
     if len(on_axis) < 2:
@@ -132,7 +206,19 @@ def flat_on_centreline(model) -> list[float]:
 
 def mode_shapes(model, racket: str) -> Figure:
     """The mass-normalised mode shapes along the centreline (``ident.plot``), the caption
-    naming the modes that are flat there and why."""
+    naming the modes that are flat there and why.
+
+    Parameters
+    ----------
+    model : ident.ModalModel
+        The identified model.
+    racket : str
+        The racket's id, which begins the caption.
+
+    Returns
+    -------
+    wristshock.report.Figure
+    """
     from ident import plot as ident_plot
 
     flat = flat_on_centreline(model)
@@ -164,7 +250,17 @@ def _frfs_to_show(ident_result) -> list:
 # ------------------------------------------------------------------------------ the fit
 def fit_profile(r: RacketResult) -> Figure | None:
     """The fit's cost against the damping multiplier (grip: alpha_hh; wrist: alpha_hh alpha_w),
-    one line a method with a cost profile; None when no fit kept one."""
+    one line a method with a cost profile; None when no fit kept one.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+
+    Returns
+    -------
+    wristshock.report.Figure or None
+    """
     profiled = {m: f for m, f in r.fits.items() if f.profile is not None}
     if not profiled:
         return None
@@ -197,7 +293,19 @@ def _variant_label(row: pd.Series) -> str:
 
 
 def nrmse_boxes(r: RacketResult) -> Figure | None:
-    """The wrist NRMSE per stroke of each predictor variant, as box plots."""
+    """The wrist NRMSE per stroke of each predictor variant, as box plots.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+
+    Returns
+    -------
+    wristshock.report.Figure or None
+        One box a method and multipliers (default or fitted); None without metrics or
+        without a wrist NRMSE in them.
+    """
     m = r.metrics
     if m is None or not len(m) or "nrmse_wrist" not in m.columns:
         return None
@@ -218,7 +326,20 @@ def nrmse_boxes(r: RacketResult) -> Figure | None:
 
 # ------------------------------------------------------------------------------ strokes
 def stroke_waves(racket: str, w: StrokeWaves) -> Figure:
-    """Measured against predicted grip and wrist waveforms of one stroke (Figure 3)."""
+    """Measured against predicted grip and wrist waveforms of one stroke (Figure 3).
+
+    Parameters
+    ----------
+    racket : str
+        The racket's id, which begins the caption.
+    w : StrokeWaves
+        The stroke's measured and predicted waveforms (m/s^2, times in s).
+
+    Returns
+    -------
+    wristshock.report.Figure
+        The first 30 ms (:data:`WAVEFORM_WINDOW_S`), times in ms.
+    """
     fig, axes = new_figure(7.5, 4.6, nrows=2, sharex=True)
     axes[1].set_xlim(w.t_s[0] * 1e3, min(w.t_s[-1], WAVEFORM_WINDOW_S) * 1e3)
     for ax, measured, name, index in ((axes[0], w.grip_m_s2, "grip", 1),
@@ -253,7 +374,26 @@ def held_out_waves(racket: str, w: StrokeWaves, summary, paper_method: str) -> F
     the paper's (``paper_method``), at the grip, the wrist and the elbow: the predictions of
     the folds' fits that never saw the stroke, each window where its fold placed it.
     ``summary``: the racket's ``ValidationSummary``; None when it holds no held-out windows of
-    the stroke."""
+    the stroke.
+
+    Parameters
+    ----------
+    racket : str
+        The racket's id, which begins the caption.
+    w : StrokeWaves
+        The stroke (its ``stroke`` label finds its windows; speed and place for the caption).
+    summary : ValidationSummary
+        The racket's held-out validation, with its ``waves``.
+    paper_method : str
+        The paper's method, drawn dashed when it is not the validated one and its waves hold
+        the stroke.
+
+    Returns
+    -------
+    wristshock.report.Figure or None
+        One panel a signal that is both measured and predicted (m/s^2), the first 30 ms in
+        ms.
+    """
     default = summary.default_method
     waves = summary.waves.get(default)
     drawn = waves.of(w.stroke) if waves is not None and w.stroke is not None else None
@@ -296,7 +436,18 @@ def held_out_waves(racket: str, w: StrokeWaves, summary, paper_method: str) -> F
 
 def metrics_over_face(results: Sequence[RacketResult]) -> Figure | None:
     """NRMSE of the grip and the wrist per stroke over the face, one column a racket (the
-    primary method, fitted)."""
+    primary method, fitted).
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets; those without metrics or strokes are left out.
+
+    Returns
+    -------
+    wristshock.report.Figure or None
+        None when no racket has both, or the metrics have no grip or wrist NRMSE.
+    """
     usable = [r for r in results if r.metrics is not None and len(r.metrics)
               and r.strokes is not None and "stroke" in r.strokes.columns]
     columns = set().union(*(r.metrics.columns for r in results
@@ -326,7 +477,19 @@ def metrics_over_face(results: Sequence[RacketResult]) -> Figure | None:
 # ------------------------------------------------------------------------------ the face
 def figure4(r: RacketResult) -> Figure | None:
     """Predicted wrist waveforms for impacts along the long axis (``predict.plot.figure4``),
-    the fitted predictor without its wrist gain."""
+    the fitted predictor without its wrist gain.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results: the sweep's predictor, else the primary one; at the profile's
+        speed, else 30 m/s.
+
+    Returns
+    -------
+    wristshock.report.Figure or None
+        None without a predictor.
+    """
     p = r.sweep_predictor if r.sweep_predictor is not None else r.predictor
     if p is None:
         return None
@@ -347,7 +510,19 @@ def figure4(r: RacketResult) -> Figure | None:
 
 def axis_profile(r: RacketResult) -> Figure | None:
     """Wrist peak-to-peak against impact location along the long axis (Figure 5), with the
-    measured strokes near the axis drawn on it."""
+    measured strokes near the axis drawn on it.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results; the used strokes within 30 mm of the axis are drawn.
+
+    Returns
+    -------
+    wristshock.report.Figure or None
+        Positions in mm from the butt, peak-to-peak in m/s^2 on a log scale; None without a
+        profile.
+    """
     p = r.profile
     if p is None:
         return None
@@ -395,7 +570,18 @@ _FACE_MAPS = (("wrist_pp_m_s2", "wrist peak-to-peak"), ("cor", "coefficient of r
 
 def face_maps(r: RacketResult) -> list[Figure]:
     """The face maps of the sweep (``predict.plot.face_map``): the wrist peak-to-peak with the
-    sweet spots, the COR with its largest value; the measured strokes' locations on both."""
+    sweet spots, the COR with its largest value; the measured strokes' locations on both.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+
+    Returns
+    -------
+    list of wristshock.report.Figure
+        One a column of the sweep that there is; empty without a sweep or a racket.
+    """
     sw = r.sweep
     if sw is None or sw.empty or r.racket_spec is None:
         return []
@@ -426,7 +612,19 @@ def face_maps(r: RacketResult) -> list[Figure]:
 
 def rackets_along_axis(rackets: Sequence[comparison.RacketData]) -> Figure | None:
     """COR, rebound power and wrist peak-to-peak of every racket along the long axis, from
-    the face centre; None with fewer than two rackets that have a swept axis."""
+    the face centre; None with fewer than two rackets that have a swept axis.
+
+    Parameters
+    ----------
+    rackets : sequence of comparison.RacketData
+        The rackets; those without a sweep or a face centre are left out.
+
+    Returns
+    -------
+    wristshock.report.Figure or None
+        One panel a quantity that every such sweep has, from -120 to +120 mm about the face
+        centre; None also when no quantity is common to them.
+    """
     usable = [r for r in rackets if r.sweep is not None and not r.sweep.empty
               and r.face_centre_mm is not None]
     if len(usable) < 2:

@@ -46,21 +46,58 @@ def fit_parameters() -> tuple[str, ...]:
 
 
 def is_rejected(reason: object) -> bool:
-    """True when ``reason`` (a ``drop_reason`` cell) says the row was rejected."""
+    """True when ``reason`` (a ``drop_reason`` cell) says the row was rejected.
+
+    Parameters
+    ----------
+    reason : object
+        The cell: a non-empty string rejects; an empty string, None or NaN does not.
+
+    Returns
+    -------
+    bool
+    """
     if reason is None or (isinstance(reason, float) and math.isnan(reason)):
         return False
     return str(reason) != ""
 
 
 def rejected_mask(frame: pd.DataFrame, column: str = "drop_reason") -> np.ndarray:
-    """One bool a row of ``frame``: rejected (all False when there is no ``column``)."""
+    """One bool a row of ``frame``: rejected (all False when there is no ``column``).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A hit or stroke table.
+    column : str, optional
+        The column of the reasons (default ``drop_reason``).
+
+    Returns
+    -------
+    numpy.ndarray of bool (n_rows,)
+        True where :func:`is_rejected`.
+    """
     if column not in frame.columns:
         return np.zeros(len(frame), bool)
     return np.array([is_rejected(r) for r in frame[column]], bool)
 
 
 def reason_counts(frame: pd.DataFrame | None, column: str = "drop_reason") -> dict[str, int]:
-    """How many rows of ``frame`` were rejected for each reason, most frequent first."""
+    """How many rows of ``frame`` were rejected for each reason, most frequent first.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame or None
+        A hit or stroke table; None: no table.
+    column : str, optional
+        The column of the reasons (default ``drop_reason``).
+
+    Returns
+    -------
+    dict of str to int
+        Reason -> number of rows; empty when nothing was rejected, or without a table or the
+        column.
+    """
     if frame is None or column not in frame.columns:
         return {}
     reasons = [str(r) for r in frame[column] if is_rejected(r)]
@@ -72,7 +109,17 @@ def reason_counts(frame: pd.DataFrame | None, column: str = "drop_reason") -> di
 # ------------------------------------------------------------------------------ fits
 def estimate(entry: object) -> Estimate | None:
     """A FIT.json entry ``{"value", "ci95", "fitted"}`` as a ``predict.validation.Estimate``
-    (a bare number: fitted, no interval); None when it holds no finite value."""
+    (a bare number: fitted, no interval); None when it holds no finite value.
+
+    Parameters
+    ----------
+    entry : mapping or float or None
+        The entry of one parameter; a mapping without ``fitted`` counts as fitted.
+
+    Returns
+    -------
+    predict.validation.Estimate or None
+    """
     from predict.validation import Estimate
 
     if isinstance(entry, Mapping):
@@ -85,7 +132,17 @@ def estimate(entry: object) -> Estimate | None:
 
 
 def ci95_or_nan(est: Estimate) -> tuple[float, float]:
-    """The interval of ``est``, NaN at both ends when it has none."""
+    """The interval of ``est``, NaN at both ends when it has none.
+
+    Parameters
+    ----------
+    est : predict.validation.Estimate
+
+    Returns
+    -------
+    tuple of (float, float)
+        The 95 % interval (low, high), in the estimate's unit.
+    """
     return est.ci95 if est.ci95 is not None else (math.nan, math.nan)
 
 
@@ -120,7 +177,20 @@ class FitSummary:
 
     @classmethod
     def from_dict(cls, data: Mapping, profile: pd.DataFrame | None = None) -> FitSummary:
-        """From the FIT.json form of a fit (``FitResult.to_dict()`` or a FIT.json file)."""
+        """From the FIT.json form of a fit (``FitResult.to_dict()`` or a FIT.json file).
+
+        Parameters
+        ----------
+        data : mapping
+            The FIT.json form; keys it lacks leave their fields at the defaults, an
+            entry without a finite value is left out of ``estimates``.
+        profile : pandas.DataFrame, optional
+            The fit's cost profile (FIT.json does not hold it); None: not kept.
+
+        Returns
+        -------
+        FitSummary
+        """
         strokes = data.get("strokes") or {}
         return cls(
             method=str(data.get("method", "")),
@@ -135,7 +205,17 @@ class FitSummary:
     @classmethod
     def from_fit(cls, fit) -> FitSummary:
         """From a ``predict.validation.FitResult``: the one place where the application
-        reads a fit object (through its FIT.json form, whose format is stable)."""
+        reads a fit object (through its FIT.json form, whose format is stable).
+
+        Parameters
+        ----------
+        fit : predict.validation.FitResult
+            The fit; its ``profile``, when it has one, is kept.
+
+        Returns
+        -------
+        FitSummary
+        """
         return cls.from_dict(fit.to_dict(), profile=getattr(fit, "profile", None))
 
     @property
@@ -201,7 +281,21 @@ class RecordingInfo:
 
     @classmethod
     def of(cls, rec, role: str) -> RecordingInfo:
-        """From a ``recordings.Recording``."""
+        """From a ``recordings.Recording``.
+
+        Parameters
+        ----------
+        rec : recordings.Recording
+            The recording read.
+        role : str
+            What it is in the run: ``"hammer test"`` or ``"strokes"``.
+
+        Returns
+        -------
+        RecordingInfo
+            Its file's name, kind, racket, rate (Hz), duration (s), the sensors (topics
+            without ``/daq/``), the number of points, whether synthetic, when created.
+        """
         session = getattr(rec, "session", {}) or {}
         return cls(recording=role, file=Path(rec.path).name, kind=rec.kind,
                    racket=rec.racket_id, fs_hz=float(rec.fs_hz),
