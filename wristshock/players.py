@@ -80,7 +80,18 @@ class HeldOutResult:
 
 
 def held_out_job(job: HeldOutJob) -> HeldOutResult:
-    """One racket held out (``racket_out.held_out_racket``), in a worker process."""
+    """One racket held out (``racket_out.held_out_racket``), in a worker process.
+
+    Parameters
+    ----------
+    job : HeldOutJob
+        The sessions, the racket held out, the validation's options and the view's settings.
+
+    Returns
+    -------
+    HeldOutResult
+        The held-out racket, with the player's view of it when ``job.view`` is given.
+    """
     from predict.validation.player import session_of
     from predict.validation.racket_out import held_out_racket
 
@@ -124,7 +135,18 @@ class _Id:
 
 def fit_job(job: FitJob):
     """``racket_out.fit_without`` in a worker: the ``PlayerFit`` without its sessions (the
-    player and the timing are what a scoring needs; the strokes stay in the worker)."""
+    player and the timing are what a scoring needs; the strokes stay in the worker).
+
+    Parameters
+    ----------
+    job : FitJob
+        The training sessions and the racket left out.
+
+    Returns
+    -------
+    predict.validation.player.PlayerFit
+        The fit, named ``fitted without <racket>``, with no sessions.
+    """
     from dataclasses import replace
 
     from predict.validation.racket_out import fit_without
@@ -146,7 +168,22 @@ class ScoreJob:
 
 
 def score_job(job: ScoreJob) -> HeldOutResult:
-    """``racket_out.held_out_racket`` with its player given, in a worker, and the view."""
+    """``racket_out.held_out_racket`` with its player given, in a worker, and the view.
+
+    Only the scored racket's strokes are read; the other sessions stand for their racket's
+    id.
+
+    Parameters
+    ----------
+    job : ScoreJob
+        The sessions, the racket scored, the player's fit, the options and the view's
+        settings.
+
+    Returns
+    -------
+    HeldOutResult
+        The held-out racket, with the player's view of it when ``job.view`` is given.
+    """
     from predict.validation.racket_out import held_out_racket
 
     sessions = [(None, _IdOnly(f.racket)) for f in job.files]
@@ -175,6 +212,18 @@ class ViewJob:
 
 
 def view_job(job: ViewJob):
+    """A racket without strokes predicted by the player, in a worker: its :func:`player_view`.
+
+    Parameters
+    ----------
+    job : ViewJob
+        The racket, its model, the player and the view's settings.
+
+    Returns
+    -------
+    wristshock.results.PlayerView
+        Without strokes; trained on the rackets of the player's sessions, held out.
+    """
     import predict
 
     predictor = predict.Predictor(job.racket, job.model, player=job.player)
@@ -192,7 +241,17 @@ class AllJob:
 
 
 def fit_all_job(job: AllJob):
-    """The player fitted on every session (``predict.validation.player.fit_player``)."""
+    """The player fitted on every session (``predict.validation.player.fit_player``).
+
+    Parameters
+    ----------
+    job : AllJob
+        The sessions and the player's name.
+
+    Returns
+    -------
+    predict.player.Player
+    """
     from predict.validation.player import fit_player, session_of
 
     coupled = []
@@ -205,7 +264,27 @@ def fit_all_job(job: AllJob):
 def leave_racket_out(files: Sequence[SessionFiles], options=None, *, per_session=None,
                      workers: int | None = None, progress: Callable | None = None):
     """``racket_out.leave_racket_out`` with its rackets in parallel processes: the
-    ``RacketOutResult`` (VALIDATION.json version 2)."""
+    ``RacketOutResult`` (VALIDATION.json version 2).
+
+    Parameters
+    ----------
+    files : sequence of SessionFiles
+        One session a racket, two rackets or more.
+    options : predict.validation.ValidationOptions, optional
+        The folds and the seed; None: the defaults.
+    per_session : dict, optional
+        Racket id -> its own K-fold ``ValidationResult``, whose ``handarm`` figures are
+        shown beside (``racket_out.combine``).
+    workers : int, optional
+        Processes; None: one a racket, at most one a core; 1: in this process
+        (``predict.jobs.run_jobs``).
+    progress : callable, optional
+        Called with a line as each racket is done; None: silent.
+
+    Returns
+    -------
+    predict.validation.racket_out.RacketOutResult
+    """
     from predict.validation.options import ValidationOptions
     from predict.validation.racket_out import combine
 
@@ -279,7 +358,21 @@ class Plan:
         return SessionFiles(r.racket_spec, Path(r.strokes_path), analysis.model)
 
     def ready(self, analyses: dict) -> list:
-        """``(key, function, job)`` of every job that can start now (and is not started)."""
+        """``(key, function, job)`` of every job that can start now (and is not started).
+
+        The jobs returned count as running from now on; none once a job has failed.
+
+        Parameters
+        ----------
+        analyses : dict
+            Job index -> the pipeline's ``Analysis`` of every racket analysed so far.
+
+        Returns
+        -------
+        list of tuple
+            ``key`` (``(kind, job index)``, kind ``"all"``, ``"fit"``, ``"score"`` or
+            ``"view"``), the worker function of this module and its job.
+        """
         if self.error is not None:
             return []
         out = []
@@ -312,7 +405,20 @@ class Plan:
     def keep(self, key, caught) -> list:
         """The warnings a job raised (``(category, message)`` pairs), kept for the notes of
         its racket (of every racket for the player fitted on all); the new ones returned as
-        notes."""
+        notes.
+
+        Parameters
+        ----------
+        key : tuple
+            The job's key, as :meth:`ready` gave it.
+        caught : iterable of tuple
+            ``(category, message)`` pairs (``predict.jobs.JobCall``).
+
+        Returns
+        -------
+        list of str
+            The notes not kept before, ``"<racket>: <category>: <message>"``.
+        """
         kind, k = key
         index = -1 if kind == "all" else k
         racket = "every racket" if index < 0 else self.ids[index]
@@ -327,10 +433,32 @@ class Plan:
 
     def notes_of(self, index: int) -> tuple:
         """The notes of job ``index``'s racket: its jobs' warnings and those of the player
-        fitted on every racket."""
+        fitted on every racket.
+
+        Parameters
+        ----------
+        index : int
+            The pipeline job's index.
+
+        Returns
+        -------
+        tuple of str
+            Each note once, in the order kept.
+        """
         return tuple(dict.fromkeys([*self.notes.get(index, ()), *self.notes.get(-1, ())]))
 
     def record(self, key, result, seconds: float) -> None:
+        """Keep a finished job's result and its time.
+
+        Parameters
+        ----------
+        key : tuple
+            The job's key, as :meth:`ready` gave it.
+        result : object
+            What the job's function returned.
+        seconds : float
+            Its wall-clock time, s.
+        """
         self.running -= 1
         kind, k = key
         name = "player fitted on every racket" if kind == "all" else \
@@ -346,6 +474,15 @@ class Plan:
             self.views[k] = result
 
     def fail(self, key, exc: Exception) -> None:
+        """Note that a job failed: no further job starts, and :meth:`finish` says why.
+
+        Parameters
+        ----------
+        key : tuple
+            The job's key, as :meth:`ready` gave it.
+        exc : Exception
+            What it raised; its message is the note.
+        """
         self.running -= 1
         self.error = f"{exc}"
 
@@ -354,7 +491,15 @@ class Plan:
         return self.running == 0 and (not self.pending or self.error is not None)
 
     def run_here(self, analyses: dict) -> None:
-        """Every job in this process (no workers)."""
+        """Every job in this process (no workers).
+
+        A ``ValueError`` of a job is kept (:meth:`fail`); its warnings are kept as notes.
+
+        Parameters
+        ----------
+        analyses : dict
+            Job index -> the pipeline's ``Analysis`` of every racket.
+        """
         while True:
             jobs = self.ready(analyses)
             if not jobs:
@@ -371,7 +516,22 @@ class Plan:
     def finish(self, analyses: list) -> tuple[dict, PlayersRun | None, str | None]:
         """The views of the rackets (job index -> ``PlayerView``: the face swept by the
         player fitted on the other rackets), the run's players, and when a job failed, no
-        views, no run and the note that says why."""
+        views, no run and the note that says why.
+
+        Parameters
+        ----------
+        analyses : list
+            The pipeline's ``Analysis`` of each job, by job index (their per-session
+            validations are shown beside).
+
+        Returns
+        -------
+        views : dict
+            Job index -> ``PlayerView``; empty when a job failed or did not run.
+        run : PlayersRun or None
+        note : str or None
+            :data:`NOT_RUN` and why; None when every job ran.
+        """
         from dataclasses import replace
 
         from predict.validation.racket_out import combine
@@ -399,7 +559,20 @@ NOT_RUN = "the leave-one-racket-out validation was not run"
 
 
 def mean_pp(view, signal: str = "wrist") -> tuple[float, float]:
-    """The mean measured and predicted peak-to-peak of a view's strokes (NaN without)."""
+    """The mean measured and predicted peak-to-peak of a view's strokes (NaN without).
+
+    Parameters
+    ----------
+    view : wristshock.results.PlayerView
+        A player's view of a racket.
+    signal : str, optional
+        ``"grip"``, ``"wrist"`` (the default) or ``"elbow"``.
+
+    Returns
+    -------
+    measured, predicted : float
+        The means over the strokes' rows of ``signal``, m/s^2.
+    """
     s = view.strokes
     if s is None or not len(s):
         return float("nan"), float("nan")
@@ -415,7 +588,39 @@ def player_view(predictor, settings: ViewSettings, *, strokes=None, scores=None,
     swept at ``settings.speed_m_s`` (``sweep``, when the caller has it) with its sweet spots,
     the long axis, and with ``strokes`` and their ``scores`` (the player's rows of a scoring:
     ``stroke``, ``signal``, ``pp_measured_m_s2``, ``pp_predicted_m_s2``, ``nrmse``) each
-    stroke's measured and predicted peak-to-peak at its own speed and place."""
+    stroke's measured and predicted peak-to-peak at its own speed and place.
+
+    Parameters
+    ----------
+    predictor : predict.Predictor
+        The racket coupled to the player.
+    settings : ViewSettings
+        The speed (m/s), the grid and the step along the axis (mm).
+    strokes : predict.validation.StrokeSet, optional
+        The racket's strokes (their table gives ``x_mm``, ``y_mm`` and ``speed_m_s``).
+    scores : pandas.DataFrame, optional
+        The player's held-out scores of them; the view has per-stroke rows only with both.
+    figures : mapping, optional
+        Method -> signal -> the scored figures (VALIDATION.json's ``methods``).
+    hand_held : mapping, optional
+        The held modes; None: ``racket_out.held_modes_table`` of ``predictor``.
+    warnings : sequence of str, optional
+        What the scoring warned of.
+    trained_on : sequence of str, optional
+        The rackets the player was fitted on.
+    held_out : bool, optional
+        Whether this racket's strokes were not among them.
+    sweep : pandas.DataFrame, optional
+        The face already swept at that speed; None: swept here.
+    spots : predict.SweetSpots, optional
+        Its sweet spots; None: found here.
+    source : str, optional
+        :data:`~wristshock.results.LEAVE_RACKET_OUT` or the PLAYER.json.
+
+    Returns
+    -------
+    wristshock.results.PlayerView
+    """
     from predict.sweep import centreline_sweep_of, grid_sweep_of, sweet_spots_of
     from predict.validation.racket_out import held_modes_table
     from wristshock.results import PlayerView
