@@ -38,7 +38,32 @@ def check_model_racket(model, racket, model_path, *, allowed: bool = False,
                                    "use this one anyway") -> None:
     """Refuse (``ValueError``) a modal model of another racket than ``racket`` unless
     ``allowed`` (then warn): its modes would mean nothing for this one. The message says what
-    the racket is for (``purpose``), then ``detail`` and what to do (``hint``)."""
+    the racket is for (``purpose``), then ``detail`` and what to do (``hint``).
+
+    A model that names no racket, or the same one (case aside), passes.
+
+    Parameters
+    ----------
+    model : ident.ModalModel
+        The modal model, its ``racket`` the id it was identified on.
+    racket : predict.Racket
+        The racket predicted or validated.
+    model_path : str or os.PathLike
+        The model's file, which begins the message.
+    allowed : bool, optional
+        ``--other-racket-model``: warn instead of refusing (default False).
+    purpose : str, optional
+        The words before the racket's id: what the racket is for.
+    detail : str, optional
+        Appended after the racket's id (default none).
+    hint : str, optional
+        What to do, which ends the message.
+
+    Raises
+    ------
+    ValueError
+        The model is of another racket and not ``allowed``.
+    """
     of_model = str(model.racket or "")
     if not of_model or of_model.upper() == racket.racket_id.upper():
         return
@@ -51,7 +76,22 @@ def check_model_racket(model, racket, model_path, *, allowed: bool = False,
 
 def check_speeds(speeds_m_s, option: str = "--speed") -> None:
     """Warn for each speed outside :data:`MODEL_SPEED_RANGE_M_S` (the library refuses
-    speeds that are not positive or above 80 m/s)."""
+    speeds that are not positive or above 80 m/s).
+
+    One warning names all of them.
+
+    Parameters
+    ----------
+    speeds_m_s : float or array_like
+        Relative impact speeds, m/s (metres per second).
+    option : str, optional
+        The option that gave them, for the message (default ``--speed``).
+
+    Raises
+    ------
+    ValueError
+        A speed the library refuses (``predict.impact.check_speed``).
+    """
     from predict.impact import check_speed
 
     check_speed(speeds_m_s)  # what the library refuses, it refuses first, by its own words
@@ -65,7 +105,25 @@ def check_speeds(speeds_m_s, option: str = "--speed") -> None:
 
 
 def check_window(t_s, contact_time_s, *, fs_hz: float) -> None:
-    """Refuse (``ValueError``) a time axis that ends before the longest contact has."""
+    """Refuse (``ValueError``) a time axis that ends before the longest contact has.
+
+    The window is the axis's span plus one sample.
+
+    Parameters
+    ----------
+    t_s : array_like (n_samples,)
+        The waveforms' time axis, s.
+    contact_time_s : float or array_like
+        The contact times of the strokes (:func:`contact_time_s`), s.
+    fs_hz : float
+        The sample rate, Hz.
+
+    Raises
+    ------
+    ValueError
+        The window is shorter than the longest contact; the message gives the ``--n-samples``
+        that holds three contacts.
+    """
     t_s = np.asarray(t_s, float)
     longest_s = float(np.max(contact_time_s))
     window_s = float(t_s[-1] - t_s[0]) + 1.0 / fs_hz if t_s.size else 0.0
@@ -81,7 +139,25 @@ def check_window(t_s, contact_time_s, *, fs_hz: float) -> None:
 def contact_time_s(racket, arm_mass_kg: float, speed_m_s, x_mm, y_mm=0.0) -> np.ndarray:
     """The contact time the predictor will find (docs/physics.rst: pi sqrt(m / K_GB(V)) with the
     default ball), before any waveform is computed: at a crawling speed the waveforms
-    themselves overflow, so the window is checked first."""
+    themselves overflow, so the window is checked first.
+
+    Parameters
+    ----------
+    racket : predict.Racket
+        The racket.
+    arm_mass_kg : float
+        The arm's mass at the grip axis, kg.
+    speed_m_s : float or array_like
+        Relative impact speed, m/s.
+    x_mm, y_mm : float or array_like
+        The impact point, mm from the butt along the axis and across it (``y_mm`` default
+        0); broadcast with ``speed_m_s``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The contact times, s.
+    """
     from predict.arm import racket_arm
     from predict.impact import Ball, effective_mass_kg
     from predict.impact import contact_time_s as half_period_s
