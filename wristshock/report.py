@@ -142,7 +142,35 @@ class Figure:
     @classmethod
     def from_matplotlib(cls, fig: Any, caption: str = "", *, alt: str = "", fmt: str = "png",
                         dpi: float = 96.0, close: bool = True) -> Figure:
-        """Render a matplotlib Figure now (PNG at ``dpi``, or SVG) and close it unless told not."""
+        """Render a matplotlib Figure now (PNG at ``dpi``, or SVG) and close it unless told not.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure
+            The figure; rendered with a tight bounding box unless its layout is constrained.
+        caption : str, optional
+            The caption under it.
+        alt : str, optional
+            The image's alternative text; empty: the caption.
+        fmt : str, optional
+            ``"png"`` (the default) or ``"svg"``.
+        dpi : float, optional
+            Dots per inch of the PNG (default 96).
+        close : bool, optional
+            Close a pyplot-managed figure after rendering (default True); a figure made
+            without pyplot needs no closing.
+
+        Returns
+        -------
+        Figure
+            The PNG bytes, or the SVG text without its XML prolog; no date or software tag
+            in either, so that the same figure gives the same bytes.
+
+        Raises
+        ------
+        ReportError
+            ``fig`` is not a matplotlib figure, or ``fmt`` is neither format.
+        """
         if not hasattr(fig, "savefig"):
             raise ReportError(f"from_matplotlib needs a matplotlib Figure, got {type(fig).__name__}")
         if fmt not in ("png", "svg"):
@@ -206,7 +234,24 @@ class Report:
                 )
 
     def add(self, *blocks: Block | Iterable[Block]) -> Report:
-        """A new report with ``blocks`` (or lists of blocks) appended."""
+        """A new report with ``blocks`` (or lists of blocks) appended.
+
+        Parameters
+        ----------
+        *blocks : Block or iterable of Block
+            Blocks, or iterables of them (a section's list), in order.
+
+        Returns
+        -------
+        Report
+            This report's title and subtitle with the blocks after its own; this report is
+            unchanged.
+
+        Raises
+        ------
+        ReportError
+            An iterable holds something that is not a block.
+        """
         flat: list = []
         for block in blocks:
             if isinstance(block, _BLOCK_TYPES):
@@ -254,6 +299,26 @@ def separating_digits(estimate, *bounds, minimum: int = 3, maximum: int = 12) ->
 
     ``estimate`` and each of ``bounds`` are numbers or arrays of one shape; pairs that are
     equal in value, or not finite, need no digits. At most ``maximum``.
+
+    Parameters
+    ----------
+    estimate : float or array_like
+        The estimates.
+    *bounds : float or array_like
+        Their bounds (the interval's low and high ends), each broadcast to ``estimate``.
+    minimum, maximum : int, optional
+        The fewest and the most digits (default 3 and 12).
+
+    Returns
+    -------
+    int
+        The digits for a ``Table``'s ``digits`` or a ``%g`` format.
+
+    Examples
+    --------
+    >>> from wristshock.report import separating_digits
+    >>> separating_digits(205.002, 204.999, 205.004)
+    6
     """
     est = np.atleast_1d(np.asarray(estimate, float))
     pairs = [(e, b) for bound in bounds
@@ -267,7 +332,26 @@ def separating_digits(estimate, *bounds, minimum: int = 3, maximum: int = 12) ->
 
 def format_number(value: Any, digits: int = 3) -> str:
     """A number for running text: ``digits`` significant digits, ``1054`` rather than
-    ``1.05e+03``, ``n/a`` when not finite; anything that is not a number as ``str``."""
+    ``1.05e+03``, ``n/a`` when not finite; anything that is not a number as ``str``.
+
+    Parameters
+    ----------
+    value : object
+        A number, or anything else.
+    digits : int, optional
+        Significant digits (default 3); a number below 10 million in magnitude is written
+        without an exponent, whole, when it has more digits than that.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from wristshock.report import format_number
+    >>> format_number(1054.4), format_number(0.012345), format_number(float("nan"))
+    ('1054', '0.0123', 'n/a')
+    """
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -331,7 +415,19 @@ def column_words(column: Any) -> str:
     """A column's name as a header in words with its unit: ``f_ci95_lo_hz`` -> ``f 95 % low
     (Hz)``, ``wrist_pp_m_s2_face_mean`` -> ``wrist peak-to-peak mean over the face (m/s^2)``,
     ``zeta1`` -> ``zeta1`` in Greek. A name that already has a space (``hits (rejected)``) is
-    taken as words and kept."""
+    taken as words and kept.
+
+    Parameters
+    ----------
+    column : object
+        The column's name (turned into ``str``).
+
+    Returns
+    -------
+    str
+        The header, the unit (the first of the project's unit suffixes found, Unicode as in
+        ``m/s²``) in parentheses at the end.
+    """
     name = str(column)
     if " " in name:
         return name
@@ -398,6 +494,24 @@ def render_html(report: Report, *, generated: str | None = None) -> str:
 
     ``generated`` is the time stamp in the footer (ISO text; default now, UTC); pass a fixed
     one for a reproducible file.
+
+    Parameters
+    ----------
+    report : Report
+        The blocks; headings of level 2 and 3 make the table of contents, placed at the
+        :class:`Contents` block or after the title, and figures are numbered in order.
+    generated : str, optional
+        The footer's time stamp; None: now.
+
+    Returns
+    -------
+    str
+        The page, from ``<!DOCTYPE html>`` to a final newline.
+
+    Raises
+    ------
+    ReportError
+        ``report`` is not a :class:`Report`.
     """
     if not isinstance(report, Report):
         raise ReportError(f"render_html needs a Report, got {type(report).__name__}")
@@ -458,7 +572,27 @@ def render_html(report: Report, *, generated: str | None = None) -> str:
 
 
 def write_html(report: Report, path: str | os.PathLike, *, generated: str | None = None) -> Path:
-    """Render ``report`` and write it to ``path`` atomically (temporary file, then rename)."""
+    """Render ``report`` and write it to ``path`` atomically (temporary file, then rename).
+
+    Parameters
+    ----------
+    report : Report
+        The report.
+    path : str or os.PathLike
+        The HTML file; missing folders are created, an existing file is replaced.
+    generated : str, optional
+        The footer's time stamp (:func:`render_html`); None: now.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ReportError
+        ``path`` is a directory.
+    """
     from recordings.files import write_text_atomic
 
     path = Path(path)
