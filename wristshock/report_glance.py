@@ -60,7 +60,21 @@ def _nothing_held_out(results: Sequence[RacketResult]) -> list[Block]:
 
 def glance_section(results: Sequence[RacketResult], run=None) -> list[Block]:
     """The verdict at a glance (module notes); without one, a warning that nothing is held
-    out."""
+    out.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+    run : wristshock.players.PlayersRun, optional
+        The run's players; its leave-one-racket-out gives the ranking when it has one.
+
+    Returns
+    -------
+    list of Block
+        The heading, one paragraph (a verdict when every target is met and the rackets rank
+        as measured, else a warning) and the table, one row a racket.
+    """
     stroke = _by_stroke(results)
     views = [r.player_view for r in results if r.player_view is not None]
     player = {v.racket: report_players.failures(v.figures.get("player") or {}) for v in views

@@ -61,7 +61,19 @@ def _mark(value, verdict) -> str:
 
 def failures(figures) -> list[str]:
     """``"grip NRMSE 0.316 (target <= 0.3)"`` for each of the player's figures (a racket's
-    ``PlayerView.figures["player"]``) that misses its :data:`TARGETS`."""
+    ``PlayerView.figures["player"]``) that misses its :data:`TARGETS`.
+
+    Parameters
+    ----------
+    figures : mapping
+        Signal -> ``nrmse``, ``pp_ratio`` ...; a figure that is missing or not finite is not
+        judged.
+
+    Returns
+    -------
+    list of str
+        One entry a missed target; empty when every judged figure meets its target.
+    """
     out = []
     for signal, target in TARGETS.items():
         value = (figures.get(signal) or {}).get("nrmse")
@@ -76,7 +88,21 @@ def failures(figures) -> list[str]:
 
 def held_out_table(views: Sequence[PlayerView]) -> pd.DataFrame:
     """One row a racket and method: each signal's NRMSE and the wrist's peak-to-peak ratio,
-    the judged ones marked; ``verdict`` for the player's rows (every target met)."""
+    the judged ones marked; ``verdict`` for the player's rows (every target met).
+
+    Parameters
+    ----------
+    views : sequence of PlayerView
+        The rackets' views, in the report's order.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``racket``, ``method``, ``grip NRMSE``, ``wrist NRMSE``, ``elbow NRMSE``,
+        ``wrist p-p ratio`` (text: the value, with ``pass`` or ``FAIL`` on the player's rows)
+        and ``verdict`` (``pass``, ``FAIL``, or empty on the other methods' rows); the
+        methods in the order of :data:`METHODS`, then any other.
+    """
     rows = []
     for v in views:
         for method in [m for m in METHODS if m in v.figures] + [
@@ -115,7 +141,22 @@ def targets_text() -> str:
 
 def ranking(views: Sequence[PlayerView], run=None) -> dict:
     """``measured`` and ``predicted``: the rackets by mean wrist peak-to-peak over their
-    strokes (the leave-one-racket-out's own ranking when ``run`` has one)."""
+    strokes (the leave-one-racket-out's own ranking when ``run`` has one).
+
+    Parameters
+    ----------
+    views : sequence of PlayerView
+        The rackets' views, in the report's order.
+    run : wristshock.players.PlayersRun, optional
+        The run's players; its leave-one-racket-out gives the ranking when it has one.
+
+    Returns
+    -------
+    dict
+        ``measured`` and ``predicted``: the rackets' ids, the gentlest first;
+        ``mean_wrist_pp_m_s2``: ``measured`` and ``predicted``, racket -> mean wrist
+        peak-to-peak in m/s^2. Views without strokes are left out.
+    """
     result = getattr(run, "result", None)
     if result is not None:
         return dict(result.ranking)
@@ -130,6 +171,19 @@ def ranking(views: Sequence[PlayerView], run=None) -> dict:
 
 
 def ranking_paragraph(order: dict) -> Paragraph | None:
+    """The ranking in words, and whether the player ranks the rackets as measured.
+
+    Parameters
+    ----------
+    order : dict
+        A :func:`ranking`.
+
+    Returns
+    -------
+    Paragraph or None
+        A verdict when the orders agree, else a warning; None with fewer than two rackets
+        measured.
+    """
     if len(order.get("measured") or ()) < 2:
         return None
     means = order.get("mean_wrist_pp_m_s2") or {}
@@ -148,7 +202,18 @@ def ranking_paragraph(order: dict) -> Paragraph | None:
 
 def hand_held_table(views: Sequence[PlayerView]) -> pd.DataFrame:
     """One row a racket and held mode (the first two): free-free and held f and zeta with
-    the held ones' intervals, the predicted hand-held multiplier beside Kawazoe's 2.5."""
+    the held ones' intervals, the predicted hand-held multiplier beside Kawazoe's 2.5.
+
+    Parameters
+    ----------
+    views : sequence of PlayerView
+        The rackets' views, in the report's order.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Frequencies in Hz; the intervals as text, empty when unknown.
+    """
     rows = []
     for v in views:
         for label, m in list(v.hand_held.items())[:2]:
@@ -171,6 +236,21 @@ def _interval(ci, digits: int) -> str:
 
 
 def spots_table(views: Sequence[PlayerView]) -> pd.DataFrame:
+    """One row a racket: the sweet spots of its player's sweep, and its mean wrist
+    peak-to-peak over the face.
+
+    Parameters
+    ----------
+    views : sequence of PlayerView
+        The rackets' views, in the report's order.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The speed (m/s), the feel's place (mm) and wrist peak-to-peak there (m/s^2), the
+        region within 20 % of it, the first mode's node and the centre of percussion (mm
+        from the butt), the largest COR, and the mean wrist peak-to-peak (m/s^2).
+    """
     rows = []
     for v in views:
         s = v.spots
@@ -186,7 +266,19 @@ def spots_table(views: Sequence[PlayerView]) -> pd.DataFrame:
 
 
 def player_table(player) -> pd.DataFrame:
-    """The parameters of a player with their 95 % intervals."""
+    """The parameters of a player with their 95 % intervals.
+
+    Parameters
+    ----------
+    player : predict.player.Player
+        The player.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``parameter``, ``value``, ``ci95_lo`` and ``ci95_hi`` (NaN without an
+        interval), in ``PlayerParameters.names()`` order; each value in its parameter's unit.
+    """
     from predict.player import PlayerParameters
 
     rows = []
@@ -202,7 +294,18 @@ def rackets_along_axis(views: Sequence[PlayerView]) -> Figure | None:
     """The Figures 4 and 5 analogue across rackets (module notes): per racket a panel with
     the player's wrist peak-to-peak along the long axis at the sweep's speed, its measured
     strokes at their own speeds and the player's prediction for each; a last panel with every
-    racket's line from its face centre."""
+    racket's line from its face centre.
+
+    Parameters
+    ----------
+    views : sequence of PlayerView
+        The rackets' views, in the report's order.
+
+    Returns
+    -------
+    Figure or None
+        The last panel only with two rackets or more; None when no view has a long axis.
+    """
     from matplotlib.ticker import FuncFormatter
 
     from wristshock.figures import RACKET_COLOURS, block, new_figure, readable_log_axis
@@ -267,7 +370,20 @@ def rackets_along_axis(views: Sequence[PlayerView]) -> Figure | None:
 
 # ------------------------------------------------------------------------------ the section
 def players_section(results: Sequence[RacketResult], run=None) -> list[Block]:
-    """The section (module notes); empty when no racket has a player's view."""
+    """The section (module notes); empty when no racket has a player's view.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+    run : wristshock.players.PlayersRun, optional
+        The run's players; its leave-one-racket-out gives the ranking when it has one, and
+        its player fitted on every racket is tabled when the views are of one.
+
+    Returns
+    -------
+    list of Block
+    """
     views = [r.player_view for r in results if r.player_view is not None]
     if not views:
         return []

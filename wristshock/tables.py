@@ -38,7 +38,18 @@ _WIDE_NAMES = {"pp_error_rel_grip": "pp_err_grip", "pp_error_rel_wrist": "pp_err
 
 def hit_table(hits: pd.DataFrame | None) -> pd.DataFrame | None:
     """One row a hammer hit with its drop reason: ident's hit table, the columns a reader
-    needs (:data:`HIT_COLUMNS`), the ``reasons`` lists as text."""
+    needs (:data:`HIT_COLUMNS`), the ``reasons`` lists as text.
+
+    Parameters
+    ----------
+    hits : pandas.DataFrame or None
+        ident's hit table (``accepted``, ``drop_reason``, ``reasons`` ...); None: no hits.
+
+    Returns
+    -------
+    pandas.DataFrame or None
+        A copy; an accepted hit's ``drop_reason`` is ``""``; None without ``hits``.
+    """
     if hits is None:
         return None
     table = hits.copy()
@@ -53,7 +64,21 @@ def hit_table(hits: pd.DataFrame | None) -> pd.DataFrame | None:
 
 def metrics_wide(long: pd.DataFrame) -> pd.DataFrame:
     """One row a stroke, method and multipliers (default before fitted); a metric column a
-    signal."""
+    signal.
+
+    Parameters
+    ----------
+    long : pandas.DataFrame
+        The long table of the metrics (module notes), one row a stroke, method, multipliers
+        and signal.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``stroke``, ``method``, ``multipliers`` and a column a metric and signal under the
+        wide names (``nrmse_wrist``, ``pp_err_grip``, ``t_peak_err_wrist_s`` ...); sorted by
+        method, the default multipliers first.
+    """
     wide = long.pivot_table(index=["stroke", "method", "multipliers"], columns="signal",
                             values=list(_METRICS), aggfunc="first")
     wide.columns = [f"{metric}_{signal}" for metric, signal in wide.columns]
@@ -68,7 +93,22 @@ def metrics_wide(long: pd.DataFrame) -> pd.DataFrame:
 def choose_strokes(table: pd.DataFrame, centre_mm: float, n: int) -> list:
     """Up to ``n`` strokes (index labels of ``table``) to draw: the one nearest the face
     centre, then the farthest towards the tip and towards the throat (Kawazoe's Fig. 3
-    shows one stroke; several show the spread)."""
+    shows one stroke; several show the spread).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The candidate strokes, with ``x_mm`` and ``y_mm``.
+    centre_mm : float
+        The face centre, mm from the butt.
+    n : int
+        The most strokes to choose.
+
+    Returns
+    -------
+    list
+        Index labels, each once; nearest to the centre by ``|x - centre_mm| + |y|`` (mm).
+    """
     if table.empty or n <= 0:
         return []
     d = table["x_mm"] - centre_mm
@@ -82,7 +122,25 @@ def choose_strokes(table: pd.DataFrame, centre_mm: float, n: int) -> list:
 def stroke_waves(aligned, predictions: Mapping[tuple[str, str], tuple], chosen: list,
                  primary: str) -> tuple[StrokeWaves, ...]:
     """The ``chosen`` strokes of ``aligned``, measured, with every prediction of the
-    ``primary`` method and the fitted prediction of every other."""
+    ``primary`` method and the fitted prediction of every other.
+
+    Parameters
+    ----------
+    aligned : predict.validation.StrokeSet
+        The used strokes with the fit's impact times (module notes).
+    predictions : mapping
+        ``(method, variant)`` -> ``(grip_m_s2, wrist_m_s2)``, one row a stroke of ``aligned``.
+    chosen : list
+        Index labels of ``aligned.table`` (:func:`choose_strokes`).
+    primary : str
+        The primary method.
+
+    Returns
+    -------
+    tuple of StrokeWaves
+        One a chosen stroke, its predictions labelled ``"<method>, <variant>"`` on the
+        measured time axis (s).
+    """
     index = list(aligned.table.index)
     out = []
     for stroke in chosen:
@@ -103,7 +161,24 @@ def stroke_table(fit_strokes: pd.DataFrame, fitted_wrist_m_s2: np.ndarray | None
                  aligned_index) -> pd.DataFrame:
     """The fit's stroke table (every annotated stroke, ``used``, ``drop_reason``) with the
     predicted wrist peak-to-peak of each used stroke (``fitted_wrist_m_s2``: one row a stroke
-    of ``aligned_index``), the columns of :data:`STROKE_COLUMNS` that exist."""
+    of ``aligned_index``), the columns of :data:`STROKE_COLUMNS` that exist.
+
+    Parameters
+    ----------
+    fit_strokes : pandas.DataFrame
+        The fit's stroke table, indexed by stroke label.
+    fitted_wrist_m_s2 : numpy.ndarray (n_used, n_samples) or None
+        The fitted predictor's wrist acceleration of each used stroke, m/s^2; None: no
+        ``wrist_pp_pred_m_s2`` column.
+    aligned_index : sequence
+        The stroke labels of its rows.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row an annotated stroke; a used stroke's ``drop_reason`` is ``""``, a rejected
+        one's ``wrist_pp_pred_m_s2`` NaN.
+    """
     table = fit_strokes.reset_index()
     if "stroke" not in table.columns:
         table = table.rename(columns={"index": "stroke"})
