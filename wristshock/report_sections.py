@@ -71,7 +71,20 @@ def _count_text(frame: pd.DataFrame | None) -> str:
 
 # ------------------------------------------------------------------------------ all rackets
 def summary_section(results: Sequence[RacketResult]) -> list[Block]:
-    """One table: per racket what went in and the headline numbers."""
+    """One table: per racket what went in and the headline numbers.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+
+    Returns
+    -------
+    list of Block
+        The heading, a paragraph on what was done, the table (first mode in Hz, counts of
+        hits and strokes with the rejected, the fitted multipliers with their intervals),
+        and a note when every input recording is synthetic.
+    """
     rows, digits = [], {"f1_hz": 3, "zeta1": 2}
     for r in results:
         estimates = r.fit.estimates if r.fit is not None else {}
@@ -135,7 +148,19 @@ def _rejections(frame: pd.DataFrame, what: str, counted: str, racket: str,
 
 
 def recordings_section(results: Sequence[RacketResult]) -> list[Block]:
-    """The recordings, the hammer hits and the strokes, with the rejected ones and why."""
+    """The recordings, the hammer hits and the strokes, with the rejected ones and why.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+
+    Returns
+    -------
+    list of Block
+        A heading, then per racket its recordings, the hits (with the points that lost
+        one) and the strokes, used and rejected.
+    """
     blocks: list[Block] = [Heading("Recordings, hits and strokes")]
     for r in results:
         blocks.append(Heading(f"{r.racket}: recordings", level=3))
@@ -173,7 +198,20 @@ def _hits_per_point(hits: pd.DataFrame) -> pd.DataFrame | None:
 
 
 def metrics_section(results: Sequence[RacketResult]) -> list[Block]:
-    """The comparison metrics aggregated per racket and predictor variant."""
+    """The comparison metrics aggregated per racket and predictor variant.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+
+    Returns
+    -------
+    list of Block
+        A heading, what the metrics are, their medians over the used strokes, a verdict a
+        racket on how its prediction follows the measurement, and the NRMSE over the face;
+        a note when no racket has metrics.
+    """
     blocks: list[Block] = [Heading("Prediction against measurement: metrics")]
     frames = [r.metrics.assign(racket=r.racket) for r in results
               if r.metrics is not None and len(r.metrics)]
@@ -201,7 +239,21 @@ def metrics_section(results: Sequence[RacketResult]) -> list[Block]:
 
 
 def rackets_section(results: Sequence[RacketResult]) -> list[Block]:
-    """The rackets compared, and the paper's conclusion about IS-10 tested on these data."""
+    """The rackets compared, and the paper's conclusion about IS-10 tested on these data.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+        Each compared by the sweep of the method its verdict validates
+        (``report_validation.validated_racket_data``).
+
+    Returns
+    -------
+    list of Block
+        The comparison table (:func:`wristshock.comparison.comparison_table`), the rackets
+        along the long axis, the paper's conclusion and the verdicts on it.
+    """
     data, method = report_validation.validated_racket_data(results)
     table = comparison.comparison_table(data)
     blocks: list[Block] = [Heading("The rackets compared"), Table(table, caption=(
@@ -223,7 +275,27 @@ def rackets_section(results: Sequence[RacketResult]) -> list[Block]:
 def provenance_section(results: Sequence[RacketResult], settings: Mapping, inputs: Mapping,
                        command: str | None = None,
                        timings_s: Mapping[str, float] | None = None) -> list[Block]:
-    """Input checksums, tool and library versions, every parameter, the command."""
+    """Input checksums, tool and library versions, every parameter, the command.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+    settings : mapping
+        Every parameter of the pipeline, nested; written as ``a.b.c = value`` lines.
+    inputs : mapping
+        File name -> ``sha256``, ``bytes`` and, for a synthetic recording, ``generator``;
+        the checksums are written as ``sha256sum`` prints them.
+    command : str, optional
+        The command line that wrote the report; None: not shown.
+    timings_s : mapping of str to float, optional
+        The run's step -> seconds, before each racket's own steps.
+
+    Returns
+    -------
+    list of Block
+        Also each racket's model provenance and fit settings.
+    """
     import platform
 
     import matplotlib
@@ -290,7 +362,22 @@ def _flatten(data: object, prefix: str = "") -> str:
 # ------------------------------------------------------------------------------ one racket
 def modal_section(r: RacketResult, ident_figures: Sequence[Figure] = ()) -> list[Block]:
     """The modal table with intervals beside the paper's values, and the identification's
-    diagnostic figures (``ident_figures``; without them, the mode shapes alone)."""
+    diagnostic figures (``ident_figures``; without them, the mode shapes alone).
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+    ident_figures : sequence of Figure, optional
+        The identification's figures (:func:`wristshock.figures.ident_figures`).
+
+    Returns
+    -------
+    list of Block
+        A level-3 heading, the modes (Hz, damping ratio, 95 % intervals, the paper's
+        nearest mode), how the selection saw each, the missing-mode check's advice, the
+        identification's settings and the figures.
+    """
     blocks: list[Block] = [Heading(f"{r.racket}: modal parameters", level=3)]
     modes = r.model.modes.copy()
     modes.insert(0, "mode", range(1, len(modes) + 1))
@@ -370,7 +457,18 @@ def _hand_held_zeta(r: RacketResult) -> pd.DataFrame | None:
 
 def fit_section(r: RacketResult) -> list[Block]:
     """The multiplier fit: values with intervals per method, the implied hand-held damping,
-    default against fitted NRMSE, the cost profile and the NRMSE per stroke."""
+    default against fitted NRMSE, the cost profile and the NRMSE per stroke.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+
+    Returns
+    -------
+    list of Block
+        A level-3 heading and a note alone when nothing was fitted.
+    """
     blocks: list[Block] = [Heading(f"{r.racket}: damping multipliers", level=3)]
     if not r.fits:
         return blocks + [Paragraph("No stroke session: no multipliers fitted.", "note")]
@@ -410,7 +508,19 @@ def fit_section(r: RacketResult) -> list[Block]:
 def waveform_section(r: RacketResult) -> list[Block]:
     """Measured against predicted waveforms for chosen strokes (Kawazoe's Fig. 3): with a
     held-out validation, the validated method's held-out prediction of the grip, the wrist and
-    the elbow beside the paper's; without, each method fitted on all the strokes (in sample)."""
+    the elbow beside the paper's; without, each method fitted on all the strokes (in sample).
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+
+    Returns
+    -------
+    list of Block
+        A level-3 heading and a figure a chosen stroke; the in-sample figures, after a note,
+        unless every chosen stroke has its held-out windows.
+    """
     blocks: list[Block] = [Heading(f"{r.racket}: measured and predicted strokes", level=3)]
     if not r.waveforms:
         return blocks + [Paragraph("No strokes to show.", "note")]
@@ -427,7 +537,18 @@ def waveform_section(r: RacketResult) -> list[Block]:
 
 def along_face_section(r: RacketResult) -> list[Block]:
     """Figures 4 and 5 analogues: wrist waveforms along the face, and the peak-to-peak
-    against x with the measured strokes' peak-to-peak drawn on it."""
+    against x with the measured strokes' peak-to-peak drawn on it.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+
+    Returns
+    -------
+    list of Block
+        A level-3 heading, the figures there are, and a note without a profile.
+    """
     blocks: list[Block] = [Heading(f"{r.racket}: wrist shock along the face", level=3)]
     waves = figures.figure4(r)
     if waves is not None:
@@ -453,7 +574,19 @@ def _sweet_spot_table(spots) -> pd.DataFrame:
 
 def face_section(r: RacketResult) -> list[Block]:
     """The face maps of the sweep with the sweet spots and the measured strokes' locations,
-    and the table of the sweet spots."""
+    and the table of the sweet spots.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+
+    Returns
+    -------
+    list of Block
+        A level-3 heading, the maps and the sweet spots (mm from the butt and across the
+        axis); a note without a sweep.
+    """
     blocks: list[Block] = [Heading(f"{r.racket}: face map and sweet spots", level=3)]
     maps = figures.face_maps(r)
     if not maps:
@@ -477,7 +610,20 @@ class RacketSections:
 
 
 def racket_sections(r: RacketResult, ident_figures: Sequence[Figure] = ()) -> RacketSections:
-    """The sections of one racket, with its figures rendered now."""
+    """The sections of one racket, with its figures rendered now.
+
+    Parameters
+    ----------
+    r : RacketResult
+        One racket's results.
+    ident_figures : sequence of Figure, optional
+        The identification's figures (:func:`modal_section`).
+
+    Returns
+    -------
+    RacketSections
+        The along-face and face sections together as ``face``.
+    """
     return RacketSections(modal=tuple(modal_section(r, ident_figures)),
                           fit=tuple(fit_section(r)), waveforms=tuple(waveform_section(r)),
                           face=tuple(along_face_section(r) + face_section(r)))
@@ -494,6 +640,33 @@ def build_report(results: Sequence[RacketResult], *, settings: Mapping, inputs: 
     rackets without are rendered here. ``settings`` and ``inputs`` (file name -> ``bytes``,
     ``sha256``, ``generator``) go to the provenance. ``runs``: racket -> the run's players
     (``wristshock.players.PlayersRun``), for the section on one player and every racket.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+    settings : mapping
+        Every parameter of the pipeline (:func:`provenance_section`).
+    inputs : mapping
+        The input files (:func:`provenance_section`).
+    title : str, optional
+        The report's title.
+    command : str, optional
+        The command line that wrote the report; None: not shown.
+    timings_s : mapping of str to float, optional
+        The run's step -> seconds.
+    sections : mapping of str to RacketSections, optional
+        Racket -> its sections already rendered.
+    runs : mapping, optional
+        Racket -> ``PlayersRun`` or None; the first that is not None is used.
+
+    Returns
+    -------
+    Report
+        The verdict at a glance, the contents, the summary, the held-out verdicts, the
+        player's section, the recordings, then per part every racket (modes, fit, strokes),
+        the metrics, the face, the rackets compared (two rackets or more), the run's notes
+        and the provenance.
     """
     names = ", ".join(r.racket for r in results)
     report = Report(title, subtitle=f"Rackets: {names}. wristshock {__version__}.")

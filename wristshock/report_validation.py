@@ -105,6 +105,17 @@ def verdict_table(validations: Mapping[str, Mapping]) -> pd.DataFrame:
     judged figure ``<figure>_pass`` (True, False, or None when the figure is missing),
     ``nrmse_by_floor`` (the NRMSE passes only by being near the floor), and ``passed``: every
     judged figure passes.
+
+    Parameters
+    ----------
+    validations : mapping of str to mapping
+        Racket -> its VALIDATION.json form (``wristshock-validation/1``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows by racket, then signal (grip, wrist, elbow), then method; a figure that is
+        missing is NaN. ``passed`` is False when a figure with a target is missing.
     """
     rows = []
     for racket, data in validations.items():
@@ -158,7 +169,19 @@ def _mark(value: float, verdict, digits: int = 3, by_floor: bool = False) -> str
 
 def display_table(table: pd.DataFrame) -> pd.DataFrame:
     """The verdict table as the report shows it: each judged figure with its mark, the
-    default method starred, the target beside each signal."""
+    default method starred, the target beside each signal.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A :func:`verdict_table`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a row of ``table``, every cell text (``0.274 pass``, ``0.941 FAIL``, ``0.46
+        pass (floor)``, ``n/a``), the ``verdict`` ``pass`` or ``FAIL``.
+    """
     rows = []
     for _, r in table.iterrows():
         targets = _target_text(r["signal"])
@@ -198,7 +221,19 @@ def thresholds_text() -> str:
 
 # ------------------------------------------------------------------------------ in words
 def failures(rows: pd.DataFrame) -> list[str]:
-    """``"wrist NRMSE 0.94 (target <= 0.35)"`` for each failed figure of ``rows``."""
+    """``"wrist NRMSE 0.94 (target <= 0.35)"`` for each failed figure of ``rows``.
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        Rows of a :func:`verdict_table`.
+
+    Returns
+    -------
+    list of str
+        One entry a figure whose ``<figure>_pass`` is False, row by row; a missing figure
+        (not judged) is not a failure here.
+    """
     out = []
     for _, r in rows.iterrows():
         targets = _target_text(r["signal"])
@@ -210,7 +245,20 @@ def failures(rows: pd.DataFrame) -> list[str]:
 
 def verdict_statements(table: pd.DataFrame) -> list[tuple[str, str]]:
     """``(kind, text)`` paragraphs: per racket what the default method meets and where it
-    fails, where it overfits, and how the paper's method does beside it."""
+    fails, where it overfits, and how the paper's method does beside it.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A :func:`verdict_table`.
+
+    Returns
+    -------
+    list of tuple of (str, str)
+        ``kind`` a :class:`~wristshock.report.Paragraph` kind (``"verdict"``, ``"warning"``
+        or ``"note"``); first how many rackets the default method passes on. Empty for an
+        empty table.
+    """
     if table.empty:
         return []
     out = []
@@ -275,7 +323,18 @@ def verdict_statements(table: pd.DataFrame) -> list[tuple[str, str]]:
 def ablation_table(validations: Mapping[str, Mapping]) -> pd.DataFrame | None:
     """VALIDATION.json's ``ablation`` of each racket, one row a racket and step: the change
     the step makes on the one before it and the held-out median NRMSE per signal; None when
-    no racket has one."""
+    no racket has one.
+
+    Parameters
+    ----------
+    validations : mapping of str to mapping
+        Racket -> its VALIDATION.json form.
+
+    Returns
+    -------
+    pandas.DataFrame or None
+        Columns ``racket``, ``step``, ``change`` and a column a signal the steps have.
+    """
     rows = []
     for racket, data in validations.items():
         for step in data.get("ablation") or ():
@@ -298,6 +357,23 @@ def measured_along_face(racket: str, summary: ValidationSummary,
     ``measured``: the stroke table (``x_mm``, ``wrist_pp_m_s2``), used for the measured
     points when ``summary`` holds no per-stroke scores (a VALIDATION.json given as a file).
     None when there is nothing to draw.
+
+    Parameters
+    ----------
+    racket : str
+        The racket's id, which begins the caption.
+    summary : ValidationSummary
+        The racket's held-out validation (its ``strokes`` and ``axis``).
+    measured : pandas.DataFrame, optional
+        The used strokes.
+    face_centre_mm : float, optional
+        The face centre, mm from the butt, drawn as a dotted line; None: not drawn.
+
+    Returns
+    -------
+    Figure or None
+        One panel a signal (wrist, and elbow where scored), peak-to-peak in m/s^2 on a log
+        scale against x in mm from the butt.
     """
     from matplotlib.ticker import FuncFormatter
 
@@ -369,7 +445,24 @@ def measured_along_face(racket: str, summary: ValidationSummary,
 def validated_racket_data(results: Sequence[RacketResult]) -> tuple[list, str]:
     """The rackets' comparison data (``comparison.RacketData``) with the default (validated)
     method's sweep and held-out wrist correlation where a racket was validated, and a label
-    of the methods used (``"handarm (validated)"``, ``"convolution"``...)."""
+    of the methods used (``"handarm (validated)"``, ``"convolution"``...).
+
+    A racket with a player's view takes the player's sweep and wrist correlation instead;
+    one without either keeps its pipeline result's (``comparison.RacketData.of``).
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+
+    Returns
+    -------
+    data : list of wristshock.comparison.RacketData
+        One a racket, in order.
+    label : str
+        The method in words when all rackets share it, else ``"<racket> <method>"`` for
+        each, joined by commas.
+    """
     from wristshock import comparison
 
     data, labels = [], []
@@ -400,7 +493,20 @@ def validated_racket_data(results: Sequence[RacketResult]) -> tuple[list, str]:
 # ------------------------------------------------------------------------------ the section
 def verdict_section(results: Sequence[RacketResult]) -> list[Block]:
     """The verdict (module notes): the targets, the table, what fails, the Figure 5 analogue
-    of each racket. Empty when no racket was validated."""
+    of each racket. Empty when no racket was validated.
+
+    Parameters
+    ----------
+    results : sequence of RacketResult
+        The rackets of the report, in its order.
+
+    Returns
+    -------
+    list of Block
+        Also the ablation when there is one, and a note on the method the sweeps come from.
+        With strokes but no validation, a heading and a warning that every figure is
+        in-sample, instead of empty.
+    """
     validated = {r.racket: r for r in results if r.validation is not None}
     if not validated:
         if any(r.strokes is not None for r in results):
