@@ -87,7 +87,20 @@ def _design(s_prime: np.ndarray, poles: np.ndarray, power: int, residuals: bool)
 
 
 def mpc(vectors: np.ndarray) -> np.ndarray:
-    """Modal phase collinearity of each column of ``vectors`` (n_dof, n_modes)."""
+    """Modal phase collinearity of each column of ``vectors`` (n_dof, n_modes).
+
+    Parameters
+    ----------
+    vectors : (n_dof, n_modes) array_like of complex
+        One complex modal vector a column (e.g. the complex modal constants of one response
+        row, 1/kg; the MPC does not depend on the unit or the scale).
+
+    Returns
+    -------
+    (n_modes,) ndarray of float
+        The MPC of each column, from 0 to 1: 1 for a real (collinear) vector; NaN for a
+        column of zeros.
+    """
     v = np.asarray(vectors, complex)
     sxx = np.sum(v.real**2, axis=0)
     syy = np.sum(v.imag**2, axis=0)
@@ -101,7 +114,22 @@ def mpc(vectors: np.ndarray) -> np.ndarray:
 
 
 def real_constants(a_complex: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Real modal constants of one response row (n_points, n_modes) and the phase (rad)."""
+    """Real modal constants of one response row (n_points, n_modes) and the phase (rad).
+
+    Parameters
+    ----------
+    a_complex : (n_points, n_modes) array_like of complex
+        The complex modal constants ``2 i w_d R`` of the FRFs of one response row, in 1/kg.
+
+    Returns
+    -------
+    a_real : (n_points, n_modes) ndarray of float
+        The real modal constants, in 1/kg: each column turned by its common phase, real part
+        taken.
+    theta : (n_modes,) ndarray of float
+        The common phase of each mode, in rad: half the angle of ``sum a^2`` over the points,
+        within +-pi/2 (module notes).
+    """
     a = np.asarray(a_complex, complex)
     theta = 0.5 * np.angle(np.sum(a**2, axis=0))
     return np.real(a * np.exp(-1j * theta)[None, :]), theta
@@ -112,6 +140,29 @@ def fit_constants(frfs: FRFSet, poles: np.ndarray, *, residuals: bool = True) ->
 
     ``frfs`` is cut to the band already; ``poles`` are the structure's (window-corrected),
     rad/s, one per mode (upper half plane).
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The measured FRFs, cut to the band (any kind; an exponential window is undone through
+        its ``decay_rate_1_s``, module notes).
+    poles : (n_modes,) array_like of complex
+        The structure's poles in rad/s, one per mode, imaginary parts > 0.
+    residuals : bool, optional
+        Fit the lower and upper residual terms (default True); False leaves them 0.
+
+    Returns
+    -------
+    ConstantsFit
+        Residues, complex and real modal constants (1/kg), residual coefficients, MPC per
+        mode and response row, the synthesized FRFs on ``frfs.freq_hz`` and the correlation
+        of each FRF with its fit.
+
+    Raises
+    ------
+    ConstantsError
+        ``poles`` is not 1-D in the upper half plane, or the band has fewer than half as many
+        lines as there are real unknowns per FRF.
     """
     poles = np.asarray(poles, complex)
     if poles.ndim != 1 or np.any(poles.imag <= 0):

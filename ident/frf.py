@@ -46,6 +46,25 @@ def exponential_window(n_samples: int, fs_hz: float, tau_s: float) -> np.ndarray
     filter design); computed here because importing ``scipy.signal`` alone takes more than a
     second, a large part of the time budget of ``wristshock ident``.
     (``tests/ident/test_frf.py`` checks the two agree.)
+
+    Parameters
+    ----------
+    n_samples : int
+        The record's length in samples.
+    fs_hz : float
+        The sample rate in Hz (> 0).
+    tau_s : float
+        The time constant in seconds (finite, > 0).
+
+    Returns
+    -------
+    (n_samples,) ndarray of float
+        The window, 1 at the first sample.
+
+    Raises
+    ------
+    FRFError
+        ``tau_s`` is not finite and > 0, or ``fs_hz`` is not > 0.
     """
     if not (np.isfinite(tau_s) and tau_s > 0):
         raise FRFError(f"tau_s must be finite and > 0, got {tau_s!r}")
@@ -55,8 +74,32 @@ def exponential_window(n_samples: int, fs_hz: float, tau_s: float) -> np.ndarray
 
 
 def force_window(n_samples: int, fs_hz: float, *, end_s: float, taper_s: float) -> np.ndarray:
-    """1 from the start of the record to ``end_s``, then a half-cosine taper to 0 over
-    ``taper_s`` and 0 after: keeps the hammer pulse, removes the force channel's noise."""
+    """The force window: 1 from the start of the record to ``end_s``, then a taper to 0.
+
+    The taper is a half cosine over ``taper_s``, and the window is 0 after it: keeps the
+    hammer pulse, removes the force channel's noise.
+
+    Parameters
+    ----------
+    n_samples : int
+        The record's length in samples.
+    fs_hz : float
+        The sample rate in Hz.
+    end_s : float
+        Where the taper begins, in seconds from the record's first sample (> 0).
+    taper_s : float
+        The taper's length in seconds (>= 0; 0: the window drops to 0 after ``end_s``).
+
+    Returns
+    -------
+    (n_samples,) ndarray of float
+        The window over ``t = n / fs_hz``, from 1 down to 0.
+
+    Raises
+    ------
+    FRFError
+        ``end_s`` is not > 0 or ``taper_s`` is negative.
+    """
     if end_s <= 0 or taper_s < 0:
         raise FRFError(f"force window needs end_s > 0 and taper_s >= 0, got {end_s!r}, {taper_s!r}")
     t_s = np.arange(int(n_samples)) / fs_hz
@@ -70,12 +113,39 @@ def force_window(n_samples: int, fs_hz: float, *, end_s: float, taper_s: float) 
 
 
 def correct_poles(poles: np.ndarray, decay_rate_1_s: float) -> np.ndarray:
-    """Poles of the structure from poles of exponentially windowed data (``+1/tau`` on Re)."""
+    """Poles of the structure from poles of exponentially windowed data (``+1/tau`` on Re).
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        Poles of the windowed data in rad/s, any shape.
+    decay_rate_1_s : float
+        The window's decay rate ``1/tau`` in 1/s (0 for no window).
+
+    Returns
+    -------
+    ndarray of complex
+        The structure's poles in rad/s, the shape of ``poles``: ``decay_rate_1_s`` added to
+        each real part.
+    """
     return np.asarray(poles, complex) + float(decay_rate_1_s)
 
 
 def poles_to_f_zeta(poles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``lambda = -zeta w + i w sqrt(1 - zeta^2)`` -> (f_hz, zeta)."""
+    """``lambda = -zeta w + i w sqrt(1 - zeta^2)`` -> (f_hz, zeta).
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        Poles in rad/s, any shape (upper half plane for a positive damped frequency).
+
+    Returns
+    -------
+    f_hz : ndarray of float
+        Natural frequencies ``|lambda| / (2 pi)`` in Hz, the shape of ``poles``.
+    zeta : ndarray of float
+        Damping ratios ``-Re(lambda) / |lambda|`` (dimensionless; NaN for a pole at 0).
+    """
     poles = np.asarray(poles, complex)
     omega = np.abs(poles)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -84,6 +154,20 @@ def poles_to_f_zeta(poles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def f_zeta_to_poles(f_hz: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """Upper-half-plane poles ``lambda = -zeta w + i w sqrt(1 - zeta^2)``, ``w = 2 pi f_hz``.
+
+    Parameters
+    ----------
+    f_hz : array_like of float
+        Natural frequencies in Hz.
+    zeta : array_like of float
+        Damping ratios (dimensionless, 0 <= zeta < 1), broadcast against ``f_hz``.
+
+    Returns
+    -------
+    ndarray of complex
+        The poles in rad/s, the broadcast shape of ``f_hz`` and ``zeta``.
+    """
     omega = 2 * np.pi * np.asarray(f_hz, float)
     zeta = np.asarray(zeta, float)
     return -zeta * omega + 1j * omega * np.sqrt(1 - zeta**2)
@@ -95,12 +179,21 @@ def frf_estimates(force_spec: np.ndarray, resp_spec: np.ndarray):
 
     Parameters
     ----------
-    force_spec : (n_hits, n_freq) complex
-    resp_spec : (n_hits, n_resp, n_freq) complex
+    force_spec : (n_hits, n_freq) array_like of complex
+        The spectra of the hits' windowed force records (N), all at one point.
+    resp_spec : (n_hits, n_resp, n_freq) array_like of complex
+        The spectra of the same hits' windowed response records (m/s^2).
 
     Returns
     -------
-    h1, h2, coherence : (n_resp, n_freq); H2 and coherence are NaN where undefined.
+    h1, h2 : (n_resp, n_freq) ndarray of complex
+        The H1 and H2 estimates, in response unit per newton (m/s^2/N).
+    coherence : (n_resp, n_freq) ndarray of float
+        The coherence, from 0 to 1.
+
+    Notes
+    -----
+    H2 and coherence are NaN where undefined.
     """
     force_spec = np.asarray(force_spec)
     resp_spec = np.asarray(resp_spec)
@@ -190,7 +283,19 @@ class FRFSet:
         return [f"{r}/{p}" for r, p in zip(self.responses, self.points)]
 
     def band(self, band_hz: tuple[float, float]) -> "FRFSet":
-        """The lines with ``lo <= f <= hi`` (a new set)."""
+        """The lines with ``lo <= f <= hi`` (a new set).
+
+        Parameters
+        ----------
+        band_hz : (float, float)
+            ``(lo, hi)`` in Hz, both ends included.
+
+        Returns
+        -------
+        FRFSet
+            The set on those lines: ``frf``, ``coherence``, ``h2`` and the hits' spectra cut
+            alike, everything else as it was.
+        """
         lo, hi = float(band_hz[0]), float(band_hz[1])
         keep = (self.freq_hz >= lo) & (self.freq_hz <= hi)
         return replace(
@@ -205,6 +310,20 @@ class FRFSet:
         )
 
     def select(self, index) -> "FRFSet":
+        """The FRFs at ``index`` (a new set).
+
+        Parameters
+        ----------
+        index : array_like of int or bool
+            Positions of the FRFs to keep, in the order wanted, or a mask of ``n_frf``
+            booleans.
+
+        Returns
+        -------
+        FRFSet
+            Those FRFs with their responses, points, coherence, H2 and number of averages, on
+            the same lines; ``hit_spectra`` is None.
+        """
         index = np.asarray(index)
         if index.dtype == bool:
             index = np.flatnonzero(index)
@@ -220,6 +339,25 @@ class FRFSet:
         )
 
     def index(self, response: str, point: str) -> int:
+        """The position of the FRF from force ``point`` to ``response``.
+
+        Parameters
+        ----------
+        response : str
+            The response (row) point id.
+        point : str
+            The force (column) point id.
+
+        Returns
+        -------
+        int
+            The FRF's row in ``frf`` (the first one, if the pair occurs twice).
+
+        Raises
+        ------
+        FRFError
+            The set has no such FRF.
+        """
         for i, (r, p) in enumerate(zip(self.responses, self.points)):
             if r == response and p == point:
                 return i
@@ -243,12 +381,39 @@ def frfs_from_hits(
 
     Parameters
     ----------
-    force_records : (n_hits, n_samples) force in N, each record starting at its pre-trigger.
-    response_records : (n_hits, n_resp, n_samples) acceleration in m/s^2.
-    hit_points : point id per hit; response_names : name per response channel.
-    tau_s : exponential window time constant (None: no window).
-    force_end_s, force_taper_s : force window (see :func:`force_window`).
-    estimator : ``H1`` (default) or ``H2`` for the ``frf`` attribute; both are kept.
+    force_records : (n_hits, n_samples) array_like of float
+        Force in N, each record starting at its pre-trigger.
+    response_records : (n_hits, n_resp, n_samples) array_like of float
+        Acceleration in m/s^2, the same records.
+    hit_points : list of str
+        The point id of each hit.
+    response_names : list of str
+        The name of each response channel, in the order of ``response_records``.
+    fs_hz : float
+        The sample rate in Hz.
+    tau_s : float or None
+        The exponential window's time constant in seconds (None: no window).
+    force_end_s, force_taper_s : float
+        The force window in seconds from the record's start (see :func:`force_window`);
+        ``force_taper_s`` defaults to 0.
+    estimator : {"H1", "H2"}, optional
+        ``H1`` (default) or ``H2`` for the ``frf`` attribute; both are kept.
+    meta : dict, optional
+        Metadata to keep in the set's ``meta`` (the estimator, the windows, ``fs_hz`` and the
+        record length are added).
+
+    Returns
+    -------
+    FRFSet
+        Accelerance (m/s^2/N) on the lines above 0 Hz of the records' ``rfft`` (the 0 Hz line
+        is dropped), one FRF per point (in the order the points are first hit) and response,
+        with coherence, H2, the number of hits averaged, ``decay_rate_1_s = 1 / tau_s`` (0
+        without a window) and the hits' spectra for the bootstrap.
+
+    Raises
+    ------
+    FRFError
+        Records of the wrong dimensions, no hit, or an unknown ``estimator``.
     """
     force_records = np.asarray(force_records, float)
     response_records = np.asarray(response_records, float)
@@ -308,9 +473,26 @@ def synthesize(
 ) -> np.ndarray:
     """FRFs from receptance pole-residue terms, in the kind ``s^power H``.
 
-    ``poles`` (n_modes,) upper-half-plane; ``residues`` (n_frf, n_modes) receptance residues R
-    (``H = sum R/(s-lambda) + conj(R)/(s-conj(lambda))``); ``lower``/``upper`` (n_frf,) real
-    coefficients of ``s^(power-2)`` and ``s^power`` (residual terms).
+    Parameters
+    ----------
+    freq_hz : (n_freq,) array_like
+        Frequencies in Hz, ``s = 2 i pi freq_hz``; complex values are allowed (an axis
+        shifted off the imaginary one, e.g. by a window's decay rate).
+    poles : (n_modes,) array_like of complex
+        The poles in rad/s, upper half plane.
+    residues : (n_frf, n_modes) array_like of complex
+        Receptance residues R (``H = sum R/(s-lambda) + conj(R)/(s-conj(lambda))``), in
+        1/(kg s).
+    power : int, optional
+        The kind: 0 receptance (default), 1 mobility, 2 accelerance.
+    lower, upper : (n_frf,) array_like of float, optional
+        Real coefficients of ``s^(power-2)`` and ``s^power`` (residual terms); None: no such
+        term.
+
+    Returns
+    -------
+    (n_frf, n_freq) ndarray of complex
+        The FRFs ``s^power H`` in SI units of the kind (m/N, m/s/N or m/s^2/N).
     """
     s = 2j * np.pi * np.asarray(freq_hz)  # complex frequencies allowed (shifted axis)
     poles = np.asarray(poles, complex)
@@ -326,7 +508,24 @@ def synthesize(
 
 
 def modal_to_residues(f_hz, zeta, a_per_kg) -> tuple[np.ndarray, np.ndarray]:
-    """Real modal constants A (n_frf, n_modes) -> (poles, receptance residues A/(2 i w_d))."""
+    """Real modal constants A (n_frf, n_modes) -> (poles, receptance residues A/(2 i w_d)).
+
+    Parameters
+    ----------
+    f_hz : (n_modes,) array_like of float
+        Natural frequencies in Hz.
+    zeta : (n_modes,) array_like of float
+        Damping ratios (dimensionless).
+    a_per_kg : (n_frf, n_modes) array_like of float
+        Real modal constants in 1/kg.
+
+    Returns
+    -------
+    poles : (n_modes,) ndarray of complex
+        The poles in rad/s, upper half plane.
+    residues : (n_frf, n_modes) ndarray of complex
+        The receptance residues ``A / (2 i w_d)`` in 1/(kg s), for :func:`synthesize`.
+    """
     poles = f_zeta_to_poles(f_hz, zeta)
     residues = np.asarray(a_per_kg, float) / (2j * poles.imag)
     return poles, residues

@@ -157,8 +157,25 @@ class HitSettings:
 
 
     def force_window_end_s(self, pretrigger_s: float, longest_pulse_s: float) -> float:
-        """Where the force window's taper begins, from the start of a record whose trigger
-        comes ``pretrigger_s`` after it, for pulses up to ``longest_pulse_s``."""
+        """Where the force window's taper begins, in seconds from the start of a record.
+
+        The record's trigger comes ``pretrigger_s`` after its start, and its pulses last up
+        to ``longest_pulse_s``.
+
+        Parameters
+        ----------
+        pretrigger_s : float
+            The time from the record's start to its trigger, in seconds.
+        longest_pulse_s : float
+            The longest accepted pulse, in seconds (used only when ``force_window_s`` is
+            None).
+
+        Returns
+        -------
+        float
+            ``pretrigger_s + force_window_s``, or by default ``pretrigger_s +
+            FORCE_WINDOW_PULSES * longest_pulse_s + FORCE_WINDOW_MARGIN_S``, in seconds.
+        """
         if self.force_window_s is not None:
             return pretrigger_s + float(self.force_window_s)
         return pretrigger_s + FORCE_WINDOW_PULSES * longest_pulse_s + FORCE_WINDOW_MARGIN_S
@@ -209,23 +226,39 @@ def find_hits(
 
     Parameters
     ----------
-    force_n : hammer force (N) on the common sample clock, sample 0 at t = 0; NaN where there
-        is no data (a gap).
-    responses : response name -> acceleration (m/s^2), same length (NaN in the gaps too).
-    full_scale : channel name (``"hammer"`` and each response) -> full scale in its unit.
-    point_events : ``(t_s, point)``, the roving hammer's point from ``t_s`` on.
+    force_n : (n_samples,) array_like of float
+        Hammer force (N) on the common sample clock, sample 0 at t = 0; NaN where there is no
+        data (a gap).
+    fs_hz : float
+        The sample rate in Hz.
+    responses : dict of str to array_like
+        Response name -> acceleration (m/s^2), same length (NaN in the gaps too).
+    full_scale : dict of str to float
+        Channel name (``"hammer"`` and each response) -> full scale in its unit (N, m/s^2).
+    point_events : list of (float, str)
+        ``(t_s, point)``, the roving hammer's point from ``t_s`` (seconds) on.
+    settings : HitSettings, optional
+        Detection, checks and records (default ``HitSettings()``).
 
     Returns
     -------
-    DataFrame with the columns ``HIT_COLUMNS``: per hit the trigger time ``t_s``, the point,
-    the record (``start_sample``, ``n_samples``, and ``pretrigger_s``, the data it holds before
-    the trigger), ``peak_force_n`` (above the baseline), ``pulse_width_s``, ``second_peak_n``
-    (largest later pulse in the double-hit window, 0 if none), ``overloaded`` (channels at
-    full scale, comma-separated), ``decay_ratio``, ``reasons`` (comma-separated),
-    ``drop_reason`` (None for an accepted hit), ``drop_detail`` (what was found, the rule and
-    the option, for each reason; "" for an accepted hit) and ``accepted``. ``attrs`` hold the
-    trigger, the polarity, the pre-trigger and record length asked and used, the force's
-    noise and ``notes`` (texts: what a short pre-trigger costs).
+    DataFrame
+        The columns ``HIT_COLUMNS``: per hit the trigger time ``t_s``, the point,
+        the record (``start_sample``, ``n_samples``, and ``pretrigger_s``, the data it holds
+        before the trigger), ``peak_force_n`` (above the baseline), ``pulse_width_s``,
+        ``second_peak_n`` (largest later pulse in the double-hit window, 0 if none),
+        ``overloaded`` (channels at full scale, comma-separated), ``decay_ratio``,
+        ``reasons`` (comma-separated), ``drop_reason`` (None for an accepted hit),
+        ``drop_detail`` (what was found, the rule and the option, for each reason; "" for an
+        accepted hit) and ``accepted``. ``attrs`` hold the trigger, the polarity, the
+        pre-trigger and record length asked and used, the force's noise and ``notes``
+        (texts: what a short pre-trigger costs).
+
+    Raises
+    ------
+    HitError
+        The force has no samples, a response's length differs from it, no sample has data in
+        every channel, or nothing rises above the trigger.
     """
     s = settings or HitSettings()
     force = np.asarray(force_n, float)
@@ -409,8 +442,21 @@ def _pretrigger_notes(table: pd.DataFrame, pre: int, min_pre: int, min_pre_s: fl
 
 
 def rejections_text(table: pd.DataFrame, point: str | None = None) -> str:
-    """``hit 0 at 0.00058 s: short_pretrigger: ...`` for each rejected hit (of ``point``),
-    joined by ``; `` into one line; ``"no hit"`` when there is none."""
+    """``hit 0 at 0.00058 s: short_pretrigger: ...`` for each rejected hit (of ``point``).
+
+    Parameters
+    ----------
+    table : DataFrame
+        A hit table of :func:`find_hits`.
+    point : str or None, optional
+        Only the hits at this point id; None (default): every hit.
+
+    Returns
+    -------
+    str
+        The rejected hits' texts joined by ``; `` into one line; ``"no hit"`` when there is
+        none.
+    """
     rows = table if point is None else table[table["point"] == point]
     rows = rows[~rows["accepted"]]
     if rows.empty:
@@ -420,7 +466,20 @@ def rejections_text(table: pd.DataFrame, point: str | None = None) -> str:
 
 
 def hit_counts(table: pd.DataFrame) -> dict:
-    """``{"detected", "used", "rejected": {reason: count}}`` for MODEL.json ``quality.hits``."""
+    """``{"detected", "used", "rejected": {reason: count}}`` for MODEL.json ``quality.hits``.
+
+    Parameters
+    ----------
+    table : DataFrame
+        A hit table of :func:`find_hits`.
+
+    Returns
+    -------
+    dict
+        ``detected`` (all hits) and ``used`` (accepted hits) counts, and ``rejected``: the
+        number of hits of each drop reason of ``REASONS`` (``no_point`` only when some hit
+        has it).
+    """
     rejected = table.loc[~table["accepted"], "drop_reason"].value_counts()
     return {
         "detected": int(len(table)),
@@ -437,6 +496,27 @@ def cut_records(table: pd.DataFrame, force_n: np.ndarray, responses: dict[str, n
     The force keeps the channel's sign (the FRF's sign, hence the modal constants', follows
     the channels' directions); each record's offset over its pre-trigger (the samples before
     its trigger less 2) is removed.
+
+    Parameters
+    ----------
+    table : DataFrame
+        A hit table of :func:`find_hits` (its ``attrs["fs_hz"]`` gives the sample rate).
+    force_n : (n_samples,) array_like of float
+        The hammer force in N, on the clock the table was found on.
+    responses : dict of str to array_like
+        Response name -> acceleration in m/s^2, on the same clock.
+    accepted_only : bool, optional
+        Only the accepted hits (default True); False: every hit.
+
+    Returns
+    -------
+    force : (n_hits, n) ndarray of float
+        The force records in N, n = the table's ``n_samples``, each less its offset.
+    responses : (n_hits, n_resp, n) ndarray of float
+        The response records in m/s^2, in the order of ``responses``, as recorded (no offset
+        removed).
+    rows : DataFrame
+        The table's rows of those hits: the hits asked for whose records lie within the data.
     """
     rows = table[table["accepted"]] if accepted_only else table
     rows = rows[(rows["start_sample"] >= 0)

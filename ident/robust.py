@@ -16,7 +16,19 @@ MAD_TO_SD = 1.4826
 
 
 def robust_sd(x) -> float:
-    """The robust standard deviation of ``x`` (module notes); NaN for an empty array."""
+    """The robust standard deviation of ``x`` (module notes); NaN for an empty array.
+
+    Parameters
+    ----------
+    x : array_like
+        The values, of any shape (taken as one flat sample); a NaN among them makes the
+        result NaN.
+
+    Returns
+    -------
+    float
+        ``1.4826 * median(|x - median(x)|)``, in the unit of ``x``; NaN when ``x`` is empty.
+    """
     x = np.asarray(x, float)
     if x.size == 0:
         return float("nan")
