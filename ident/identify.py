@@ -141,7 +141,29 @@ class RecordingFRFs(NamedTuple):
 
 def frfs_from_recording(rec, *, hit_settings: hits_mod.HitSettings | None = None
                         ) -> RecordingFRFs:
-    """Hits, checks and H1 FRFs of a ``hammer_test`` recording (:class:`RecordingFRFs`)."""
+    """Hits, checks and H1 FRFs of a ``hammer_test`` recording (:class:`RecordingFRFs`).
+
+    Parameters
+    ----------
+    rec : recordings.Recording
+        A recording of kind ``hammer_test``: one force channel (N), one or more acceleration
+        channels (m/s^2) and ``/events/point`` events naming the hammer's point.
+    hit_settings : HitSettings, optional
+        Hit detection, quality checks and the records' windows (default ``HitSettings()``).
+
+    Returns
+    -------
+    RecordingFRFs
+        The H1 accelerance FRFs (m/s^2/N) of the accepted hits, the table of every hit (times
+        in seconds on the recording's clock), the points' metadata (coordinates in mm) and
+        the response point ids.
+
+    Raises
+    ------
+    IdentError
+        Not a hammer test, a missing or doubled channel, no point events, no accepted hit at
+        a response point (no driving point), or a response point without metadata.
+    """
     where = str(getattr(rec, "path", "<recording>"))
     if rec.kind != "hammer_test":
         raise IdentError(f"{where}: ident needs a recording of kind 'hammer_test', got {rec.kind!r}")
@@ -230,10 +252,19 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
 
     Parameters
     ----------
-    source, band_hz, max_order, progress, hit_settings
+    source : path or recordings.Recording
         As :func:`identify`.
-    n_boot : int
-        Bootstrap replicates of the 95 % intervals (over each point's hits; 20 by default).
+    band_hz : (float, float), optional
+        As :func:`identify` (Hz).
+    max_order : int, optional
+        As :func:`identify`.
+    progress : bool, optional
+        As :func:`identify`.
+    n_boot : int, optional
+        Bootstrap replicates of the 95 % intervals (over each point's hits; 20 by default);
+        0: no intervals.
+    hit_settings : HitSettings, optional
+        As :func:`identify`.
 
     Returns
     -------
@@ -317,7 +348,18 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
 
 
 def missing_mode_note(unexplained_hz) -> str:
-    """The warning for residual peaks that no identified mode explains."""
+    """The warning for residual peaks that no identified mode explains.
+
+    Parameters
+    ----------
+    unexplained_hz : sequence of float
+        The peaks' frequencies in Hz.
+
+    Returns
+    -------
+    str
+        The text: the peaks' frequencies and where to look (the stabilization diagram).
+    """
     where = ", ".join(f"{f:.1f} Hz" for f in unexplained_hz)
     return (f"the FRFs have {'a peak' if len(unexplained_hz) == 1 else 'peaks'} at {where} "
             "that no identified mode explains (a mode too weak for the automatic selection?); "
@@ -448,7 +490,21 @@ def _build_model(frfs, est, all_modes, selection, fit, ci, table, points, respon
 
 
 def missing_mode_quality(selection) -> dict:
-    """MODEL.json ``quality.missing_mode_check``: the unexplained peaks, the rescued modes."""
+    """MODEL.json ``quality.missing_mode_check``: the unexplained peaks, the rescued modes.
+
+    Parameters
+    ----------
+    selection : ident.missing.Selection
+        The modes after :func:`ident.missing.second_look`, with their missing-mode check.
+
+    Returns
+    -------
+    dict
+        ``unexplained_peaks`` (per peak ``f_hz`` and ``nearest_mode_hz`` in Hz,
+        ``zeta_trial``, ``noise_ratio``, ``contrast``), ``modes_rescued_by_residual_hz``,
+        ``noise_from``, ``method`` and, when there is an unexplained peak, ``advice`` (the
+        text of :func:`missing_mode_note`).
+    """
     check = selection.check
     peaks = check.peaks.loc[~check.peaks["explained"]]
     out = {
@@ -475,16 +531,17 @@ def identify(source, *, band_hz=None, max_order=None, progress: bool = False,
     Parameters
     ----------
     source : path or recordings.Recording
-        A ``hammer_test`` MCAP recording, or a UFF file (``.uff``/``.unv``) of FRFs (dataset
-        58, func_type 4).
-    band_hz : (lo, hi), optional
-        The fitted band; default 80 Hz to min(1200 Hz, 0.4 fs) for a recording, all lines of
-        a FRF file.
+        A ``hammer_test`` MCAP recording, or a UFF file (``.uff``/``.unv``/``.uf``) of FRFs
+        (dataset 58, func_type 4).
+    band_hz : (float, float), optional
+        The fitted band ``(lo, hi)`` in Hz; default 80 Hz to min(1200 Hz, 0.4 fs) for a
+        recording; for a FRF file the band its id lines name (:func:`ident.uff.write_frfs`),
+        else all its lines.
     max_order : int, optional
         Highest model order of the stabilization diagram (number of poles, default 60); capped
         with a warning when the band has too few lines.
-    progress : bool
-        Show a progress bar on stderr.
+    progress : bool, optional
+        Show a progress bar on stderr (default False).
     hit_settings : ident.HitSettings, optional
         Hit detection, quality checks and the records' windows (default ``HitSettings()``;
         a recording only).

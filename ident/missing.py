@@ -98,6 +98,28 @@ def noise_variance(frfs: FRFSet, residual: np.ndarray | None = None) -> tuple[np
     From the hits (``hit_spectra``) when there are at least two a point: the scatter of the
     hits' responses about ``H1 F_h``; else from the coherence and the number of averages;
     else (a UFF file of FRFs alone) the median of ``|residual|^2`` of each FRF.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs (with ``hit_spectra``, or ``coherence`` and ``n_averages``, when known).
+    residual : (n_frf, n_freq) array_like of complex, optional
+        The model's residual on the lines of ``frfs``, in the data's unit; used only when
+        neither the hits nor the coherence are at hand.
+
+    Returns
+    -------
+    variance : (n_frf, n_freq) ndarray of float
+        The variance of each FRF's error at each line, in the data's unit squared
+        ((m/s^2/N)^2 for accelerance); smoothed over ``SMOOTH_LINES`` lines, except from the
+        residual (one level per FRF).
+    source : str
+        ``hits``, ``coherence`` or ``residual``.
+
+    Raises
+    ------
+    ValueError
+        No hits, no coherence and no ``residual``.
     """
     n_frf, n = frfs.frf.shape
     spectra = frfs.hit_spectra
@@ -213,8 +235,26 @@ class _Whitened:
 
 
 def pole_gain(frfs: FRFSet, poles: np.ndarray, extra: np.ndarray) -> np.ndarray:
-    """The whitened chi-square gain (see the module notes) of adding each pole of ``extra``
-    alone to the model of ``poles``: how much of the data a candidate mode explains."""
+    """The whitened chi-square gain of each candidate pole of ``extra`` (module notes).
+
+    The gain of adding each pole of ``extra`` alone to the model of ``poles``: how much of
+    the data a candidate mode explains.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs cut to the fitted band.
+    poles : (n_modes,) array_like of complex
+        The model's poles (structure's, rad/s, upper half plane).
+    extra : complex or (n_extra,) array_like of complex
+        The candidate poles (structure's, rad/s, upper half plane).
+
+    Returns
+    -------
+    (n_extra,) ndarray of float
+        The gain of each candidate (dimensionless; about ``n_frf`` for one that explains only
+        noise).
+    """
     w = _Whitened.of(frfs, poles)
     return _trial_gains(w.s_prime, np.atleast_1d(np.asarray(extra, complex)), w.q_basis,
                         w.resid, w.row_w)
@@ -228,12 +268,34 @@ def check_missing_modes(frfs: FRFSet, poles: np.ndarray, *, band_hz=None,
 
     Parameters
     ----------
-    frfs : the FRF set cut to the fitted band (its ``decay_rate_1_s`` is the window's).
-    poles : every mode of the fit (structure's poles, rad/s, upper half plane), also those
+    frfs : FRFSet
+        The FRF set cut to the fitted band (its ``decay_rate_1_s`` is the window's).
+    poles : (n_modes,) array_like of complex
+        Every mode of the fit (structure's poles, rad/s, upper half plane), also those
         outside the reported band: they explain their own residual.
-    band_hz : report peaks only inside this band (default: all lines).
-    zeta_trial : damping ratio(s) of the trial mode (default ``ZETA_GRID``, 0.1 % to 5 %; each
-        trial frequency keeps the damping that explains most).
+    band_hz : (float, float), optional
+        Report peaks only inside this band ``(lo, hi)``, in Hz (default: all lines).
+    zeta_trial : float or array_like of float, optional
+        Damping ratio(s) of the trial mode (default ``ZETA_GRID``, 0.1 % to 3 %; each trial
+        frequency keeps the damping that explains most).
+    min_noise_ratio : float, optional
+        The strength test: a peak needs ``chi2_gain >= min_noise_ratio * n_frf`` (default
+        30).
+    min_contrast : float, optional
+        The sharpness test: a peak needs this many times the local median of ``chi2_gain``
+        (default 5).
+    baseline_rel : float, optional
+        The local median's neighbourhood: the lines with ``|ln f - ln f0| <= baseline_rel``
+        (default 0.08, about 8 %).
+    explain_widths : float, optional
+        A peak within this many windowed half-power bandwidths of a mode of ``poles`` (and at
+        least two lines) is explained by it (default 1).
+
+    Returns
+    -------
+    MissingModeCheck
+        The scan over the lines of ``frfs`` and the peaks that pass both tests, each marked
+        explained or not, with the noise's source.
     """
     poles = np.asarray(poles, complex)
     freq = frfs.freq_hz
@@ -327,7 +389,27 @@ def second_look(est, frfs: FRFSet, band_hz, *, min_explained: float = 0.5,
     ``min_explained`` of that peak's chi-square gain: a noise cluster explains no peak, so
     none is added where the data do not demand a mode.
 
-    ``est`` is a fitted :class:`ident.rfp.RFP`; ``frfs`` the set cut to its band.
+    Parameters
+    ----------
+    est : ident.rfp.RFP
+        A fitted :class:`ident.rfp.RFP`.
+    frfs : FRFSet
+        The set cut to its band (``est.band_hz_``).
+    band_hz : (float, float)
+        The reported band ``(lo, hi)`` in Hz: the final check reports the peaks inside it.
+    min_explained : float, optional
+        The fraction of a peak's chi-square gain a cluster's pole must explain to be added
+        (default 0.5).
+    statuses : tuple of str, optional
+        The diagram statuses of the poles of the wider clusters (default ``s``, ``fv`` and
+        ``fd``; see ``ident.stabilization.STATUS_LABELS``).
+
+    Returns
+    -------
+    Selection
+        The modes (those of ``est`` and the rescued ones, sorted by frequency), their
+        structure's poles (rad/s), the missing-mode check of all of them, cut to ``band_hz``,
+        and the rescued modes' frequencies (Hz).
     """
     from ident import stabilization
     from ident.frf import correct_poles

@@ -35,7 +35,23 @@ INTERVALS = (("f_hz", "f_ci95_lo_hz", "f_ci95_hi_hz"), ("zeta", "zeta_ci95_lo", 
 
 
 def interval_text(lo: float, hi: float, fmt: str = ".3f", scale: float = 1.0) -> str:
-    """``lo-hi`` in ``fmt`` (after multiplying by ``scale``), or ``n/a`` for a null interval."""
+    """``lo-hi`` in ``fmt`` (after multiplying by ``scale``), or ``n/a`` for a null interval.
+
+    Parameters
+    ----------
+    lo, hi : float or None
+        The interval's ends, in the unit of its estimate (Hz for ``f_hz``, a ratio for
+        ``zeta``); None or NaN: not available.
+    fmt : str, optional
+        A format spec for each end (default ``.3f``).
+    scale : float, optional
+        A factor applied to both ends first, e.g. 100 for a damping ratio in % (default 1).
+
+    Returns
+    -------
+    str
+        ``lo-hi``, or ``n/a`` when either end is None or not finite.
+    """
     if lo is None or hi is None or not (np.isfinite(lo) and np.isfinite(hi)):
         return "n/a"
     return f"{scale * lo:{fmt}}-{scale * hi:{fmt}}"
@@ -175,7 +191,24 @@ class ModalModel:
         return self.modes["zeta"].to_numpy(float)
 
     def constants(self, response: str) -> pd.DataFrame:
-        """Modal constants of one response point: index point, columns mode, values in 1/kg."""
+        """Modal constants of one response point: index point, columns mode, values in 1/kg.
+
+        Parameters
+        ----------
+        response : str
+            A response point id of ``responses``.
+
+        Returns
+        -------
+        DataFrame
+            Index the force points that have constants for this response, columns the modes
+            0 .. n_modes-1, values ``A_per_kg`` (NaN where a constant is missing).
+
+        Raises
+        ------
+        ModelError
+            The model has no constants for ``response``.
+        """
         rows = self.modal_constants[self.modal_constants["response"] == response]
         if rows.empty:
             raise ModelError(
@@ -188,7 +221,24 @@ class ModalModel:
         return table
 
     def driving_point(self, response: str = "G") -> str:
-        """The point where the response sensor sits, which the hammer must also have hit."""
+        """The point where the response sensor sits, which the hammer must also have hit.
+
+        Parameters
+        ----------
+        response : str, optional
+            A response point id (default ``G``).
+
+        Returns
+        -------
+        str
+            ``response`` itself, once it is known to have a driving-point constant.
+
+        Raises
+        ------
+        ModelError
+            ``response`` is not a response of the model, or has no constant from itself to
+            itself.
+        """
         if response not in self.responses:
             raise ModelError(f"response {response!r} is not in the model's responses {self.responses}")
         table = self.constants(response)
@@ -204,6 +254,21 @@ class ModalModel:
 
         A mode whose driving-point constant is not positive (an unobservable or badly fitted
         mode at G) gets NaN, since its scale cannot be known from this row.
+
+        Parameters
+        ----------
+        response : str, optional
+            The response row used, and its driving point (default ``G``).
+
+        Returns
+        -------
+        DataFrame
+            Index the points, columns the modes 0 .. n_modes-1, values phi in 1/sqrt(kg).
+
+        Raises
+        ------
+        ModelError
+            As :meth:`driving_point`.
         """
         table = self.constants(response)
         a_driving = table.loc[self.driving_point(response)].to_numpy(float)
@@ -239,6 +304,27 @@ class ModalModel:
 
     @classmethod
     def from_dict(cls, data: dict, *, source: str = "<dict>") -> "ModalModel":
+        """A model from its MODEL.json form, checked (intervals too).
+
+        Parameters
+        ----------
+        data : dict
+            The parsed MODEL.json object (``format`` ``wristshock-modal/1``); null modal
+            constants and interval ends become NaN.
+        source : str, optional
+            The data's name in messages (default ``<dict>``).
+
+        Returns
+        -------
+        ModalModel
+            The model, with ``provenance`` and ``quality`` as given (empty when absent).
+
+        Raises
+        ------
+        ModelError
+            A wrong format, a missing required key, a value of the wrong type, or a model
+            that breaks a rule (the message names ``source`` and the rule).
+        """
         if data.get("format") != FORMAT:
             raise ModelError(f"{source}: format must be {FORMAT!r}, got {data.get('format')!r}")
         for key in ("racket", "points", "responses", "modes", "modal_constants"):
@@ -315,6 +401,7 @@ class ModalModel:
         Returns
         -------
         ModalModel
+            The model the file holds.
 
         Raises
         ------
