@@ -32,7 +32,26 @@ def _save(fig, path: Path) -> Path:
 
 
 def plot_frf(result, response: str, point: str, ax=None):
-    """Magnitude of one measured FRF, the synthesized fit over the band, and the coherence."""
+    """Magnitude of one measured FRF, the synthesized fit over the band, and the coherence.
+
+    Parameters
+    ----------
+    result : IdentResult
+        An identification (:func:`ident.identify.identify_detailed`).
+    response : str
+        The FRF's response point id.
+    point : str
+        The FRF's force point id.
+    ax : matplotlib.axes.Axes, optional
+        The axes to draw in; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure: ``|H|`` in the data's unit (m/s^2/N for accelerance) over frequency in
+        Hz, the model's natural frequencies as lines, the lines outside the reported band
+        shaded, the coherence (0 to 1) on a right axis.
+    """
     plt = _plt()
     if ax is None:
         fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -71,8 +90,24 @@ def plot_frf(result, response: str, point: str, ax=None):
 
 
 def plot_stabilization(result, ax=None):
-    """Poles per order over the driving-point FRF: stable ones filled, selected modes lines,
-    the missing-mode check's unexplained peaks dashed."""
+    """The stabilization diagram: poles per order over the RMS of all FRFs in the band.
+
+    Poles stable in frequency and vector (``s``, ``fv``) filled, those stable in frequency
+    (``f``, ``fd``) hollow, new ones crosses; selected modes lines, the missing-mode check's
+    unexplained peaks dashed.
+
+    Parameters
+    ----------
+    result : IdentResult
+        An identification (:func:`ident.identify.identify_detailed`).
+    ax : matplotlib.axes.Axes, optional
+        The axes to draw in; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure: model order over frequency in Hz, across the reported band.
+    """
     plt = _plt()
     if ax is None:
         fig, ax = plt.subplots(figsize=(9, 5))
@@ -113,7 +148,24 @@ def plot_stabilization(result, ax=None):
 
 
 def plot_mode_shapes(model, response: str | None = None, ax=None):
-    """Mass-normalised mode shapes of the centreline points (y = 0) along the racket."""
+    """Mass-normalised mode shapes of the centreline points (y = 0) along the racket.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+    response : str or None, optional
+        The response row whose driving point scales the shapes; None (default): the first
+        of ``model.responses``.
+    ax : matplotlib.axes.Axes, optional
+        The axes to draw in; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure: phi in 1/sqrt(kg) over x from the butt in mm, one line a mode (every
+        point when fewer than two lie on the centreline).
+    """
     plt = _plt()
     response = response or model.responses[0]
     shapes = model.mode_shapes(response)
@@ -138,7 +190,23 @@ def plot_mode_shapes(model, response: str | None = None, ax=None):
 
 
 def plot_mac(model, response: str | None = None, ax=None):
-    """Auto-MAC of the identified mode shapes."""
+    """Auto-MAC of the identified mode shapes.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+    response : str or None, optional
+        The response row whose modal constants are the shapes; None (default): the first of
+        ``model.responses``.
+    ax : matplotlib.axes.Axes, optional
+        The axes to draw in; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure: the MAC (0 to 1) of every pair of modes, labelled by frequency in Hz.
+    """
     plt = _plt()
     response = response or model.responses[0]
     shapes = model.constants(response).to_numpy(float).T
@@ -161,7 +229,22 @@ def plot_mac(model, response: str | None = None, ax=None):
 
 
 def write_all(result, directory) -> list[Path]:
-    """All figures of one identification into ``directory``; returns the paths written."""
+    """All figures of one identification into ``directory``; returns the paths written.
+
+    Parameters
+    ----------
+    result : IdentResult
+        An identification (:func:`ident.identify.identify_detailed`).
+    directory : str or os.PathLike
+        The folder to write to (made when missing).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The PNG files: ``frf_<response>_<point>.png`` for every FRF of the model's
+        responses (the first response's driving point first), ``stabilization.png`` and,
+        when the model has modes, ``mode_shapes.png`` and ``mac.png`` (first response).
+    """
     directory = Path(directory)
     out = []
     model = result.model

@@ -65,6 +65,25 @@ def write_frfs(path, frfs: FRFSet, *, points: dict | None = None, band_hz=None) 
     ``band_hz`` (lo, hi), the band the modes were identified in, goes into the id lines
     (``band_hz=lo:hi``): :func:`read_frfs` returns it in ``meta["band_hz"]`` and
     ``ident.identify`` takes it as the default band, so the file identifies as its source did.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (replaced when complete).
+    frfs : FRFSet
+        The FRFs, written as they are (kind, window decay rate and averages in the id lines;
+        coherence, H2 and the hits' spectra are not written).
+    points : dict, optional
+        Point id -> ``{"x_mm", "y_mm"}``, the coordinates (mm) of the dataset 15; a point
+        not in it is at 0. The nodes are numbered 1, 2, ... in the order of the responses,
+        then of the force points, of ``frfs``.
+    band_hz : (float, float), optional
+        The identification's band ``(lo, hi)`` in Hz; None (default): not written.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
     """
     band = ""
     if band_hz is not None:
@@ -332,14 +351,32 @@ def _check_frf(path: Path, where: str, s: dict) -> tuple[np.ndarray, np.ndarray]
 def read_frfs(path) -> tuple[FRFSet, dict]:
     """FRFs of the datasets 58 (func_type 4) in a UFF file, and the points found.
 
-    Returns ``(frfs, points)``; ``points`` maps point id -> ``{"x_mm", "y_mm", "label"}``
-    (coordinates from a dataset 15 when present, else 0 with a label saying so).
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The UFF file.
 
-    Raises ``UFFError`` naming the file, the dataset (counted from 1 in file order, with its
-    response and reference) and the rule for a damaged file: a file cut inside a dataset
-    (refused whole), a dataset pyuff cannot parse, a count of lines that disagrees with the
-    header, a non-finite FRF value, a frequency axis that is not finite, starts below 0 Hz or
-    does not increase.
+    Returns
+    -------
+    frfs : FRFSet
+        The FRFs on the lines above 0 Hz, of the kind the ordinate type gives, with the
+        window's decay rate (1/s), the averages and, when every FRF names the same one, the
+        band (``meta["band_hz"]``, Hz) of their id lines; no coherence, no hits.
+    points : dict
+        ``points`` maps point id -> ``{"x_mm", "y_mm", "label"}`` (coordinates from a
+        dataset 15 when present, else 0 with a label saying so).
+
+    Raises
+    ------
+    FileNotFoundError
+        ``path`` is not a file.
+    UFFError
+        Naming the file, the dataset (counted from 1 in file order, with its response and
+        reference) and the rule for a damaged file: a file cut inside a dataset (refused
+        whole), a dataset pyuff cannot parse, a count of lines that disagrees with the
+        header, a non-finite FRF value, a frequency axis that is not finite, starts below
+        0 Hz or does not increase; also for a file with no FRF dataset, or with FRFs on
+        different axes, of different kinds or with different windows.
     """
     path = Path(path)
     if not path.is_file():
@@ -430,8 +467,26 @@ def read_frfs(path) -> tuple[FRFSet, dict]:
 
 
 def write_modes(path, model, response: str | None = None) -> Path:
-    """Mode shapes of ``model`` (row ``response``, default the first) as UFF datasets 55
-    (normal modes, mass-normalised, z translation), after a dataset 15 of the points."""
+    """Mode shapes of ``model`` as UFF datasets 55, after a dataset 15 of the points.
+
+    The shapes of row ``response`` (default the first), as normal modes, mass-normalised
+    (1/sqrt(kg)), z translation; a shape the model cannot scale (NaN) is written as 0.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (replaced when complete).
+    model : ModalModel
+        The modal model (frequencies in Hz and damping ratios go into each dataset).
+    response : str or None, optional
+        The response row whose driving point scales the shapes; None (default): the first
+        of ``model.responses``.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     response = response or model.responses[0]
     shapes = model.mode_shapes(response)
     numbers = _node_numbers(list(model.points))

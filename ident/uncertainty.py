@@ -95,6 +95,22 @@ def local_band(f0_hz: float, modes_hz, ratio: float = LOCAL_BAND_RATIO) -> tuple
     carry, and the refit is biased by it: IS-10's B3 (1063.6 Hz) with T4 (1225.7 Hz) at
     its band's edge 1223 Hz was refitted 17 times its own noise from the estimate, while the
     estimate's error was within its bootstrap.
+
+    Parameters
+    ----------
+    f0_hz : float
+        The mode's natural frequency in Hz.
+    modes_hz : array_like of float
+        The natural frequencies (Hz) of every mode of the fit.
+    ratio : float, optional
+        The band's half-width as a frequency ratio (> 1; default ``LOCAL_BAND_RATIO``, 1.15).
+
+    Returns
+    -------
+    lo : float
+        The band's low edge in Hz.
+    hi : float
+        The band's high edge in Hz.
     """
     lo, hi = f0_hz / ratio, f0_hz * ratio
     f = np.sort(np.asarray(modes_hz, float))
@@ -119,6 +135,31 @@ def local_refit(frfs: FRFSet, ref_poles: np.ndarray, *, ratio: float = LOCAL_BAN
     one. A narrow band holds few modes and little of what lies outside it, so this estimate
     is nearly free of the global fit's bias from the modes and residual terms across the
     wide band, at the cost of more noise.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs (cut to the fitted band; ``decay_rate_1_s`` the window's).
+    ref_poles : (n_modes,) array_like of complex
+        The modes' poles from the global fit (structure's, rad/s).
+    ratio : float, optional
+        As :func:`local_band` (default ``LOCAL_BAND_RATIO``, 1.15).
+    orders : sequence of int, optional
+        The model orders tried, the highest first (default ``LOCAL_ORDERS``, 4, 6 and 8;
+        those the band's lines cannot support are left out).
+    tol : float, optional
+        The largest relative difference in natural frequency between a refitted pole and
+        its reference (default 0.005).
+    modes_hz : array_like of float, optional
+        The natural frequencies (Hz) of every mode of the fit; None (default): those of
+        ``ref_poles``.
+
+    Returns
+    -------
+    f_hz : (n_modes,) ndarray of float
+        The refitted natural frequencies in Hz (NaN where the refit did not find the mode).
+    zeta : (n_modes,) ndarray of float
+        The refitted damping ratios, window-corrected (NaN likewise).
     """
     ref_poles = np.asarray(ref_poles, complex)
     modes_hz = np.abs(ref_poles) / (2 * np.pi) if modes_hz is None else modes_hz
@@ -160,9 +201,49 @@ def bootstrap_replicates(
     local: bool = False,
     modes_hz=None,
 ) -> tuple[np.ndarray, ...]:
-    """The bootstrap replicates (f_hz, zeta), each (n_boot, n_modes), NaN where a replicate
-    did not find the mode; arguments as :func:`bootstrap_intervals`. With ``local``, also
-    each replicate's :func:`local_refit` about ``ref_poles`` (f_hz, zeta): four arrays."""
+    """The bootstrap replicates (f_hz, zeta), each (n_boot, n_modes).
+
+    NaN where a replicate did not find the mode; arguments as :func:`bootstrap_intervals`.
+    With ``local``, also each replicate's :func:`local_refit` about ``ref_poles`` (f_hz,
+    zeta): four arrays.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        As :func:`bootstrap_intervals`.
+    orders : sequence of int
+        As :func:`bootstrap_intervals`.
+    ref_poles : (n_modes,) array_like of complex
+        As :func:`bootstrap_intervals` (rad/s).
+    system : RFPSystem
+        As :func:`bootstrap_intervals`.
+    synthesized : (n_frf, n_freq) ndarray of complex, optional
+        As :func:`bootstrap_intervals`.
+    components : (n_frf, k) ndarray of float, optional
+        As :func:`bootstrap_intervals`.
+    n_boot : int, optional
+        The number of replicates (default 40).
+    seed : int, optional
+        The seed of the random generator (default 0: the same replicates every run).
+    tol : float, optional
+        As :func:`bootstrap_intervals`.
+    local : bool, optional
+        Also refit every replicate locally (default False).
+    modes_hz : array_like of float, optional
+        As :func:`bootstrap_intervals` (Hz).
+
+    Returns
+    -------
+    f_hz, zeta : (n_boot, n_modes) ndarray of float
+        The replicates' natural frequencies (Hz) and damping ratios.
+    f_local_hz, zeta_local : (n_boot, n_modes) ndarray of float
+        The replicates' local refits, likewise; only with ``local``.
+
+    Raises
+    ------
+    ValueError
+        ``frfs`` has no hits' spectra and ``synthesized`` is None.
+    """
     rng = np.random.default_rng(seed)
     ref_poles = np.asarray(ref_poles, complex)
     orders = list(orders)
@@ -223,17 +304,50 @@ def bootstrap_intervals(
 ) -> pd.DataFrame:
     """95 % intervals for the modes at ``ref_poles`` (structure's, rad/s).
 
-    ``frfs`` is the set cut to the fitted band; ``system`` the fit's final (SK-weighted)
-    system, whose bases and line weights every replicate reuses; ``synthesized`` the fitted
-    model on the band (needed when ``frfs`` has no hits). ``estimate_*`` are the reported
-    values (the interval's centre; default the replicates' median). ``local_bias``: widen
-    the intervals by the fit's bias (see the module notes; without it, the bootstrap alone);
-    ``modes_hz``, every mode of the fit, keeps the local refits' band edges off them.
-    Returns one row a mode: ``f_ci95_lo_hz``, ``f_ci95_hi_hz``, ``zeta_ci95_lo``,
-    ``zeta_ci95_hi``; ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates' standard deviation,
-    small-sample corrected); ``f_bias_hz``, ``zeta_bias`` (local refit minus estimate, d)
-    and ``f_bias_sd_hz``, ``zeta_bias_sd`` (its standard deviation over the replicates,
-    s_d); ``n_boot`` (replicates that found the mode).
+    Parameters
+    ----------
+    frfs : FRFSet
+        ``frfs`` is the set cut to the fitted band.
+    orders : sequence of int
+        The diagram's orders a replicate is fitted at; for each mode it takes the pole
+        nearest it at the highest order that has one.
+    ref_poles : (n_modes,) array_like of complex
+        The modes' poles (structure's, rad/s).
+    system : RFPSystem
+        The fit's final (SK-weighted) system, whose bases and line weights every replicate
+        reuses.
+    synthesized : (n_frf, n_freq) ndarray of complex, optional
+        The fitted model on the band, in the data's kind (needed when ``frfs`` has no hits).
+    components : (n_frf, k) ndarray of float, optional
+        The principal-FRF basis of the fit (``RFP.components_``), which every replicate is
+        projected on; None: the FRFs as they are.
+    n_boot : int, optional
+        The number of replicates (default 40).
+    seed : int, optional
+        The seed of the random generator (default 0: the same intervals every run).
+    tol : float, optional
+        The largest relative difference in natural frequency between a replicate's pole and
+        its reference (default 0.005).
+    estimate_f_hz, estimate_zeta : (n_modes,) array_like of float, optional
+        ``estimate_*`` are the reported values (Hz, ratio; the interval's centre; default
+        the replicates' median).
+    local_bias : bool, optional
+        Widen the intervals by the fit's bias (default True; see the module notes; without
+        it, the bootstrap alone).
+    modes_hz : array_like of float, optional
+        ``modes_hz``, every mode of the fit (Hz), keeps the local refits' band edges off
+        them.
+
+    Returns
+    -------
+    DataFrame
+        One row a mode: ``f_ci95_lo_hz``, ``f_ci95_hi_hz``, ``zeta_ci95_lo``,
+        ``zeta_ci95_hi``; ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates' standard
+        deviation, small-sample corrected); ``f_bias_hz``, ``zeta_bias`` (local refit minus
+        estimate, d) and ``f_bias_sd_hz``, ``zeta_bias_sd`` (its standard deviation over the
+        replicates, s_d); ``n_boot`` (replicates that found the mode). Frequencies in Hz,
+        damping ratios dimensionless; NaN where not available (all NaN, ``n_boot`` 0, when
+        :func:`intervals_unavailable` says so).
     """
     columns = ("f_ci95_lo_hz", "f_ci95_hi_hz", "zeta_ci95_lo", "zeta_ci95_hi", "f_sd_boot_hz",
                "zeta_sd_boot", "f_bias_hz", "zeta_bias", "f_bias_sd_hz", "zeta_bias_sd")
@@ -286,7 +400,18 @@ def t95(n_replicates) -> np.ndarray:
     """Student's t 97.5 % point for standard deviations from ``n_replicates`` replicates
     (``n - 1`` degrees of freedom; NaN below 2): 2.09 for the default 20, where the normal
     distribution's 1.96 would take the replicates' spread for the exact one and cover about
-    93.5 % instead of 95 %."""
+    93.5 % instead of 95 %.
+
+    Parameters
+    ----------
+    n_replicates : int or array_like of int
+        The number of replicates behind each standard deviation.
+
+    Returns
+    -------
+    ndarray of float
+        The t quantile for each, the shape of ``n_replicates``; NaN where it is below 2.
+    """
     from scipy import stats
 
     n = np.asarray(n_replicates, float)
@@ -300,6 +425,18 @@ def debiased_square(d: np.ndarray, s_d: np.ndarray) -> np.ndarray:
     ``E[d^2] = b^2 + s_d^2``, so ``d^2`` alone overstates ``b^2`` by the estimate's own
     variance. Where the local refit missed the mode (``d`` NaN) there is no bias term (0);
     where its replicates did not give a spread (``s_d`` NaN) the whole ``d^2`` is kept.
+
+    Parameters
+    ----------
+    d : array_like of float
+        The bias estimates, in the estimate's unit (Hz, or a ratio for damping).
+    s_d : array_like of float
+        Their standard deviations, same unit, broadcast against ``d``.
+
+    Returns
+    -------
+    ndarray of float
+        ``max(0, d^2 - s_d^2)``, in the unit squared (NaN taken as 0).
     """
     d = np.nan_to_num(np.asarray(d, float))
     s_d = np.nan_to_num(np.asarray(s_d, float))
@@ -307,7 +444,19 @@ def debiased_square(d: np.ndarray, s_d: np.ndarray) -> np.ndarray:
 
 
 def hits_per_point(frfs: FRFSet) -> float | None:
-    """The median number of hits a point behind ``frfs`` (None without hits, e.g. UFF FRFs)."""
+    """The median number of hits a point behind ``frfs`` (None without hits, e.g. UFF FRFs).
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        FRFs with or without ``hit_spectra``.
+
+    Returns
+    -------
+    float or None
+        The median over the points of their hits (0 for an empty hit list); None without
+        ``hit_spectra``.
+    """
     if frfs.hit_spectra is None:
         return None
     points = np.asarray(frfs.hit_spectra[2])
@@ -322,6 +471,16 @@ def intervals_unavailable(frfs: FRFSet) -> str | None:
     median over the points): from one hit a point every replicate is the same FRF, and the
     interval would be the spread across orders alone, which says nothing about the noise.
     FRFs without hits (a UFF file) are bootstrapped over their residual instead.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs to be bootstrapped.
+
+    Returns
+    -------
+    str or None
+        The reason (a text for a warning and MODEL.json), or None.
     """
     n = hits_per_point(frfs)
     if n is None or n >= MIN_HITS_PER_POINT:
@@ -337,6 +496,17 @@ def small_sample_inflation(frfs: FRFSet) -> float:
     Resampling n hits with replacement gives a mean whose spread over the replicates is
     (n - 1)/n of its sampling variance (the bootstrap's plug-in variance); at three hits a
     point that is a third too little.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs to be bootstrapped.
+
+    Returns
+    -------
+    float
+        The factor on the replicates' standard deviation (>= 1; 1 without hits or with at
+        most one hit a point).
     """
     n = hits_per_point(frfs)
     return float(np.sqrt(n / (n - 1))) if n is not None and n > 1 else 1.0
