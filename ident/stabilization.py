@@ -24,7 +24,18 @@ STATUS_LABELS = {"new": "new pole", "f": "stable frequency", "fd": "stable frequ
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> float:
-    """Modal assurance criterion of two complex vectors."""
+    """Modal assurance criterion of two complex vectors.
+
+    Parameters
+    ----------
+    a, b : array_like of complex
+        Two vectors of the same length (any unit; the MAC does not depend on their scale).
+
+    Returns
+    -------
+    float
+        ``|a^H b|^2 / (a^H a b^H b)``, from 0 to 1; 0 when either vector is zero.
+    """
     a = np.asarray(a, complex)
     b = np.asarray(b, complex)
     den = np.vdot(a, a).real * np.vdot(b, b).real
@@ -32,7 +43,21 @@ def mac(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """MAC between the rows of a (n, d) and of b (k, d)."""
+    """MAC between the rows of a (n, d) and of b (k, d).
+
+    Parameters
+    ----------
+    a : (n, d) array_like of complex
+        One vector a row (a 1-D array is one row).
+    b : (k, d) array_like of complex
+        One vector a row, of the same length d.
+
+    Returns
+    -------
+    (n, k) ndarray of float
+        Entry ``[i, j]`` the MAC of ``a[i]`` and ``b[j]``, from 0 to 1; 0 where either is
+        zero.
+    """
     a = np.atleast_2d(np.asarray(a, complex))
     b = np.atleast_2d(np.asarray(b, complex))
     num = np.abs(np.conj(a) @ b.T) ** 2
@@ -92,6 +117,29 @@ def classify_poles(per_order, *, decay_rate_1_s: float = 0.0, tol_f: float = 0.0
     ``per_order``: list of ``(order, poles_measured (rad/s), shapes (n_poles, n_frf))``, each
     order's poles sorted by frequency. All orders are compared in one pass: every pole
     against a table of the previous order's frequencies, padded with infinity.
+
+    Parameters
+    ----------
+    per_order : iterable of tuple
+        ``(order, poles_measured, shapes)`` per order, ascending (as
+        :func:`ident.rfp.poles_over_orders` returns them); each pole is compared with the
+        pole nearest in frequency of the entry before.
+    decay_rate_1_s : float, optional
+        The exponential window's decay rate ``1/tau`` in 1/s, removed from the poles before
+        they are compared (default 0).
+    tol_f : float, optional
+        Relative tolerance in natural frequency (default 0.01).
+    tol_zeta : float, optional
+        Tolerance in damping ratio, relative to the pole's own (default 0.05).
+    tol_mac : float, optional
+        The lowest MAC of the two modal vectors (default 0.98).
+
+    Returns
+    -------
+    Diagram
+        Every pole with its order, the structure's ``f_hz`` (Hz) and ``zeta``, the measured
+        pole (rad/s), its three stability flags (damping and vector only for a pole stable in
+        frequency) and its modal vector.
     """
     per_order = list(per_order)
     n_frf = per_order[0][2].shape[1] if per_order else 0
@@ -127,14 +175,19 @@ def stabilization_diagram(per_order, *, decay_rate_1_s: float = 0.0, tol_f: floa
 
     Parameters
     ----------
-    per_order : list of ``(order, poles_measured (rad/s), shapes (n_poles, n_frf))``.
+    per_order : iterable of tuple
+        ``(order, poles_measured (rad/s), shapes (n_poles, n_frf))`` per order.
+    decay_rate_1_s, tol_f, tol_zeta, tol_mac : float, optional
+        As :func:`classify_poles`.
 
     Returns
     -------
-    diagram : DataFrame, one row a pole: ``order``, ``f_hz``, ``zeta`` (structure),
-        ``pole_re``, ``pole_im`` (measured, rad/s), ``stable_f``, ``stable_zeta``,
-        ``stable_vector``, ``status`` (new, f, fd, fv, s).
-    shapes : (n_rows, n_frf) complex, row i the modal vector of diagram row i.
+    diagram : DataFrame
+        One row a pole: ``order``, ``f_hz``, ``zeta`` (structure), ``pole_re``, ``pole_im``
+        (measured, rad/s), ``stable_f``, ``stable_zeta``, ``stable_vector``, ``status``
+        (new, f, fd, fv, s).
+    shapes : (n_rows, n_frf) ndarray of complex
+        Row i the modal vector of diagram row i.
     """
     d = classify_poles(per_order, decay_rate_1_s=decay_rate_1_s, tol_f=tol_f,
                        tol_zeta=tol_zeta, tol_mac=tol_mac)
@@ -170,11 +223,34 @@ def select_mode_arrays(diagram, *, min_fraction: float = 0.4,
                        cluster_tol: float = 0.003, min_count: int = 3,
                        decay_rate_1_s: float = 0.0, statuses=("s", "fv"),
                        estimate: str = "highest") -> dict:
-    """:func:`select_modes` as a dict of arrays, one entry a mode (the columns of
-    ``MODE_COLUMNS``). ``diagram`` is a :class:`Diagram` or its table.
+    """:func:`select_modes` as a dict of arrays, one entry a mode.
+
+    The keys are the columns of ``MODE_COLUMNS``. ``diagram`` is a :class:`Diagram` or its
+    table.
 
     Every step is a sort or a grouped reduction over all clusters at once (a loop over the
     clusters spends more in numpy's per-call cost than in the work).
+
+    Parameters
+    ----------
+    diagram : Diagram or DataFrame
+        The stabilization diagram.
+    min_fraction, cluster_tol : float, optional
+        As :func:`select_modes` (defaults 0.4 and 0.003).
+    min_count : int, optional
+        As :func:`select_modes` (default 3).
+    decay_rate_1_s : float, optional
+        As :func:`select_modes` (1/s, default 0).
+    statuses : tuple of str, optional
+        As :func:`select_modes` (default ``s`` and ``fv``).
+    estimate : {"highest", "median"}, optional
+        As :func:`select_modes` (default ``highest``).
+
+    Returns
+    -------
+    dict of str to ndarray
+        Column name -> (n_modes,) array, in the units of :func:`select_modes`' table (empty
+        arrays when no mode is found).
     """
     if isinstance(diagram, Diagram):
         order_all, f_all, z_all = diagram.order, diagram.f_hz, diagram.zeta
@@ -233,7 +309,18 @@ def select_mode_arrays(diagram, *, min_fraction: float = 0.4,
 
 
 def modes_frame(arrays: dict) -> pd.DataFrame:
-    """The table of :func:`select_mode_arrays`."""
+    """The table of :func:`select_mode_arrays`.
+
+    Parameters
+    ----------
+    arrays : dict of str to ndarray
+        The arrays of :func:`select_mode_arrays`.
+
+    Returns
+    -------
+    DataFrame
+        One row a mode, the columns ``MODE_COLUMNS`` in that order.
+    """
     return pd.DataFrame({c: arrays[c] for c in MODE_COLUMNS})
 
 
@@ -248,14 +335,38 @@ def select_modes(diagram, shapes=None, *, min_fraction: float = 0.4,
     more than its 5 % tolerance, and the spread reports it) are clustered in relative
     frequency (neighbours closer than ``cluster_tol``, see :func:`_cluster_1d`); a cluster
     with at most one pole an order (the one nearest the cluster median) that spans at least
-    ``max(min_count, min_fraction * n_orders)`` orders is a mode. Returns one row a mode,
-    sorted by frequency: ``f_hz``, ``zeta`` (``estimate``: ``highest``, the pole at the
-    cluster's highest order, or ``median`` over its orders), ``f_spread_hz``, ``zeta_spread``
-    (standard deviations across orders), ``n_stable``, ``first_order``, ``pole_re``,
-    ``pole_im`` (the windowed data's pole at the medians) and ``row`` (the diagram row, at
-    the cluster's highest order, that represents the mode, for its modal vector).
-    ``diagram`` is the table of :func:`stabilization_diagram` or a :class:`Diagram`;
-    ``shapes`` is not needed (kept for callers that pass it).
+    ``max(min_count, min_fraction * n_orders)`` orders is a mode.
+
+    Parameters
+    ----------
+    diagram : DataFrame or Diagram
+        ``diagram`` is the table of :func:`stabilization_diagram` or a :class:`Diagram`.
+    shapes : optional
+        ``shapes`` is not needed (kept for callers that pass it).
+    min_fraction : float, optional
+        The fraction of the diagram's orders a mode must span (default 0.4).
+    cluster_tol : float, optional
+        The gap in log frequency (about relative) that separates two clusters (default
+        0.003).
+    min_count : int, optional
+        The fewest orders a mode must span (default 3).
+    decay_rate_1_s : float, optional
+        The exponential window's decay rate ``1/tau`` in 1/s, put back into ``pole_re``
+        (default 0).
+    statuses : tuple of str, optional
+        The statuses of the poles that are clustered (default ``s`` and ``fv``).
+    estimate : {"highest", "median"}, optional
+        How ``f_hz`` and ``zeta`` are taken from a cluster (default ``highest``).
+
+    Returns
+    -------
+    DataFrame
+        One row a mode, sorted by frequency: ``f_hz`` (Hz), ``zeta`` (``estimate``:
+        ``highest``, the pole at the cluster's highest order, or ``median`` over its
+        orders), ``f_spread_hz``, ``zeta_spread`` (standard deviations across orders),
+        ``n_stable``, ``first_order``, ``pole_re``, ``pole_im`` (the windowed data's pole,
+        rad/s, at ``f_hz`` and ``zeta``) and ``row`` (the diagram row, at the cluster's
+        highest order, that represents the mode, for its modal vector).
     """
     return modes_frame(select_mode_arrays(
         diagram, min_fraction=min_fraction, cluster_tol=cluster_tol, min_count=min_count,
