@@ -80,7 +80,22 @@ class Roots(NamedTuple):
 
 
 def comrade_matrix(alpha, beta, gamma, coefs) -> np.ndarray:
-    """The comrade matrix of ``D = sum c_k q_k`` (Fortran order): its eigenvalues are D's roots."""
+    """The comrade matrix of ``D = sum c_k q_k`` (Fortran order): its eigenvalues are D's roots.
+
+    Parameters
+    ----------
+    alpha, beta, gamma : array_like of float
+        The recurrence (module notes): ``alpha`` and ``beta`` at least m long, ``gamma`` at
+        least m - 1.
+    coefs : (m+1,) array_like of float
+        The coefficients ``c_0 .. c_m`` of D, ``c_m`` non-zero.
+
+    Returns
+    -------
+    (m, m) ndarray of float
+        The matrix, in Fortran order for LAPACK; its eigenvalues are in the basis's own
+        (scaled, dimensionless) variable.
+    """
     c = np.asarray(coefs, float)
     m = c.size - 1
     mat = np.zeros((m, m), order="F")
@@ -116,9 +131,26 @@ def _numba_installed() -> bool:
 
 @contextlib.contextmanager
 def method_for_this_run(name: str):
-    """Make ``name`` the default method inside the block, unless ``$WRISTSHOCK_ROOTS`` is set
-    already (the user's choice wins). Kept in the environment, so that worker processes
-    started inside the block use it too."""
+    """Make ``name`` the default method inside the block (a context manager).
+
+    Unless ``$WRISTSHOCK_ROOTS`` is set already (the user's choice wins). Kept in the
+    environment, so that worker processes started inside the block use it too.
+
+    Parameters
+    ----------
+    name : {"compiled", "lapack"}
+        The method for :func:`three_term_roots` inside the block.
+
+    Yields
+    ------
+    None
+        The block runs with ``$WRISTSHOCK_ROOTS`` set to ``name`` (unset again after it).
+
+    Raises
+    ------
+    ValueError
+        ``name`` is not one of ``METHODS``.
+    """
     if name not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {name!r}")
     if METHOD_ENV in os.environ:
@@ -136,7 +168,24 @@ def newton_ratios(alpha, beta, gamma, coefs, z) -> np.ndarray:
 
     The recurrence exactly as the compiled kernel writes it (multiplied by ``1 / beta_k``),
     so that both evaluate the same polynomial. Where the recurrence overflows the ratio is
-    not finite (such a root lies far outside the band)."""
+    not finite (such a root lies far outside the band).
+
+    Parameters
+    ----------
+    alpha, beta, gamma : array_like of float
+        The recurrence: diagonal, sub-diagonal and super-diagonal of the basis's Hessenberg
+        matrix (module notes).
+    coefs : (n_points, m+1) array_like of float
+        The coefficients of each point's polynomial, one row a point.
+    z : (n_points,) array_like of complex
+        The points, in the basis's variable.
+
+    Returns
+    -------
+    (n_points,) ndarray of complex
+        The Newton step ``D(z) / D'(z)`` at each point; not finite where the recurrence
+        overflows or a ``beta`` is 0.
+    """
     z = np.asarray(z, complex)
     coefs = np.asarray(coefs, float)
     top = coefs.shape[1] - 1
@@ -160,9 +209,29 @@ def newton_ratios(alpha, beta, gamma, coefs, z) -> np.ndarray:
 
 
 def polish(alpha, beta, gamma, coefs, z, *, steps: int = POLISH_STEPS) -> np.ndarray:
-    """``steps`` Newton steps from each root ``z[i]`` of its polynomial ``sum_k coefs[i, k]
-    q_k`` (a new array). A step is taken only where it is finite and smaller than
-    ``POLISH_MAX_STEP`` of the root, so that a root is refined, never moved to another."""
+    """``steps`` Newton steps from each root ``z[i]`` of its polynomial (a new array).
+
+    The polynomial of ``z[i]`` is ``sum_k coefs[i, k] q_k``. A step is taken only where it is
+    finite and smaller than ``POLISH_MAX_STEP`` of the root, so that a root is refined, never
+    moved to another.
+
+    Parameters
+    ----------
+    alpha, beta, gamma : array_like of float
+        The recurrence: diagonal, sub-diagonal and super-diagonal of the basis's Hessenberg
+        matrix (module notes).
+    coefs : (n_roots, m+1) array_like of float
+        The coefficients of each root's polynomial, one row a root.
+    z : (n_roots,) array_like of complex
+        The roots to polish, in the basis's variable.
+    steps : int, optional
+        The number of Newton steps (default ``POLISH_STEPS``, 2).
+
+    Returns
+    -------
+    (n_roots,) ndarray of complex
+        The polished roots (``z`` is not changed).
+    """
     z = np.array(z, complex)
     for _ in range(int(steps)):
         step = newton_ratios(alpha, beta, gamma, coefs, z)
@@ -178,16 +247,36 @@ def three_term_roots(alpha, beta, gamma, coefs, orders, *, method: str | None = 
 
     Parameters
     ----------
-    alpha, beta, gamma : the recurrence (see the module notes), at least ``max(orders)`` long.
-    coefs : (n_orders, >= max(orders)+1) finite real coefficients, order i in row i, with a
+    alpha, beta, gamma : array_like of float
+        The recurrence (see the module notes), at least ``max(orders)`` long.
+    coefs : (n_orders, >= max(orders)+1) array_like of float
+        Finite real coefficients, order i in row i (zero-padded beyond its degree), with a
         non-zero leading one ``coefs[i, m]``.
-    orders : ascending orders (each warm-starts the next; any sequence is accepted).
-    method : ``compiled`` (the Aberth kernel) or ``lapack`` (polished eigenvalues); default
+    orders : sequence of int
+        Ascending orders, each >= 1 (each warm-starts the next; any sequence is accepted).
+    method : {"compiled", "lapack"}, optional
+        ``compiled`` (the Aberth kernel) or ``lapack`` (polished eigenvalues); default
         :func:`default_method`. Both give the same roots to round-off (see the notes).
+    tol : float, optional
+        The Aberth iteration's convergence test: a correction below this fraction of the
+        root (default ``TOL_STEP``, 1e-12).
+    max_iter : int, optional
+        The most Aberth sweeps an order may take before it is solved by LAPACK (default
+        ``MAX_ITER``, 100).
 
-    Returns :class:`Roots`: the roots of each order (complex; a root whose imaginary part is
-    round-off is returned real, as LAPACK would), True where the Aberth iteration converged
-    and False where LAPACK's eigenvalues were used instead, and the sweeps spent.
+    Returns
+    -------
+    Roots
+        :class:`Roots`: the roots of each order (complex, in the basis's variable; a root
+        whose imaginary part is round-off is returned real, as LAPACK would), True where the
+        Aberth iteration converged and False where LAPACK's eigenvalues were used instead,
+        and the sweeps spent.
+
+    Raises
+    ------
+    ValueError
+        An unknown method, an order below 1, coefficients of the wrong shape or not finite,
+        a leading coefficient of 0, or a recurrence too short.
     """
     method = default_method() if method is None else method
     if method not in METHODS:
