@@ -85,7 +85,18 @@ class NotFittedError(RFPError, AttributeError):
 
 # ---------------------------------------------------------------------------- bases
 def parity_signs(n: int) -> np.ndarray:
-    """s_k = (-1)^floor(k/2): ``i^k = s_k`` for even k and ``s_k i`` for odd k."""
+    """s_k = (-1)^floor(k/2): ``i^k = s_k`` for even k and ``s_k i`` for odd k.
+
+    Parameters
+    ----------
+    n : int
+        The number of signs (k = 0 .. n-1).
+
+    Returns
+    -------
+    (n,) ndarray of float
+        ``s_k``, each 1 or -1.
+    """
     k = np.arange(n)
     return np.where((k // 2) % 2 == 0, 1.0, -1.0)
 
@@ -105,6 +116,32 @@ def orthonormal_basis(z: np.ndarray, start: np.ndarray, rho: np.ndarray, degree:
     (Forsythe's recurrence, here with full re-orthogonalisation against the vectors of the
     same parity). Returns ``a``, ``hess`` (degree+1, degree) with ``z q_k = sum_j hess[j, k]
     q_j`` and the constant ``q0 = q_0``.
+
+    Parameters
+    ----------
+    z : (n_points,) array_like of complex
+        The points, on the imaginary axis (``s / w_s``, the scaled variable).
+    start : (n_points,) array_like of float
+        ``sqrt(w)``, the square root of the line weights.
+    rho : (n_points,) array_like of float
+        The inner product's weight ``rho_f``.
+    degree : int
+        The highest degree (fewer than ``2 n_points``).
+
+    Returns
+    -------
+    a : (degree+1, n_points) ndarray of float
+        The real rows of the scaled values.
+    hess : (degree+1, degree) ndarray of float
+        The Arnoldi (Hessenberg) matrix of the recurrence.
+    q0 : float
+        The constant ``q_0``.
+
+    Raises
+    ------
+    RFPError
+        Too few points for ``degree``, a point off the imaginary axis, or a basis that broke
+        down.
     """
     a, hess, q0 = orthonormal_bases(z, start, np.asarray(rho, float)[None, :], degree)
     return a[0], hess[0], float(q0[0])
@@ -118,6 +155,31 @@ def orthonormal_bases(z: np.ndarray, start: np.ndarray, rhos: np.ndarray, degree
     degree+1, n_points), ``hess`` (n_bases, degree+1, degree) and ``q0`` (n_bases,).
     A basis whose Gram-Schmidt step lost much gets a second pass; the others then get it too
     (a second pass only makes a vector more orthogonal).
+
+    Parameters
+    ----------
+    z : (n_points,) array_like of complex
+        As :func:`orthonormal_basis`.
+    start : (n_points,) array_like of float
+        As :func:`orthonormal_basis`.
+    rhos : (n_bases, n_points) array_like of float
+        One inner-product weight a row (a 1-D array is one weight).
+    degree : int
+        As :func:`orthonormal_basis`.
+
+    Returns
+    -------
+    a : (n_bases, degree+1, n_points) ndarray of float
+        The real rows of each basis's scaled values.
+    hess : (n_bases, degree+1, degree) ndarray of float
+        Each basis's Arnoldi matrix.
+    q0 : (n_bases,) ndarray of float
+        Each basis's constant ``q_0``.
+
+    Raises
+    ------
+    RFPError
+        As :func:`orthonormal_basis`.
     """
     z = np.asarray(z, complex)
     start = np.asarray(start, float)
@@ -180,12 +242,41 @@ def orthonormal_bases(z: np.ndarray, start: np.ndarray, rhos: np.ndarray, degree
 
 
 def basis_values(a: np.ndarray) -> np.ndarray:
-    """The complex scaled values ``u_k = i^k a_k`` (n_points, degree+1) of a parity basis."""
+    """The complex scaled values ``u_k = i^k a_k`` (n_points, degree+1) of a parity basis.
+
+    Parameters
+    ----------
+    a : (degree+1, n_points) ndarray of float
+        The real rows of :func:`orthonormal_basis`.
+
+    Returns
+    -------
+    (n_points, degree+1) ndarray of complex
+        ``u_k`` in column k.
+    """
     return (a * (1j ** np.arange(a.shape[0]))[:, None]).T
 
 
 def evaluate_basis(hess: np.ndarray, q0: float, z: np.ndarray, degree: int) -> np.ndarray:
-    """The orthonormal basis of :func:`orthonormal_basis` at new points ``z`` (n, degree+1)."""
+    """The orthonormal basis of :func:`orthonormal_basis` at new points ``z`` (n, degree+1).
+
+    Parameters
+    ----------
+    hess : (>= degree+1, >= degree) array_like of float
+        The basis's Arnoldi matrix.
+    q0 : float
+        The basis's constant ``q_0``.
+    z : array_like of complex
+        The points in the scaled variable ``s / w_s``, any shape (flattened to n).
+    degree : int
+        The highest degree wanted.
+
+    Returns
+    -------
+    (n, degree+1) ndarray of complex
+        ``q_k(z)`` in column k (the polynomials themselves, without the line weights'
+        ``start``).
+    """
     z = np.asarray(z, complex).ravel()
     out = np.empty((degree + 1, z.size), complex)  # by degree: each step reads whole rows
     out[0] = q0
@@ -205,6 +296,16 @@ def hessenberg_eigvals(matrix: np.ndarray) -> np.ndarray:
     small matrices numpy's checks cost a tenth of the time. (On an upper Hessenberg matrix
     geev's reduction step has nothing to do; the QR iterations are the cost.) Falls back to
     numpy when LAPACK reports no convergence.
+
+    Parameters
+    ----------
+    matrix : (m, m) ndarray of float
+        The matrix (Fortran order saves LAPACK a copy).
+
+    Returns
+    -------
+    (m,) ndarray of complex
+        Its eigenvalues.
     """
     wr, wi, _, _, info = _dgeev(matrix, compute_vl=0, compute_vr=0)
     if info != 0:
@@ -232,7 +333,27 @@ class RFPSystem:
     bases: tuple | None = None  # the real parity rows of p and q (orthonormal_basis), for reuse
 
     def solve(self, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Poles (rad/s, all roots of D), denominator a (order+1,), numerators b (n_frf, order+1)."""
+        """Poles (rad/s, all roots of D), denominator a (order+1,), numerators b (n_frf, order+1).
+
+        Parameters
+        ----------
+        order : int
+            The model order m, 1 .. ``max_order``.
+
+        Returns
+        -------
+        poles : (m,) ndarray of complex
+            All roots of D in rad/s, of the (windowed) data: both half planes, unfiltered.
+        a : (m+1,) ndarray of float
+            The denominator's coefficients in the ``q`` basis, ``a_m = 1``.
+        b : (n_frf, m+1) ndarray of float
+            Each FRF's numerator coefficients in the ``p`` basis.
+
+        Raises
+        ------
+        RFPError
+            ``order`` outside 1 .. ``max_order``.
+        """
         m = int(order)
         if not 1 <= m <= self.max_order:
             raise RFPError(f"order must be in 1..{self.max_order}, got {m}")
@@ -262,10 +383,27 @@ class RFPSystem:
 
     def denominator_roots(self, orders, denominators: np.ndarray, *,
                           method: str | None = None) -> Roots:
-        """The roots (scaled variable) of the denominators (row i: order ``orders[i]``,
-        ``a_m = 1``): :func:`ident.roots.three_term_roots` over the three-term recurrence
+        """The roots (scaled variable) of the denominators (row i: order ``orders[i]``).
+
+        With ``a_m = 1``: :func:`ident.roots.three_term_roots` over the three-term recurrence
         (``method`` as there), or LAPACK on the colleague matrix when the basis is not
-        three-term (``converged`` all False, no sweeps)."""
+        three-term (``converged`` all False, no sweeps).
+
+        Parameters
+        ----------
+        orders : sequence of int
+            The orders, each 1 .. ``max_order``.
+        denominators : (n_orders, >= max(orders)+1) ndarray of float
+            Row i the coefficients ``a`` of order ``orders[i]``, zero-padded.
+        method : {"compiled", "lapack"}, optional
+            As :func:`ident.roots.three_term_roots` (default its default).
+
+        Returns
+        -------
+        ident.roots.Roots
+            The roots of each order in ``s / omega_scale`` (multiply by ``omega_scale`` for
+            rad/s), and how they were found.
+        """
         rec = self.recurrence()
         if rec is not None:
             return three_term_roots(*rec, denominators, orders, method=method)
@@ -298,7 +436,20 @@ class RFPSystem:
         return colleague
 
     def numerators_at(self, b: np.ndarray, poles: np.ndarray) -> np.ndarray:
-        """N_r(poles) (n_frf, n_poles): proportional to the residues, so the modal vector."""
+        """N_r(poles) (n_frf, n_poles): proportional to the residues, so the modal vector.
+
+        Parameters
+        ----------
+        b : (n_frf, m+1) ndarray of float
+            The numerators' coefficients of one order (:meth:`solve`).
+        poles : (n_poles,) array_like of complex
+            Poles in rad/s.
+
+        Returns
+        -------
+        (n_frf, n_poles) ndarray of complex
+            Each FRF's numerator at each pole, in the data's unit.
+        """
         n = b.shape[1] - 1
         basis = evaluate_basis(self.p_hess, self.p_q0, np.asarray(poles) / self.omega_scale, n)
         return b @ basis.T
@@ -314,6 +465,31 @@ def build_system(frfs: FRFSet, max_order: int, *, line_weights: np.ndarray | Non
     another system on the same lines (a bootstrap replicate of its data), so that only the
     blocks are formed; the denominator basis is then not exactly orthonormal for these data
     and the Gram matrix ``t_matrix`` is kept.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs, cut to the band, all lines above 0 Hz.
+    max_order : int
+        The highest order the system serves.
+    line_weights : (n_freq,) array_like of float, optional
+        The lines' weights (default 1).
+    frf_weights : (n_frf,) array_like of float, optional
+        The FRFs' scale factors (default 1).
+    reuse : RFPSystem, optional
+        A system on the same lines, of at least ``max_order``, whose bases to take.
+
+    Returns
+    -------
+    RFPSystem
+        The bases and blocks; without ``reuse``, on the lines where every FRF and the
+        weight are finite (the others are dropped).
+
+    Raises
+    ------
+    RFPError
+        No lines, a line at or below 0 Hz, a ``reuse`` that does not fit, or a basis that
+        broke down.
     """
     freq = frfs.freq_hz
     if freq.size == 0 or freq[0] <= 0:
@@ -377,8 +553,22 @@ def build_system(frfs: FRFSet, max_order: int, *, line_weights: np.ndarray | Non
 
 
 def sk_weights(freq_hz: np.ndarray, poles: np.ndarray) -> np.ndarray:
-    """Sanathanan-Koerner line weights ``1/|D(i w)|^2`` from the roots of D, scaled to max 1
-    (computed in logarithms: ``|D|`` spans hundreds of decades at high order)."""
+    """Sanathanan-Koerner line weights ``1/|D(i w)|^2`` from the roots of D, scaled to max 1.
+
+    Computed in logarithms: ``|D|`` spans hundreds of decades at high order.
+
+    Parameters
+    ----------
+    freq_hz : (n_freq,) array_like of float
+        The lines in Hz.
+    poles : (m,) array_like of complex
+        All roots of D in rad/s (both half planes).
+
+    Returns
+    -------
+    (n_freq,) ndarray of float
+        The weights, largest 1.
+    """
     s = 2j * np.pi * np.asarray(freq_hz, float)
     log_d = np.sum(np.log(np.abs(s[:, None] - np.asarray(poles)[None, :])), axis=1)
     return np.exp(-2.0 * (log_d - log_d.min()))
@@ -387,8 +577,33 @@ def sk_weights(freq_hz: np.ndarray, poles: np.ndarray) -> np.ndarray:
 def sk_line_weights(frfs: FRFSet, max_order: int, *, iterations: int = 1,
                     rtol: float = 1e-7, frf_weights: np.ndarray | None = None,
                     first_order: int | None = None) -> np.ndarray | None:
-    """The Sanathanan-Koerner line weights of ``iterations`` re-weightings at ``max_order``
-    (None for none), for :func:`build_system`; see :func:`build_system_sk`."""
+    """The Sanathanan-Koerner line weights of ``iterations`` re-weightings at ``max_order``.
+
+    None for none, for :func:`build_system`; see :func:`build_system_sk`.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs, cut to the band.
+    max_order : int
+        The order of the re-weightings after the first.
+    iterations : int, optional
+        The number of re-weightings (default 1; 0 or less: none).
+    rtol : float, optional
+        Stop early when the upper-half-plane poles move by no more than this, relative,
+        from one iteration to the next (default 1e-7).
+    frf_weights : (n_frf,) array_like of float, optional
+        As :func:`build_system`.
+    first_order : int, optional
+        The order of the first, unweighted fit (default a third of ``max_order``, at least
+        2).
+
+    Returns
+    -------
+    (n_freq,) ndarray of float or None
+        The weights of the last iteration, largest 1 (:func:`sk_weights`); None when
+        ``iterations`` is 0 or less.
+    """
     if iterations <= 0:
         return None
     order0 = max(2, max_order // 3) if first_order is None else int(first_order)
@@ -429,6 +644,26 @@ def build_system_sk(frfs: FRFSet, max_order: int, *, iterations: int = 1, rtol: 
     second or fourth line when the band has lines to spare), the
     following ones from ``max_order``. The weights of the last iteration are kept for every
     order of the diagram.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs, cut to the band.
+    max_order : int
+        The highest order the system serves.
+    iterations : int, optional
+        As :func:`sk_line_weights` (default 1).
+    rtol : float, optional
+        As :func:`sk_line_weights` (default 1e-7).
+    frf_weights : (n_frf,) array_like of float, optional
+        As :func:`build_system`.
+    first_order : int, optional
+        As :func:`sk_line_weights`.
+
+    Returns
+    -------
+    RFPSystem
+        The system built with the last iteration's weights.
     """
     weights = sk_line_weights(frfs, max_order, iterations=iterations, rtol=rtol,
                               frf_weights=frf_weights, first_order=first_order)
@@ -444,6 +679,21 @@ def compress(frfs: FRFSet, tol: float) -> tuple[FRFSet, np.ndarray]:
     mixing of them, so the fit of all FRFs and of all their principal FRFs are the same; the
     components dropped hold only noise (and ``tol`` of the energy). It makes the fit's cost
     grow with the number of modes instead of the number of FRFs.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs.
+    tol : float
+        The fraction of the energy that may be left out (0 or less: keep every component).
+
+    Returns
+    -------
+    principal : FRFSet
+        The k principal FRFs (responses ``principal``, points ``PC1`` ..), in the data's
+        unit, without coherence, H2 or hits.
+    u : (n_frf, k) ndarray of float
+        The orthonormal basis, ``H ~ u @ H_principal``.
     """
     h = frfs.frf
     h_ri = np.ascontiguousarray(h).view(float)  # (n_frf, 2 n_freq): real and imaginary parts
@@ -463,13 +713,47 @@ def compress(frfs: FRFSet, tol: float) -> tuple[FRFSet, np.ndarray]:
 
 
 def max_order_for(frfs: FRFSet) -> int:
-    """The highest order the band's lines support (numerator and denominator of that degree
-    need fewer unknowns than half the real equations of one FRF)."""
+    """The highest order the band's lines support.
+
+    Numerator and denominator of that degree need fewer unknowns than half the real
+    equations of one FRF.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs, cut to the band.
+
+    Returns
+    -------
+    int
+        ``n_freq // 2 - 1``, at least 1.
+    """
     return max(1, frfs.freq_hz.size // 2 - 1)
 
 
 def check_band(frfs: FRFSet, band_hz) -> tuple[float, float]:
-    """Validate ``band_hz`` against the data: ``0 <= lo < hi <= highest line``."""
+    """Validate ``band_hz`` against the data: ``0 <= lo < hi <= highest line``.
+
+    Parameters
+    ----------
+    frfs : FRFSet
+        The FRFs.
+    band_hz : (float, float) or None
+        ``(lo, hi)`` in Hz; None: all lines.
+
+    Returns
+    -------
+    lo : float
+        The band's low edge in Hz.
+    hi : float
+        The band's high edge in Hz, no higher than the highest line.
+
+    Raises
+    ------
+    RFPError
+        Not two numbers, ``lo < 0`` or ``lo >= hi``, or ``hi`` beyond the highest line (by
+        more than one line's spacing).
+    """
     top = float(frfs.freq_hz[-1])
     if band_hz is None:
         return float(frfs.freq_hz[0]), top
@@ -495,8 +779,28 @@ def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float 
     """For each order: physical-looking poles in the band (upper half plane, decaying after the
     window correction) and their modal vectors.
 
-    Returns a list of ``(order, poles_measured, shapes)`` with ``poles_measured`` in rad/s of
-    the (windowed) data and ``shapes`` (n_poles, n_frf), the numerators at the poles.
+    Parameters
+    ----------
+    system : RFPSystem
+        The reduced normal equations.
+    orders : sequence of int
+        The orders, each 1 .. ``system.max_order``.
+    band_hz : (float, float)
+        ``(lo, hi)`` in Hz: a pole's natural frequency ``|lambda| / (2 pi)`` must lie in it.
+    decay_rate_1_s : float, optional
+        The exponential window's decay rate ``1/tau`` in 1/s (default 0).
+
+    Returns
+    -------
+    list of tuple
+        A list of ``(order, poles_measured, shapes)`` with ``poles_measured`` in rad/s of
+        the (windowed) data, sorted by frequency, and ``shapes`` (n_poles, n_frf), the
+        numerators at the poles.
+
+    Raises
+    ------
+    RFPError
+        An order outside 1 .. ``system.max_order``.
     """
     lo, hi = band_hz
     w_lo, w_hi = 2 * np.pi * lo, 2 * np.pi * hi
@@ -535,31 +839,55 @@ def poles_over_orders(system: RFPSystem, orders, band_hz, decay_rate_1_s: float 
 class RFP:
     """Global RFP with a stabilization diagram and automatic selection of the physical poles.
 
+    The attributes are set by ``fit``.
+
     Parameters
     ----------
-    band_hz : (lo, hi) or None (all lines of the set).
-    max_order : highest model order (number of poles, the degree of the common denominator).
-    min_order : lowest order of the diagram.
-    order_step : step between orders (2: one mode more each order).
-    tol_f, tol_zeta, tol_mac : stability tolerances between consecutive orders.
-    min_fraction : a mode must be stable in at least this fraction of the orders.
-    sk_iterations : Sanathanan-Koerner re-weightings at ``max_order`` (0: plain linearised LS).
-    compress_tol : fit the principal FRFs that keep all but this fraction of the energy
-        (see :func:`compress`; 0: fit every FRF as it is).
+    band_hz : (float, float) or None, optional
+        ``(lo, hi)`` in Hz, or None (all lines of the set; the default).
+    max_order : int, optional
+        Highest model order (number of poles, the degree of the common denominator; default
+        60, lowered with a warning when the band has too few lines).
+    min_order : int, optional
+        Lowest order of the diagram (default 2).
+    order_step : int, optional
+        Step between orders (2, the default: one mode more each order).
+    tol_f, tol_zeta, tol_mac : float, optional
+        Stability tolerances between consecutive orders (defaults 0.01, 0.05 and 0.98; see
+        :func:`ident.stabilization.classify_poles`).
+    min_fraction : float, optional
+        A mode must be stable in at least this fraction of the orders (default 0.4).
+    sk_iterations : int, optional
+        Sanathanan-Koerner re-weightings at ``max_order`` (0: plain linearised LS; default
+        1).
+    compress_tol : float, optional
+        Fit the principal FRFs that keep all but this fraction of the energy (see
+        :func:`compress`; 0: fit every FRF as it is; default 1e-7).
 
     Attributes
     ----------
-    (set by ``fit``)
-
-    modes_ : DataFrame ``f_hz``, ``zeta`` (window-corrected), ``f_spread_hz``, ``zeta_spread``,
-        ``n_stable``, ``pole_re``, ``pole_im`` (measured, windowed-data pole in rad/s).
-    poles_ : complex poles of the structure (rad/s, window-corrected), one per mode.
-    diagram_ : the stabilization diagram (DataFrame, see :mod:`ident.stabilization`);
-        ``diagram_arrays_`` the same as a :class:`ident.stabilization.Diagram`.
-    shapes_ : (n_poles, k) the modal vectors of the diagram's poles.
-    components_ : (n_frf, k) the principal-FRF basis fitted (identity without compression).
-    system_ : the reduced normal equations (for reuse at other orders).
-    band_hz_, orders_ : what was fitted.
+    modes_ : DataFrame
+        ``f_hz``, ``zeta`` (window-corrected), ``f_spread_hz``, ``zeta_spread``,
+        ``n_stable``, ``first_order``, ``pole_re``, ``pole_im`` (measured, windowed-data pole
+        in rad/s) and ``row`` (see :func:`ident.stabilization.select_modes`).
+    poles_ : (n_modes,) ndarray of complex
+        Complex poles of the structure (rad/s, window-corrected), one per mode.
+    diagram_ : DataFrame
+        The stabilization diagram (see :mod:`ident.stabilization`).
+    diagram_arrays_ : ident.stabilization.Diagram
+        The same as a :class:`ident.stabilization.Diagram`.
+    shapes_ : (n_poles, k) ndarray of complex
+        The modal vectors of the diagram's poles.
+    components_ : (n_frf, k) ndarray of float
+        The principal-FRF basis fitted (identity without compression).
+    system_ : RFPSystem
+        The reduced normal equations (for reuse at other orders).
+    band_hz_ : (float, float)
+        The band fitted, in Hz.
+    orders_ : list of int
+        The orders fitted.
+    decay_rate_1_s_ : float
+        The exponential window's decay rate of the data, in 1/s.
     """
 
     def __init__(self, band_hz=None, max_order: int = 60, *, min_order: int = 2,
@@ -578,6 +906,23 @@ class RFP:
         self.compress_tol = compress_tol
 
     def fit(self, frfs: FRFSet) -> "RFP":
+        """Fit the diagram over the orders and select the modes.
+
+        Parameters
+        ----------
+        frfs : FRFSet
+            The measured FRFs (any kind); the fit uses the lines in ``band_hz``, at least 4.
+
+        Returns
+        -------
+        RFP
+            ``self``, with the attributes ending in ``_`` set.
+
+        Raises
+        ------
+        RFPError
+            Not an FRF set, a bad band, too few lines, or ``max_order`` below 2.
+        """
         from ident import stabilization  # the diagram module uses no RFP internals
 
         if not isinstance(frfs, FRFSet):
@@ -652,13 +997,39 @@ class RFP:
             raise NotFittedError("this RFP estimator is not fitted yet; call fit(frfs) first")
 
     def poles_at(self, order: int) -> np.ndarray:
-        """All poles of the fit at one order (structure, window-corrected, rad/s)."""
+        """All poles of the fit at one order (structure, window-corrected, rad/s).
+
+        Parameters
+        ----------
+        order : int
+            The model order m, 1 .. the highest order fitted.
+
+        Returns
+        -------
+        (m,) ndarray of complex
+            Every root of D at that order, unfiltered (both half planes), in rad/s.
+        """
         self._check_fitted()
         return correct_poles(self.system_.solve(order)[0], self.decay_rate_1_s_)
 
     def predict(self, freq_hz, order: int | None = None) -> np.ndarray:
-        """The rational fraction N_r/D of the windowed data at ``freq_hz`` (n_frf, n_freq),
-        at ``order`` (default the highest)."""
+        """The rational fraction N_r/D of the windowed data at ``freq_hz`` (n_frf, n_freq).
+
+        At ``order`` (default the highest).
+
+        Parameters
+        ----------
+        freq_hz : (n_freq,) array_like of float
+            Frequencies in Hz.
+        order : int, optional
+            The model order, 1 .. the highest fitted; None (default): the highest.
+
+        Returns
+        -------
+        (n_frf, n_freq) ndarray of complex
+            The model of every FRF of the fitted set, in the data's kind and unit, with the
+            exponential window (not corrected).
+        """
         self._check_fitted()
         m = self.system_.max_order if order is None else int(order)
         _, a, b = self.system_.solve(m)
