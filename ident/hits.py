@@ -454,7 +454,7 @@ def rejections_text(table: pd.DataFrame, point: str | None = None) -> str:
     Returns
     -------
     str
-        The rejected hits' texts joined by ``; `` into one line; ``"no hit"`` when there is
+        The rejected hits' texts joined by ``"; "`` into one line; ``"no hit"`` when there is
         none.
     """
     rows = table if point is None else table[table["point"] == point]
