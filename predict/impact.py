@@ -56,13 +56,43 @@ class Ball:
             raise ValueError(f"ball k_30_n_m must be > 0, got {self.k_30_n_m!r}")
 
     def stiffness_n_m(self, speed_m_s) -> np.ndarray:
-        """Equivalent ball/string stiffness K_GB at the impact speed (N/m)."""
+        """Equivalent ball/string stiffness K_GB at the impact speed (N/m).
+
+        Parameters
+        ----------
+        speed_m_s : float or array_like
+            Impact speed(s) V = V_B0 - V_R0, m/s.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``K_30 (V / V_ref)^p``, N/m, of the shape of ``speed_m_s``.
+        """
         v = np.asarray(speed_m_s, float)
         return self.k_30_n_m * (v / self.k_reference_speed_m_s) ** self.k_exponent
 
 
 def check_speed(speed_m_s, name: str = "speed_m_s") -> np.ndarray:
-    """The speeds as an array, refused unless 0 < V <= 80 m/s (the fastest serves are ~70)."""
+    """The speeds as an array, refused unless 0 < V <= 80 m/s (the fastest serves are ~70).
+
+    Parameters
+    ----------
+    speed_m_s : float or array_like
+        Impact speed(s), m/s.
+    name : str, optional
+        The argument's name in the error message.
+
+    Returns
+    -------
+    numpy.ndarray
+        The speeds as floats, m/s, of the shape given.
+
+    Raises
+    ------
+    ValueError
+        A speed is not finite, is 0 or less, or is above :data:`MAX_SPEED_M_S` (80 m/s); the
+        message gives the first such value.
+    """
     v = np.asarray(speed_m_s, float)
     bad = ~np.isfinite(v) | (v <= 0) | (v > MAX_SPEED_M_S)
     if np.any(bad):
@@ -72,18 +102,59 @@ def check_speed(speed_m_s, name: str = "speed_m_s") -> np.ndarray:
 
 
 def effective_mass_kg(ball_mass_kg: float, reduced_mass_kg) -> np.ndarray:
-    """m = m_B M_r / (m_B + M_r)."""
+    """m = m_B M_r / (m_B + M_r).
+
+    Parameters
+    ----------
+    ball_mass_kg : float
+        The ball's mass m_B, kg.
+    reduced_mass_kg : float or array_like
+        The racket-arm system's reduced mass M_r at the impact point(s), kg.
+
+    Returns
+    -------
+    numpy.ndarray
+        The effective mass of the ball/racket pair, kg, of the shape of ``reduced_mass_kg``.
+    """
     m_r = np.asarray(reduced_mass_kg, float)
     return ball_mass_kg * m_r / (ball_mass_kg + m_r)
 
 
 def contact_time_s(mass_kg, stiffness_n_m) -> np.ndarray:
-    """Half the natural period of the ball/string/racket system: pi sqrt(m / K)."""
+    """Half the natural period of the ball/string/racket system: pi sqrt(m / K).
+
+    Parameters
+    ----------
+    mass_kg : float or array_like
+        The effective mass m, kg (:func:`effective_mass_kg`).
+    stiffness_n_m : float or array_like
+        The ball/string stiffness K, N/m; broadcasts with ``mass_kg``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The contact time T_c, s.
+    """
     return np.pi * np.sqrt(np.asarray(mass_kg, float) / np.asarray(stiffness_n_m, float))
 
 
 def half_sine_force(t_s, peak_force_n, contact_time_s) -> np.ndarray:
-    """S_0(t) = F_max sin(pi t / T_c) on 0 <= t < T_c, zero elsewhere (broadcasts)."""
+    """S_0(t) = F_max sin(pi t / T_c) on 0 <= t < T_c, zero elsewhere (broadcasts).
+
+    Parameters
+    ----------
+    t_s : float or array_like
+        Times from the start of the contact, s.
+    peak_force_n : float or array_like
+        The peak force F_max, N.
+    contact_time_s : float or array_like
+        The contact time T_c, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        The force, N, of the broadcast shape of the three arguments.
+    """
     t = np.asarray(t_s, float)
     tc = np.asarray(contact_time_s, float)
     inside = (t >= 0) & (t < tc)
@@ -95,6 +166,21 @@ def half_sine_spectrum(freq_hz, peak_force_n, contact_time_s) -> np.ndarray:
 
     Written as ``F_max T_c / 2 |sinc((1-u)/2) + sinc((1+u)/2)|`` with ``u = 2 f T_c``, which is
     the docs/physics.rst form ``2 F_max T_c |cos(pi u/2)| / (pi |1 - u^2|)`` without its 0/0.
+
+    Parameters
+    ----------
+    freq_hz : float or array_like
+        Frequencies, Hz.
+    peak_force_n : float or array_like
+        The peak force F_max, N.
+    contact_time_s : float or array_like
+        The contact time T_c, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        The one-sided amplitude of the Fourier transform, N s (the impulse J at f = 0), of the
+        broadcast shape of the three arguments.
     """
     u = 2.0 * np.asarray(freq_hz, float) * np.asarray(contact_time_s, float)
     return (0.5 * np.asarray(peak_force_n, float) * np.asarray(contact_time_s, float)
@@ -126,15 +212,32 @@ def impact(reduced_mass_kg, speed_m_s, *, ball: Ball = Ball(), phi_j=None, f_hz=
     Parameters
     ----------
     reduced_mass_kg, speed_m_s : array_like
-        Reduced mass of the racket-arm system at the impact point, and V = V_B0 - V_R0.
-    ball : Ball
+        Reduced mass of the racket-arm system at the impact point (kg), and V = V_B0 - V_R0
+        (m/s, checked by :func:`check_speed`).
+    ball : Ball, optional
+        The ball and string bed (default :class:`Ball`'s defaults).
     phi_j : array_like (..., n_modes), optional
         Mass-normalised mode shapes at the impact point (1/sqrt(kg)); none means no modes.
     f_hz : array_like (n_modes,), optional
+        The modes' natural frequencies, Hz; none (or empty) means no modes, and then no
+        vibration energy.
     self_consistent : bool
         Off (the paper): the impulse uses e_BG. On: the impulse uses the COR it produces,
         ``J = (1 + e_r) m V``, solved exactly (E_v scales with J^2, so the fixed point of
         ``e_r^2 = e_BG^2 - kappa (1 + e_r)^2`` is a quadratic's root).
+
+    Returns
+    -------
+    ImpactResult
+        Arrays of the broadcast shape of ``reduced_mass_kg`` and ``speed_m_s``: the speed (m/s),
+        reduced and effective masses (kg), stiffness (N/m), contact time (s), impulse (N s), peak
+        force (N), the vibration energy and the energy available (J), the COR e_r, the rebound
+        power e_A, and ``energy_capped`` (bool), True where the vibration energy was capped.
+
+    Warns
+    -----
+    RuntimeWarning
+        Where the vibration energy reached the energy available (capped there, e_r = 0).
     """
     v = check_speed(speed_m_s)
     m_r = np.asarray(reduced_mass_kg, float)

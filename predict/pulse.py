@@ -43,7 +43,22 @@ class UnitPulse:
     g: np.ndarray
 
     def force(self, t_s, impulse_n_s, contact_time_s) -> np.ndarray:
-        """(J / T_c) f(t / T_c), 0 outside the contact; shapes broadcast."""
+        """(J / T_c) f(t / T_c), 0 outside the contact; shapes broadcast.
+
+        Parameters
+        ----------
+        t_s : float or array_like
+            Times from the start of the contact, s.
+        impulse_n_s : float or array_like
+            The impulse J, N s.
+        contact_time_s : float or array_like
+            The contact time T_c, s.
+
+        Returns
+        -------
+        numpy.ndarray
+            The force, N, of the broadcast shape of the three arguments.
+        """
         tc = np.asarray(contact_time_s, float)
         tau = np.asarray(t_s, float) / tc
         inside = (tau >= 0) & (tau <= 1)
@@ -52,7 +67,23 @@ class UnitPulse:
 
     def transform(self, freq_hz, impulse_n_s, contact_time_s) -> np.ndarray:
         """J G(w T_c) (N s, complex, e^{-i w t}); shapes broadcast. Beyond the table's
-        u = w T_c the pulse's content is negligible and is set to 0."""
+        u = w T_c the pulse's content is negligible and is set to 0.
+
+        Parameters
+        ----------
+        freq_hz : float or array_like
+            Frequencies f, Hz (w = 2 pi f).
+        impulse_n_s : float or array_like
+            The impulse J, N s.
+        contact_time_s : float or array_like
+            The contact time T_c, s.
+
+        Returns
+        -------
+        numpy.ndarray of complex
+            The force's Fourier transform, N s (J at f = 0), of the broadcast shape of the three
+            arguments.
+        """
         u = 2 * np.pi * np.asarray(freq_hz, float) * np.asarray(contact_time_s, float)
         inside = u <= self.u[-1]
         uu = np.clip(u, 0, self.u[-1])
@@ -63,7 +94,22 @@ class UnitPulse:
 @lru_cache(maxsize=4)
 def hertz_shape(e_bg: float, p: float = HERTZ_P) -> UnitPulse:
     """The unit Hertzian pulse with hysteresis for the ball/string COR ``e_bg`` (module
-    notes)."""
+    notes).
+
+    Parameters
+    ----------
+    e_bg : float
+        The ball/string coefficient of restitution, which sets the unloading exponent
+        ``q = (p + 1) / e_bg^2 - 1``.
+    p : float, optional
+        The loading exponent of F = K d^p (default :data:`HERTZ_P`, Hertz's 3/2).
+
+    Returns
+    -------
+    UnitPulse
+        The shape f(tau) on 1001 points of 0 <= tau <= 1 (integral 1) and its transform G(u) on
+        u = w T_c from 0 to 400; cached for the last four arguments.
+    """
     q = (p + 1.0) / e_bg**2 - 1.0
 
     def load(t, y):
