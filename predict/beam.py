@@ -47,7 +47,25 @@ def _bending_shape(n: int, xi: np.ndarray) -> np.ndarray:
 
 
 def beam_points(racket: Racket, *, step_mm: float = 20.0, grip_y_mm: float = 0.0) -> dict:
-    """G at the grip axis, P01... along the centreline, F01... across the face and on its rim."""
+    """G at the grip axis, P01... along the centreline, F01... across the face and on its rim.
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket whose grip axis, length and face ellipse place the points.
+    step_mm : float, optional
+        Spacing of the centreline points, mm (from 10 mm to 5 mm short of the tip, leaving out
+        those within 5 mm of the grip axis).
+    grip_y_mm : float, optional
+        G's distance across the long axis, mm (default 0, on the axis).
+
+    Returns
+    -------
+    dict
+        Point id -> ``{"x_mm": float, "y_mm": float, "label": str}``, mm from the butt along
+        the long axis and across it; the labels are ``"grip"``, ``"centreline"``,
+        ``"face rim"`` (24 points, every 15 degrees) and ``"face"``.
+    """
     points = {"G": {"x_mm": racket.grip_axis_from_butt_mm, "y_mm": grip_y_mm, "label": "grip"}}
     xs = np.arange(10.0, racket.length_mm - 5.0, step_mm)
     xs = xs[np.abs(xs - racket.grip_axis_from_butt_mm) > 5.0]
@@ -74,6 +92,34 @@ def beam_model(racket: Racket, f_hz=None, zeta=None, kinds=None, *, grip_y_mm: f
 
     Defaults: the four modes of Tables 2 and 3 for a catalogue racket, kinds bending,
     torsion, bending, torsion.
+
+    Parameters
+    ----------
+    racket : Racket
+        Its mass, length, I_GX and face place and scale the shapes.
+    f_hz : array_like (n_modes,), optional
+        The modes' natural frequencies, Hz; None: Table 2's for the racket's id (a
+        ``KeyError`` for a racket not in the catalogue).
+    zeta : array_like (n_modes,), optional
+        The modes' damping ratios (fractions of critical); None: Table 3's when ``f_hz`` is
+        None too, else 0.01 for every mode.
+    kinds : sequence of str, optional
+        ``"bending"`` or ``"torsion"`` for each mode; None: alternating, starting with bending.
+    grip_y_mm : float, optional
+        The grip point G's distance across the long axis, mm.
+    step_mm : float, optional
+        Spacing of the centreline points, mm (:func:`beam_points`).
+
+    Returns
+    -------
+    ident.ModalModel
+        The points of :func:`beam_points`, the one response row ``G`` with modal constants
+        ``A_per_kg`` (1/kg) at every point, and the modes' ``f_hz``, ``zeta`` and ``kind``.
+
+    Raises
+    ------
+    ValueError
+        A kind is neither ``"bending"`` nor ``"torsion"``.
     """
     if f_hz is None:
         f_hz = TABLE2_F_HZ[racket.racket_id]

@@ -41,14 +41,41 @@ def wh_analog_zpk() -> tuple[np.ndarray, np.ndarray, float]:
 
 
 def wh_weight(freq_hz) -> np.ndarray:
-    """``|W_h(f)|`` of the analog weighting (the values ISO 5349-1 tabulates)."""
+    """``|W_h(f)|`` of the analog weighting (the values ISO 5349-1 tabulates).
+
+    Parameters
+    ----------
+    freq_hz : float or array_like
+        Frequencies, Hz.
+
+    Returns
+    -------
+    numpy.ndarray
+        The weighting's magnitude (dimensionless), of the shape of ``freq_hz``.
+    """
     z, p, k = wh_analog_zpk()
     _, h = signal.freqs_zpk(z, p, k, worN=2 * np.pi * np.asarray(freq_hz, float))
     return np.abs(h)
 
 
 def wh_sos(fs_hz: float) -> np.ndarray:
-    """The W_h filter at sample rate ``fs_hz`` as second-order sections (a copy)."""
+    """The W_h filter at sample rate ``fs_hz`` as second-order sections (a copy).
+
+    Parameters
+    ----------
+    fs_hz : float
+        Sample rate, Hz; above twice the upper band limit (2 x 1258.9 Hz).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 6)
+        The sections, in the layout of ``scipy.signal.sosfilt``.
+
+    Raises
+    ------
+    ValueError
+        ``fs_hz`` is not finite or not above 2517.8 Hz.
+    """
     return _wh_sos(float(fs_hz)).copy()
 
 
@@ -73,23 +100,84 @@ def _wh_sos(fs_hz: float) -> np.ndarray:
 
 
 def wh_filter(accel_m_s2, fs_hz: float, axis: int = -1) -> np.ndarray:
-    """Frequency-weighted acceleration a_hw(t) (filter starting at rest)."""
+    """Frequency-weighted acceleration a_hw(t) (filter starting at rest).
+
+    Parameters
+    ----------
+    accel_m_s2 : array_like
+        Acceleration, m/s^2, sampled uniformly along ``axis``.
+    fs_hz : float
+        Sample rate, Hz (:func:`wh_sos`).
+    axis : int, optional
+        The time axis (default the last).
+
+    Returns
+    -------
+    numpy.ndarray
+        The W_h weighted acceleration, m/s^2, of the shape of ``accel_m_s2``.
+    """
     return signal.sosfilt(_wh_sos(float(fs_hz)).copy(), np.asarray(accel_m_s2, float), axis=axis)
 
 
 def wh_rms(accel_m_s2, fs_hz: float, axis: int = -1) -> np.ndarray:
-    """RMS of the W_h weighted acceleration over the samples given (m/s^2)."""
+    """RMS of the W_h weighted acceleration over the samples given (m/s^2).
+
+    Parameters
+    ----------
+    accel_m_s2 : array_like
+        Acceleration, m/s^2, sampled uniformly along ``axis``.
+    fs_hz : float
+        Sample rate, Hz (:func:`wh_sos`).
+    axis : int, optional
+        The time axis (default the last).
+
+    Returns
+    -------
+    numpy.ndarray
+        The weighted RMS, m/s^2, of the shape of ``accel_m_s2`` without ``axis`` (a 0-d array
+        for one signal).
+    """
     weighted = np.moveaxis(wh_filter(accel_m_s2, fs_hz, axis=axis), axis, -1)
     return np.sqrt(np.einsum("...i,...i->...", weighted, weighted) / weighted.shape[-1])
 
 
 def peak_to_peak(accel_m_s2, axis: int = -1) -> np.ndarray:
-    """max - min over the shock (the paper's comfort measure)."""
+    """max - min over the shock (the paper's comfort measure).
+
+    Parameters
+    ----------
+    accel_m_s2 : array_like
+        Acceleration, m/s^2.
+    axis : int, optional
+        The time axis (default the last).
+
+    Returns
+    -------
+    numpy.ndarray
+        The peak-to-peak acceleration, m/s^2, of the shape of ``accel_m_s2`` without ``axis``.
+    """
     return np.ptp(np.asarray(accel_m_s2, float), axis=axis)
 
 
 def uniform_fs_hz(t_s) -> float:
-    """Sample rate of a uniform time axis; an error if it is not uniform."""
+    """Sample rate of a uniform time axis; an error if it is not uniform.
+
+    Parameters
+    ----------
+    t_s : array_like (n_samples,)
+        Sample times, s, increasing.
+
+    Returns
+    -------
+    float
+        ``1 / mean(diff(t_s))``, Hz.
+
+    Raises
+    ------
+    ValueError
+        Fewer than 2 samples, or steps that are not positive or that vary by more than 1e-6 of
+        their mean.
+    """
     t = np.asarray(t_s, float)
     if t.size < 2:
         raise ValueError(f"t_s needs at least 2 samples, got {t.size}")

@@ -60,7 +60,20 @@ PLAYER_METHOD = Method.PLAYER.value
 
 def default_method(has_hand_arm: bool, has_player: bool = False) -> str:
     """The default method: ``PLAYER_METHOD`` with a player, else ``PREDICT_METHOD`` with
-    hand-arm models, else ``MODAL_METHOD``."""
+    hand-arm models, else ``MODAL_METHOD``.
+
+    Parameters
+    ----------
+    has_hand_arm : bool
+        Whether hand-arm models (a fit's) are at hand.
+    has_player : bool, optional
+        Whether a player's substructure (PLAYER.json) is at hand; it takes precedence.
+
+    Returns
+    -------
+    str
+        ``"player"``, ``"handarm"`` or ``"convolution"``.
+    """
     if has_player:
         return PLAYER_METHOD
     return PREDICT_METHOD if has_hand_arm else MODAL_METHOD
