@@ -37,7 +37,22 @@ INPUTS = ("force_n", "moment_n_m", "roll_n_m", "grip_pred_m_s2")
 
 def batch_inputs(batch, cg_from_butt_mm: float) -> dict:
     """The model's inputs (``INPUTS``) for a ``predict.StrokeBatch`` of the modal predictor
-    (its force, impact points and grip acceleration, on its clock)."""
+    (its force, impact points and grip acceleration, on its clock).
+
+    Parameters
+    ----------
+    batch : predict.StrokeBatch
+        Its ``force_n`` (n, t) in N, ``x_mm`` and ``y_mm`` (n,) in mm and ``grip_m_s2``
+        (n, t) in m/s^2.
+    cg_from_butt_mm : float
+        The racket's centre of gravity, mm from the butt: the moment's lever is x_j - x_G.
+
+    Returns
+    -------
+    dict
+        ``INPUTS`` name -> array (n, t): the force (N), its moment about the centre of
+        gravity and about the long axis (N m), and the grip acceleration (m/s^2).
+    """
     force = np.asarray(batch.force_n, float)
     x_mm = np.asarray(batch.x_mm, float)
     y_mm = np.asarray(batch.y_mm, float)
@@ -65,7 +80,20 @@ class HandArm:
         return tuple(s for s in SIGNALS if s in self.models)
 
     def respond(self, inputs: dict, fs_hz: float) -> dict:
-        """Each modelled signal (name -> (n, t) array) for ``inputs`` on a clock of ``fs_hz``."""
+        """Each modelled signal (name -> (n, t) array) for ``inputs`` on a clock of ``fs_hz``.
+
+        Parameters
+        ----------
+        inputs : dict
+            ``INPUTS`` name -> array (n, t) (:func:`batch_inputs`).
+        fs_hz : float
+            The inputs' sample rate, Hz.
+
+        Returns
+        -------
+        dict
+            Signal name (of :attr:`signals`) -> predicted acceleration (n, t), m/s^2.
+        """
         return {name: self.models[name].respond(inputs, fs_hz) for name in self.signals}
 
     def to_dict(self) -> dict:
@@ -73,6 +101,28 @@ class HandArm:
 
     @classmethod
     def from_dict(cls, data: dict, *, where: str = "FIT.json") -> HandArm:
+        """Hand-arm models read back from their file form (:meth:`to_dict`, FIT.json's
+        ``hand_arm``).
+
+        Parameters
+        ----------
+        data : dict
+            Signal name (``grip``, ``wrist``, ``elbow``) -> a transmission's dict
+            (``predict.transmission.Transmission.from_dict``).
+        where : str, optional
+            The file's name in messages.
+
+        Returns
+        -------
+        HandArm
+            One ``Transmission`` a signal of ``data``.
+
+        Raises
+        ------
+        ValueError
+            ``data`` is not a dict or names a signal that is not one of ``SIGNALS``
+            (``predict.transmission.TransmissionError``, a ``ValueError``, for a malformed model).
+        """
         if not isinstance(data, dict):
             raise ValueError(f"{where}: hand_arm must be an object of signal -> model, got "
                              f"{type(data).__name__}")

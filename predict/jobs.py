@@ -42,7 +42,16 @@ def one_blas_thread() -> None:
 
 def reissue(caught, seen: set | None = None) -> None:
     """Warnings kept by a job (``(category, message)`` pairs), each distinct one warned once
-    here, in the caller's process."""
+    here, in the caller's process.
+
+    Parameters
+    ----------
+    caught : iterable of tuple
+        ``(category, message)`` pairs, as :class:`JobCall` returns them.
+    seen : set, optional
+        Pairs already warned, updated in place, so that several jobs' warnings are warned once
+        between them; None: a new set (only this call's repeats are dropped).
+    """
     seen = set() if seen is None else seen
     for category, message in caught:
         if (category, message) not in seen:
@@ -54,7 +63,25 @@ def run_jobs(function: Callable, jobs: Sequence, *, workers: int | None = None,
              done: Callable | None = None) -> list:
     """``function(job)`` for each job, in ``workers`` processes (None: one a job, at most one a
     core; 1: in this process); results in the order of ``jobs``; ``done(i, result)`` is
-    called as each ends. The jobs' warnings are warned here, each distinct one once."""
+    called as each ends. The jobs' warnings are warned here, each distinct one once.
+
+    Parameters
+    ----------
+    function : callable
+        Called with one job; with several workers it and the jobs must be picklable.
+    jobs : sequence
+        The jobs' arguments.
+    workers : int, optional
+        The number of worker processes (each with one BLAS thread); None (or 0): one a job, at
+        most one a core; 1, or a single job: in this process.
+    done : callable, optional
+        ``done(i, result)``, called in this process as job ``i`` ends (in the order they end).
+
+    Returns
+    -------
+    list
+        ``function(job)`` for each job, in the order of ``jobs``.
+    """
     n = workers or min(len(jobs), os.cpu_count() or 1)
     call, seen = JobCall(function), set()
     if n <= 1 or len(jobs) <= 1:

@@ -118,12 +118,43 @@ class Transmission:
         return -self.poles_rad_s.real / np.abs(self.poles_rad_s)
 
     def frequency_response(self, freq_hz) -> np.ndarray:
-        """H_i(i 2 pi f), shape (n_inputs, n_freq)."""
+        """H_i(i 2 pi f), shape (n_inputs, n_freq).
+
+        Parameters
+        ----------
+        freq_hz : array_like (n_freq,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (n_inputs, n_freq)
+            Each input's frequency response to the output, in the output's unit per the input's
+            unit (e.g. (m/s^2)/N for ``force_n``), one row an input in the order of ``inputs``.
+        """
         s = 2j * np.pi * np.asarray(freq_hz, float)
         return self.direct[:, None] + self.residues @ (1.0 / (s[None, :] - self.poles_rad_s[:, None]))
 
     def respond(self, inputs: dict, fs_hz: float) -> np.ndarray:
-        """The output for ``inputs`` (name -> array, rows on a clock of ``fs_hz``)."""
+        """The output for ``inputs`` (name -> array, rows on a clock of ``fs_hz``).
+
+        Parameters
+        ----------
+        inputs : dict
+            Input name -> array (n_rows, n_samples) (a 1-D array is one row), on a uniform clock,
+            zero before the impact; every name of ``self.inputs`` is needed, others are ignored.
+        fs_hz : float
+            The inputs' sample rate, Hz.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_rows, n_samples)
+            The modelled output (the unit of ``output``, m/s^2 for an acceleration).
+
+        Raises
+        ------
+        TransmissionError
+            An input of the model is missing from ``inputs``.
+        """
         missing = [name for name in self.inputs if name not in inputs]
         if missing:
             raise TransmissionError(f"the transmission to {self.output} needs the inputs "
@@ -151,6 +182,27 @@ class Transmission:
 
     @classmethod
     def from_dict(cls, data: dict, *, where: str = "FIT.json") -> Transmission:
+        """A transmission read back from its file form (:meth:`to_dict`, FIT.json's ``hand_arm``).
+
+        Parameters
+        ----------
+        data : dict
+            ``inputs``, ``output``, ``poles_rad_s`` and ``residues`` of the upper half plane (real
+            and imaginary parts, rad/s; the conjugates are added), ``direct``, ``band_hz`` (Hz) and
+            optionally ``quality``.
+        where : str, optional
+            The file's name (and the key) in messages.
+
+        Returns
+        -------
+        Transmission
+            The model, every complex pole with its conjugate.
+
+        Raises
+        ------
+        TransmissionError
+            A key is missing or a value is malformed.
+        """
         try:
             upper = np.array([complex(re, im) for re, im in data["poles_rad_s"]])
             res_upper = np.array([[complex(re, im) for re, im in row] for row in data["residues"]])
@@ -177,7 +229,22 @@ def _with_conjugates(upper: np.ndarray, residues_upper: np.ndarray):
 def pole_responses(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: float) -> np.ndarray:
     """Each input convolved with each pole's impulse response e^{p t}, exactly for inputs
     linear between samples (module notes): shape (n_inputs, n_poles, n_rows, n_samples),
-    complex. ``u`` is (n_inputs, n_rows, n_samples)."""
+    complex. ``u`` is (n_inputs, n_rows, n_samples).
+
+    Parameters
+    ----------
+    u : numpy.ndarray (n_inputs, n_rows, n_samples)
+        The inputs, one row a stroke, on a uniform clock.
+    poles_rad_s : numpy.ndarray (n_poles,) complex
+        The poles p, rad/s.
+    fs_hz : float
+        The clock's sample rate, Hz.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n_inputs, n_poles, n_rows, n_samples)
+        ``int e^{p (t - tau)} u(tau) dtau``, in the input's unit times s.
+    """
     u = np.asarray(u, float)
     dt = 1.0 / float(fs_hz)
     out = np.empty((u.shape[0], poles_rad_s.size) + u.shape[1:], complex)
@@ -212,7 +279,24 @@ def pole_response_derivatives(u: np.ndarray, poles_rad_s: np.ndarray, fs_hz: flo
                               responses: np.ndarray) -> np.ndarray:
     """d/dp of each pole's responses ``responses`` (from ``pole_responses``, same shape), exact
     for the first-order-hold recursion: differentiating z[n] = e z[n-1] + c1 u[n] + c0 u[n-1]
-    in p gives the same recursion driven by e' z[n-1] + c1' u[n] + c0' u[n-1]."""
+    in p gives the same recursion driven by e' z[n-1] + c1' u[n] + c0' u[n-1].
+
+    Parameters
+    ----------
+    u : numpy.ndarray (n_inputs, n_rows, n_samples)
+        The inputs, as for :func:`pole_responses`.
+    poles_rad_s : numpy.ndarray (n_poles,) complex
+        The poles, rad/s.
+    fs_hz : float
+        The clock's sample rate, Hz.
+    responses : numpy.ndarray of complex, (n_inputs, n_poles, n_rows, n_samples)
+        :func:`pole_responses` of ``u`` and these poles.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape of ``responses``
+        The derivative of each response in its pole (the response's unit times s).
+    """
     u = np.asarray(u, float)
     dt = 1.0 / float(fs_hz)
     out = np.empty_like(responses)
@@ -362,7 +446,30 @@ class _NormalEquations:
 
 def mimo_h1(u: np.ndarray, y: np.ndarray, fs_hz: float, band_hz) -> tuple:
     """The inputs' frequency responses to the output by least squares over rows at each line
-    of the band (n_inputs, n_freq), the lines (Hz), and the multiple coherence (n_freq,)."""
+    of the band (n_inputs, n_freq), the lines (Hz), and the multiple coherence (n_freq,).
+
+    Parameters
+    ----------
+    u : numpy.ndarray (n_inputs, n_rows, n_samples)
+        The inputs, one row a stroke.
+    y : numpy.ndarray (n_rows, n_samples)
+        The output, on the same clock.
+    fs_hz : float
+        The clock's sample rate, Hz.
+    band_hz : sequence of float
+        ``(low, high)``, Hz: the lines kept (0 Hz left out). The rows are zero-padded to twice
+        their length, so the lines are ``fs_hz / (2 n_samples)`` apart.
+
+    Returns
+    -------
+    h : numpy.ndarray of complex, shape (n_inputs, n_freq)
+        The frequency responses, the output's unit per the input's.
+    freq_hz : numpy.ndarray, shape (n_freq,)
+        The lines, Hz.
+    coherence : numpy.ndarray, shape (n_freq,)
+        The multiple coherence: the fraction (0 to 1) of the output's power at each line that
+        the inputs explain (0 where the output has none).
+    """
     n = 2 * y.shape[-1]
     freq = np.fft.rfftfreq(n, 1.0 / fs_hz)
     keep = (freq >= band_hz[0]) & (freq <= band_hz[1]) & (freq > 0)
@@ -387,16 +494,31 @@ def identify_transmission(inputs: dict, output: np.ndarray, fs_hz: float, *,
     Parameters
     ----------
     inputs : dict name -> ndarray (n_strokes, n_samples)
+        The inputs (``predict.handarm.INPUTS``), zero before the impact.
     output : ndarray (n_strokes, n_samples)
         The measured signal, on the same clock (zero-mean noise before the impact is fine).
     fs_hz : float
+        The clock's sample rate, Hz.
     output_name : str
+        The output's name (``grip_m_s2``, ``wrist_m_s2``, ``elbow_m_s2``).
     n_poles : int
         The model's order (number of poles, even: complex pairs).
     band_hz : (low, high)
-        Where the poles are fitted (and the coherence reported).
+        Where the poles are fitted (and the coherence reported), Hz.
     refine : bool
         Refine the poles on the waveforms (step 4).
+
+    Returns
+    -------
+    Transmission
+        The model, with ``quality`` holding the median training NRMSE over strokes, the
+        median multiple coherence in the band and the number of strokes.
+
+    Raises
+    ------
+    TransmissionError
+        Inputs and output differ in shape, there are no more strokes than inputs, or
+        ``n_poles`` is not an even number of at least 2.
     """
     names = tuple(inputs)
     u = np.stack([np.asarray(inputs[k], float) for k in names])
