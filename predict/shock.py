@@ -104,7 +104,35 @@ class FaceModes:
     @classmethod
     def from_model(cls, model: ModalModel, response: str = "G", *,
                    line_tol_mm: float = 1.0) -> "FaceModes":
-        """Read the G row of ``model``; refuses a model without the driving point G-G."""
+        """Read the G row of ``model``; refuses a model without the driving point G-G.
+
+        Parameters
+        ----------
+        model : ident.ModalModel
+            The hammer test's model; its points give the positions (mm).
+        response : str, optional
+            The response (accelerometer) point whose row is read (default ``"G"``).
+        line_tol_mm : float, optional
+            Points all within this distance (mm) of their principal line are taken as one line
+            (layout ``"line"``), else as spread over the face (``"2d"``).
+
+        Returns
+        -------
+        FaceModes
+            The row's modal constants and shapes at the points that have every mode's constant.
+
+        Raises
+        ------
+        ident.ModelError
+            The model has no driving point for ``response``, or fewer than 2 points with every
+            mode's constant.
+
+        Warns
+        -----
+        RuntimeWarning
+            A mode's driving-point constant is not positive (its shape is set to 0, out of the
+            vibration energy), or points lacking constants are left out.
+        """
         driving = model.driving_point(response)  # raises ModelError when G-G is missing
         table = model.constants(response)
         shapes = model.mode_shapes(response).reindex(index=table.index)
@@ -185,7 +213,19 @@ class FaceModes:
         return x.ravel(), y.ravel(), x.shape
 
     def inside(self, x_mm, y_mm) -> np.ndarray:
-        """True where the point lies in the measured area."""
+        """True where the point lies in the measured area.
+
+        Parameters
+        ----------
+        x_mm, y_mm : float or array_like
+            Impact points, mm from the butt along the long axis and across it; they broadcast
+            together.
+
+        Returns
+        -------
+        numpy.ndarray of bool
+            Of the broadcast shape of ``x_mm`` and ``y_mm``.
+        """
         x, y, shape = self._flat(x_mm, y_mm)
         return np.isfinite(self._values(x, y)[:, 0]).reshape(shape)
 
@@ -193,6 +233,19 @@ class FaceModes:
         """Modal constants ``A_Gjk`` (n, n_modes) and shapes ``phi_jk`` at impact points (mm).
 
         Raises :class:`MeasuredAreaError` naming the first point outside the measured area.
+
+        Parameters
+        ----------
+        x_mm, y_mm : float or array_like
+            Impact points, mm from the butt along the long axis and across it; they broadcast
+            together and are flattened to n points.
+
+        Returns
+        -------
+        a_per_kg : numpy.ndarray, shape (n, n_modes)
+            Modal constants ``A_Gjk``, 1/kg, interpolated linearly between the measured points.
+        phi : numpy.ndarray, shape (n, n_modes)
+            Mode shapes ``phi_jk``, 1/sqrt(kg).
         """
         x, y, _ = self._flat(x_mm, y_mm)
         values = self._values(x, y)
@@ -249,19 +302,30 @@ def shock_waveforms(t_s, peak_force_n, contact_time_s, rigid_per_n, a_per_kg, f_
     t_s : ndarray (n_samples,)
         Common time axis, t = 0 at contact start (any spacing; negative times give zeros).
     peak_force_n, contact_time_s, rigid_per_n : ndarray (n,)
-        Half-sine amplitude and duration; rigid-body acceleration per newton at the grip (1/kg).
+        Half-sine amplitude (N) and duration (s); rigid-body acceleration per newton at the
+        grip (1/kg).
     a_per_kg : ndarray (n, n_modes)
-        Modal constants A_Gjk between the impact point and the grip.
+        Modal constants A_Gjk between the impact point and the grip (1/kg).
     f_hz : ndarray (n_modes,)
+        The modes' natural frequencies, Hz.
     zeta_grip, zeta_wrist : ndarray (n_modes,)
         Damping ratios at the grip (hand-held) and at the wrist.
     spectrum_n_s : ndarray (n, n_modes), optional
         ``|S_0(f_k)|`` (kawazoe method); computed from the pulse when not given.
     method : ``"kawazoe"`` or ``"convolution"``
+        The paper's equation 2, or each mode driven exactly by the half-sine (module notes).
 
     Returns
     -------
-    force_n, grip_m_s2, wrist_m_s2 : ndarray (n, n_samples)
+    force_n : ndarray (n, n_samples)
+        The contact force, N, one row a stroke.
+    grip_m_s2, wrist_m_s2 : ndarray (n, n_samples)
+        The grip and wrist accelerations, m/s^2.
+
+    Raises
+    ------
+    ValueError
+        ``method`` is not a modal method.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")

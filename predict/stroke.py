@@ -34,7 +34,26 @@ class ImpactPointError(ValueError):
 
 
 def time_axis(fs_hz: float = DEFAULT_FS_HZ, n_samples: int = DEFAULT_N_SAMPLES) -> np.ndarray:
-    """t_s = n / fs_hz for n = 0 ... n_samples - 1 (t = 0 at contact start)."""
+    """t_s = n / fs_hz for n = 0 ... n_samples - 1 (t = 0 at contact start).
+
+    Parameters
+    ----------
+    fs_hz : float, optional
+        Sample rate, Hz (default :data:`DEFAULT_FS_HZ`, 51.2 kHz).
+    n_samples : int, optional
+        Number of samples, 2 to :data:`MAX_N_SAMPLES` (default :data:`DEFAULT_N_SAMPLES`,
+        2048).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_samples,)
+        The times, s.
+
+    Raises
+    ------
+    ValueError
+        ``fs_hz`` is not a positive finite number, or ``n_samples`` not an integer in range.
+    """
     if not (np.isfinite(fs_hz) and fs_hz > 0):
         raise ValueError(f"fs_hz must be > 0, got {fs_hz!r}")
     if int(n_samples) != n_samples or not 2 <= n_samples <= MAX_N_SAMPLES:
@@ -122,6 +141,19 @@ class StrokeBatch:
         return np.ptp(self.wrist_m_s2, axis=1)
 
     def stroke(self, i: int) -> Stroke:
+        """The ``i``-th stroke of the batch as a :class:`Stroke`.
+
+        Parameters
+        ----------
+        i : int
+            The stroke's index, 0 to ``len(batch) - 1`` (negative indices count from the end).
+
+        Returns
+        -------
+        Stroke
+            Its waveforms (views of the batch's rows, on the batch's ``t_s``) and its scalars
+            as floats; the batch's method and multipliers.
+        """
         return Stroke(t_s=self.t_s, force_n=self.force_n[i], grip_m_s2=self.grip_m_s2[i],
                       wrist_m_s2=self.wrist_m_s2[i], speed_m_s=float(self.speed_m_s[i]),
                       x_mm=float(self.x_mm[i]), y_mm=float(self.y_mm[i]),
@@ -140,6 +172,19 @@ def face_modes(model: ModalModel, response: str = "G") -> FaceModes:
     """FaceModes of a model, cached: the fit calls the predictor many times with one model.
 
     The cache holds the model itself, so its id cannot be reused while the entry lives.
+
+    Parameters
+    ----------
+    model : ident.ModalModel
+        The modal model (:meth:`FaceModes.from_model`).
+    response : str, optional
+        The grip accelerometer's point in the model (default ``"G"``).
+
+    Returns
+    -------
+    FaceModes
+        The model's row of ``response``, ready to interpolate; the same object for the same
+        model while it is among the last 8 cached.
     """
     key = (id(model), response)
     hit = _FACE_CACHE.get(key)
@@ -153,6 +198,21 @@ def face_modes(model: ModalModel, response: str = "G") -> FaceModes:
 
 
 def check_on_face(racket: Racket, x_mm: np.ndarray, y_mm: np.ndarray) -> None:
+    """Refuse impact points off the racket's face ellipse (:meth:`Racket.on_face`).
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket whose face is checked.
+    x_mm, y_mm : numpy.ndarray
+        Impact points, mm from the butt along the long axis and across it (of one shape, or
+        broadcasting).
+
+    Raises
+    ------
+    ImpactPointError
+        A point lies outside the face; the message names the first one and the ellipse.
+    """
     on = racket.on_face(x_mm, y_mm)
     if not np.all(on):
         i = int(np.flatnonzero(~np.asarray(on).ravel())[0])
@@ -199,26 +259,60 @@ def predict_strokes(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm=0.0
     Parameters
     ----------
     racket : Racket
+        The racket's properties.
     model : ModalModel
         Needs the G row with its driving point G-G.
     speed_m_s, x_mm, y_mm : array_like
         Relative impact speed V = V_B0 - V_R0 (0 < V <= 80 m/s) and impact location on the
         face (mm); broadcast together to n strokes.
     arm_mass_kg : float
-        Equivalent arm mass at the grip axis (0 for a free racket).
-    method : ``"kawazoe"`` (equation 2) or ``"convolution"`` (exact modal response; the
-        default, ``predict.defaults.MODAL_METHOD``: it validates better, README "Which method")
+        Equivalent arm mass at the grip axis, kg (0 for a free racket).
+    method : str
+        ``"kawazoe"`` (equation 2) or ``"convolution"`` (exact modal response; the
+        default, ``predict.defaults.MODAL_METHOD``: it validates better, README "Which method").
     hand_multiplier, wrist_multiplier : float
         ``zeta' = hand_multiplier * zeta`` at the grip, ``zeta'' = wrist_multiplier * zeta'``
         at the wrist.
+    ball : Ball, optional
+        The ball and string bed (default :class:`predict.impact.Ball`'s defaults).
     t_s : array_like (n_samples,), optional
         The time axis (s, t = 0 at contact start), e.g. a measured stroke's sample clock;
         default ``n_samples`` samples at ``fs_hz``.
+    fs_hz : float, optional
+        Sample rate of the default time axis, Hz (unused with ``t_s``).
+    n_samples : int, optional
+        Length of the default time axis (unused with ``t_s``).
     self_consistent : bool
-        Iterate impulse and COR to self-consistency (off, as in the paper).
+        Make impulse and COR self-consistent, ``J = (1 + e_r) m V``, solved exactly
+        (:func:`predict.impact.impact`); off, as in the paper.
+    response : str, optional
+        The grip accelerometer's point in the model (default ``"G"``).
     faces : FaceModes, optional
         The model's face interpolation, when the caller keeps its own (``predict.Predictor``);
         default: this module's small cache of the last models used.
+
+    Returns
+    -------
+    StrokeBatch
+        The n strokes, flattened in broadcast order: waveforms (n, n_samples) of force (N),
+        grip and wrist acceleration (m/s^2), and per stroke the impact's scalars; every array
+        read-only.
+
+    Raises
+    ------
+    ValueError
+        An unknown method, a speed out of range, a multiplier that is not positive or that
+        makes a damping ratio of 1 or more, or a time axis that is empty or not finite.
+    ImpactPointError
+        A point is off the face.
+    MeasuredAreaError
+        A point is outside the area the modal model measured.
+
+    Warns
+    -----
+    UserWarning
+        The model is of another racket, or the clock samples the highest mode below twice its
+        frequency.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
@@ -292,7 +386,14 @@ def predict_stroke(racket: Racket, model: ModalModel, speed_m_s: float, x_mm: fl
     Stroke
         ``t_s`` (s from the contact's start), ``force_n`` (N), ``grip_m_s2`` and
         ``wrist_m_s2`` (m/s^2, positive in the direction of the force on the racket), and
-        the impact's scalars: ``contact_time_s``, ``reduced_mass_kg``, ``cor``."""
+        the impact's scalars: ``contact_time_s``, ``reduced_mass_kg``, ``cor``.
+
+    Raises
+    ------
+    ValueError
+        ``speed_m_s``, ``x_mm`` or ``y_mm`` is not a single number (and as
+        :func:`predict_strokes`).
+    """
     for name, value in (("speed_m_s", speed_m_s), ("x_mm", x_mm), ("y_mm", y_mm)):
         if np.ndim(value) != 0:
             raise ValueError(f"{name} must be a single number, got shape {np.shape(value)}; "
