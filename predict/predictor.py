@@ -126,7 +126,21 @@ def fit_bounds() -> dict:
 
 
 def scaled_model(model: ModalModel, frequency_scale: float) -> ModalModel:
-    """The modal model with every frequency times ``frequency_scale`` (the model itself at 1)."""
+    """The modal model with every frequency times ``frequency_scale`` (the model itself at 1).
+
+    Parameters
+    ----------
+    model : ident.ModalModel
+        The modal model as identified.
+    frequency_scale : float
+        The factor on every natural frequency (dimensionless).
+
+    Returns
+    -------
+    ident.ModalModel
+        A copy with the scaled ``f_hz`` (Hz), the rest shared; ``model`` itself when the scale
+        is exactly 1.
+    """
     if frequency_scale == 1.0:
         return model
     return dataclasses.replace(
@@ -197,7 +211,7 @@ class Predictor:
         The player's substructure of the ``player`` method.
     response : str
         The grip accelerometer's point in the model.
-    options
+    **options
         Passed on to ``predict.predict_strokes`` (``ball``, ``self_consistent``).
     """
 
@@ -271,7 +285,20 @@ class Predictor:
     def held_modes(self, *, where: str = "MODEL.json"):
         """The racket's modes where the coupling to a player needs them
         (``predict.held.RacketModes``), made once; ``where`` names the model in a
-        ``CouplingError`` (the model's file, say)."""
+        ``CouplingError`` (the model's file, say).
+
+        Parameters
+        ----------
+        where : str, optional
+            The model's name in error messages (default ``"MODEL.json"``); used only by the call
+            that makes them.
+
+        Returns
+        -------
+        predict.held.RacketModes
+            The racket's free-free modes at the grip and over the face, kept on the predictor (and
+            passed to its copies).
+        """
         from predict.held import RacketModes
 
         if getattr(self, "_held", None) is None:
@@ -299,7 +326,26 @@ class Predictor:
 
     # ---------------------------------------------------------------- copies
     def with_knobs(self, **changes) -> Predictor:
-        """The same predictor with some knobs changed (names of ``Knobs``)."""
+        """The same predictor with some knobs changed (names of ``Knobs``).
+
+        Parameters
+        ----------
+        **changes
+            Field of :class:`Knobs` -> new value (``hand_multiplier=2.0``,
+            ``wrist_phase_band_hz=(100.0, 300.0)``, ...), in the knob's unit.
+
+        Returns
+        -------
+        Predictor
+            A copy with the same method, hand-arm models, player and face cache.
+
+        Raises
+        ------
+        TypeError
+            A name is not a field of :class:`Knobs`.
+        ValueError
+            A value the knobs refuse.
+        """
         unknown = set(changes) - {f.name for f in dataclasses.fields(Knobs)}
         if unknown:
             raise TypeError(f"unknown knobs {sorted(unknown)}; known: "
@@ -309,12 +355,42 @@ class Predictor:
 
     def with_method(self, method: str) -> Predictor:
         """The same predictor with another method (same knobs, hand-arm models, player and
-        face cache)."""
+        face cache).
+
+        Parameters
+        ----------
+        method : str
+            One of ``predict.defaults.METHODS``; ``"player"`` without a player falls back to the
+            modal method.
+
+        Returns
+        -------
+        Predictor
+            The copy.
+
+        Raises
+        ------
+        ValueError
+            An unknown method, or ``"handarm"`` without hand-arm models.
+        """
         return self._copy(method, self.knobs, self.hand_arm)
 
     def with_player(self, player: Player | None, method: str | None = None) -> Predictor:
         """The same predictor with this player, by default with the ``player`` method (None:
-        without one, and with its modal method)."""
+        without one, and with its modal method).
+
+        Parameters
+        ----------
+        player : predict.player.Player or None
+            The player's substructure; None removes it.
+        method : str, optional
+            The copy's method; None: ``"player"`` with a player, else :attr:`modal_method`.
+
+        Returns
+        -------
+        Predictor
+            The copy, sharing the face cache and the racket's modes (:meth:`held_modes`).
+        """
         if method is None:
             method = defaults.PLAYER_METHOD if player is not None else self.modal_method
         copy = self._copy(method, self.knobs, self.hand_arm, player=player)
@@ -323,7 +399,20 @@ class Predictor:
 
     def with_hand_arm(self, hand_arm: HandArm | None, method: str | None = None) -> Predictor:
         """The same predictor with these hand-arm models, by default with the ``handarm``
-        method (None: without them, and with its modal method)."""
+        method (None: without them, and with its modal method).
+
+        Parameters
+        ----------
+        hand_arm : predict.HandArm or None
+            The hand-arm transmissions; None removes them.
+        method : str, optional
+            The copy's method; None: ``"handarm"`` with models, else :attr:`modal_method`.
+
+        Returns
+        -------
+        Predictor
+            The copy, with the same knobs, player and face cache.
+        """
         if method is None:
             method = "handarm" if hand_arm is not None else self.modal_method
         return self._copy(method, self.knobs, hand_arm)
@@ -340,7 +429,19 @@ class Predictor:
 
     # ---------------------------------------------------------------- answers
     def covers(self, x_mm, y_mm) -> np.ndarray:
-        """True where the predictor can answer: on the face and in the measured area."""
+        """True where the predictor can answer: on the face and in the measured area.
+
+        Parameters
+        ----------
+        x_mm, y_mm : float or array_like
+            Impact points, mm from the butt along the long axis and across it; they broadcast
+            together.
+
+        Returns
+        -------
+        numpy.ndarray of bool
+            Of the broadcast shape of ``x_mm`` and ``y_mm``.
+        """
         x = np.asarray(x_mm, float)
         y = np.asarray(y_mm, float)
         return (np.asarray(self.racket.on_face(x, y), bool)
@@ -349,7 +450,24 @@ class Predictor:
     def batch(self, speed_m_s, x_mm, y_mm=0.0, t_s=None) -> StrokeBatch:
         """``predict.predict_strokes`` at these knobs: the paper's waveforms (no wrist gain or
         phase), with contact times, reduced masses and CORs; ``t_s`` None for the default
-        clock (``predict.defaults.FS_HZ``, ``N_SAMPLES``)."""
+        clock (``predict.defaults.FS_HZ``, ``N_SAMPLES``).
+
+        Parameters
+        ----------
+        speed_m_s, x_mm, y_mm : float or array_like
+            Impact speed(s), m/s, and points, mm from the butt along the long axis and across it
+            (``y_mm`` default 0); broadcast together to n strokes.
+        t_s : array_like (n_samples,), optional
+            The time axis, s (0 at the start of contact); None: ``N_SAMPLES`` samples at
+            ``FS_HZ``.
+
+        Returns
+        -------
+        predict.StrokeBatch
+            The modal (``modal_method``) prediction with the held model's frequencies; with the
+            ``player`` method its scalars use the player's arm mass at the contact and no
+            multipliers, and its waveforms are not that method's (:meth:`signals_of`).
+        """
         knobs = self.knobs
         options = knobs.stroke_options()
         if self.method == defaults.PLAYER_METHOD:
@@ -391,7 +509,24 @@ class Predictor:
         """Every signal the predictor has (``signal_names``: name -> (n_strokes, t_s.size)
         array, m/s^2): the modal grip and the wrist with its gain and phase, or with the
         ``handarm`` method the hand-arm models' signals (the modal grip where the model has
-        no grip). ``fs_hz`` is the rate of ``t_s`` (default: from its spacing)."""
+        no grip). ``fs_hz`` is the rate of ``t_s`` (default: from its spacing).
+
+        Parameters
+        ----------
+        speed_m_s, x_mm, y_mm : float or array_like
+            Impact speed(s), m/s, and points, mm from the butt along the long axis and across it;
+            broadcast together to n strokes.
+        t_s : array_like (n_samples,), optional
+            The time axis, s (0 at the start of contact), uniform; None: :meth:`default_clock`
+            (and then ``fs_hz`` is that clock's, whatever is given).
+        fs_hz : float, optional
+            The sample rate of ``t_s``, Hz; None: ``1 / (t_s[1] - t_s[0])``.
+
+        Returns
+        -------
+        dict
+            Signal name (``signal_names``) -> acceleration, m/s^2, shape (n_strokes, n_samples).
+        """
         if t_s is None:
             t_s, fs_hz = self.default_clock()
         t_s = np.asarray(t_s, float)
@@ -400,7 +535,20 @@ class Predictor:
         return self.signals_of(self.batch(speed_m_s, x_mm, y_mm, t_s), fs_hz)
 
     def signals_of(self, batch: StrokeBatch, fs_hz: float) -> dict:
-        """``signals`` for a batch this predictor made (``batch``), on its clock of ``fs_hz``."""
+        """``signals`` for a batch this predictor made (``batch``), on its clock of ``fs_hz``.
+
+        Parameters
+        ----------
+        batch : predict.StrokeBatch
+            A batch from :meth:`batch` of this predictor.
+        fs_hz : float
+            The sample rate of ``batch.t_s``, Hz.
+
+        Returns
+        -------
+        dict
+            Signal name (``signal_names``) -> acceleration, m/s^2, shape (n_strokes, n_samples).
+        """
         grip = np.asarray(batch.grip_m_s2, float)
         if self.method == defaults.PLAYER_METHOD:
             from predict.held import held_strokes
@@ -423,12 +571,39 @@ class Predictor:
     def predict(self, speed_m_s, x_mm, y_mm, t_s=None, *,
                 fs_hz: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Grip and wrist acceleration (m/s^2), arrays of shape (n_strokes, t_s.size)
-        (``signals``, its grip and wrist)."""
+        (``signals``, its grip and wrist).
+
+        Parameters
+        ----------
+        speed_m_s, x_mm, y_mm, t_s, fs_hz
+            As :meth:`signals`.
+
+        Returns
+        -------
+        grip_m_s2 : numpy.ndarray, shape (n_strokes, n_samples)
+            The grip acceleration, m/s^2.
+        wrist_m_s2 : numpy.ndarray, shape (n_strokes, n_samples)
+            The wrist acceleration, m/s^2.
+        """
         out = self.signals(speed_m_s, x_mm, y_mm, t_s, fs_hz=fs_hz)
         return out["grip"], out["wrist"]
 
     def wrist_pp_m_s2(self, speed_m_s, x_mm, y_mm=0.0) -> np.ndarray:
         """Peak-to-peak of the predicted wrist (m/s^2, gain and phase included) on the
-        default clock (``default_clock``), one value a stroke: the paper's comfort measure."""
+        default clock (``default_clock``), one value a stroke: the paper's comfort measure.
+
+        Parameters
+        ----------
+        speed_m_s, x_mm : float or array_like
+            Impact speed(s), m/s, and points along the long axis, mm from the butt.
+        y_mm : float or array_like, optional
+            The points across the long axis, mm (default 0, the centreline); the three broadcast
+            together to n strokes.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_strokes,)
+            The wrist's peak-to-peak acceleration, m/s^2.
+        """
         _, wrist = self.predict(speed_m_s, x_mm, y_mm)
         return np.ptp(wrist, axis=1)
