@@ -28,14 +28,45 @@ def _save(fig, path):
 
 
 def close(*figures) -> None:
-    """Release figures (a long-running process that makes many should)."""
+    """Release figures (a long-running process that makes many should).
+
+    Parameters
+    ----------
+    *figures : matplotlib.figure.Figure
+        The figures to close (``matplotlib.pyplot.close`` of each).
+    """
     for fig in figures:
         plt.close(fig)
 
 
 def figure4(racket: Racket, model, x_mm=None, *, speed_m_s: float = 30.0, path=None,
             duration_s: float = 0.02, **options):
-    """Predicted wrist waveforms at several impact locations along the centreline (Fig. 4)."""
+    """Predicted wrist waveforms at several impact locations along the centreline (Fig. 4).
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket's properties.
+    model : ident.ModalModel
+        Its modal model.
+    x_mm : array_like, optional
+        Impact points on the centreline, mm from the butt, one panel each; None: 5 points from
+        0.6 of the face's semi-axis before its centre to 0.6 beyond it, rounded to the mm.
+    speed_m_s : float, optional
+        Impact speed, m/s.
+    path : str or os.PathLike, optional
+        Where to write the figure (PNG, ... by its suffix); None: not written.
+    duration_s : float, optional
+        The time shown from the contact's start, s (default 0.02).
+    **options
+        As :func:`predict.predict_strokes` (method, multipliers, arm mass, clock ...).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel a point: the wrist acceleration in m/s^2 (and g on the right) against the
+        time in ms.
+    """
     if x_mm is None:
         a, _ = racket.face_semi_axes_m
         c = racket.face_centre_mm
@@ -64,7 +95,20 @@ def figure4(racket: Racket, model, x_mm=None, *, speed_m_s: float = 30.0, path=N
 def figure4_of(predictor, x_mm=None, *, speed_m_s: float = 30.0, path=None,
                duration_s: float = 0.02):
     """``figure4`` for a ``predict.Predictor`` of any method (its wrist signal on its default
-    clock: with ``handarm`` the hand-arm model's wrist, with ``player`` the held racket's)."""
+    clock: with ``handarm`` the hand-arm model's wrist, with ``player`` the held racket's).
+
+    Parameters
+    ----------
+    predictor : predict.Predictor
+        Its racket, model, method and knobs.
+    x_mm, speed_m_s, path, duration_s
+        As :func:`figure4`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        As :func:`figure4`.
+    """
     racket = predictor.racket
     if x_mm is None:
         a, _ = racket.face_semi_axes_m
@@ -113,6 +157,22 @@ def figure5(sweeps: dict[str, pd.DataFrame], *, path=None, column: str = "wrist_
 
     ``sweeps`` maps a label (racket id) to its centreline sweep (SWEEP.csv rows with y = 0;
     other rows are ignored).
+
+    Parameters
+    ----------
+    sweeps : dict
+        Label -> ``pandas.DataFrame`` with ``x_mm``, ``y_mm``, ``speed_m_s`` and ``column``; a
+        sweep at several speeds gives one line a speed.
+    path : str or os.PathLike, optional
+        Where to write the figure; None: not written.
+    column : str, optional
+        The sweep's column plotted (default ``"wrist_pp_m_s2"``; a column in m/s^2 gets a g
+        axis too).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, ``column`` against x in mm from the butt.
     """
     fig, ax = plt.subplots(figsize=(7, 4))
     for label, sweep in sweeps.items():
@@ -149,6 +209,28 @@ def face_map(racket: Racket, sweep: pd.DataFrame, spots: SweetSpots | None = Non
     Layout: the colour bar is as tall as the face's axes and carries m/s^2 on its left and g
     on its right, so the two scales' ticks never share a side; the legend sits under the
     axes it explains.
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket, for its face outline.
+    sweep : pandas.DataFrame
+        A grid sweep (``x_mm``, ``y_mm`` in mm, ``speed_m_s``, and ``column``).
+    spots : SweetSpots, optional
+        Its sweet spots; None: no marks.
+    path : str or os.PathLike, optional
+        Where to write the figure; None: not written.
+    column : str, optional
+        The sweep's column mapped (default ``"wrist_pp_m_s2"``).
+    strokes : pandas.DataFrame, optional
+        Measured impact points (``x_mm``, ``y_mm``, mm) drawn over the map.
+    marks : sequence of str, optional
+        Which of :data:`FACE_MARKS` to draw (default all).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The face with x (mm from the butt) upwards and y (mm across) to the right.
     """
     from matplotlib import patheffects
     from matplotlib.lines import Line2D

@@ -47,6 +47,26 @@ def sweep_points(racket: Racket, model: ModalModel, speed_m_s, x_mm, y_mm, *,
 
     ``options`` go to :func:`predict.predict_strokes` (arm_mass_kg, method, multipliers,
     t_s or fs_hz / n_samples, ball, self_consistent).
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket's properties.
+    model : ident.ModalModel
+        Its modal model.
+    speed_m_s, x_mm, y_mm : float or array_like
+        Impact speeds, m/s, and points, mm from the butt along the long axis and across it;
+        broadcast together and flattened to n points.
+    response : str, optional
+        The model's response point at the grip (default ``"G"``).
+    **options
+        As above; the time axis must be uniform (the W_h RMS needs its rate).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a point, in the flattened order, the columns ``SWEEP_COLUMNS``
+        (:func:`centreline_sweep`); empty with those columns when there are no points.
     """
     v, x, y = (a.ravel() for a in np.broadcast_arrays(np.asarray(speed_m_s, float),
                                                       np.asarray(x_mm, float),
@@ -74,7 +94,30 @@ def predictor_points(predictor, speed_m_s, x_mm, y_mm, *, t_s=None,
     """``sweep_points`` for a ``predict.Predictor``, on the time axis ``t_s`` at ``fs_hz``
     (None: the predictor's ``default_clock``): the SWEEP.csv figures of its signals,
     ``elbow_pp_m_s2`` too where it has an elbow. ``block``: points predicted at once (the
-    hand-arm models' regressors take about 2.5 MB a point on the default clock)."""
+    hand-arm models' regressors take about 2.5 MB a point on the default clock).
+
+    Parameters
+    ----------
+    predictor : predict.Predictor
+        Any method, with its knobs (and hand-arm models or player).
+    speed_m_s, x_mm, y_mm : float or array_like
+        Impact speeds, m/s, and points, mm from the butt along the long axis and across it;
+        broadcast together and flattened to n points.
+    t_s : array_like (n_samples,), optional
+        The time axis, s (0 at the start of contact), uniform; None: the predictor's
+        ``default_clock`` (and its rate, whatever ``fs_hz`` says).
+    fs_hz : float, optional
+        The rate of ``t_s``, Hz; None: from ``t_s`` (which must then be uniform).
+    block : int, optional
+        Points predicted at once.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a point, in the flattened order: ``SWEEP_COLUMNS``, ``elbow_pp_m_s2`` where
+        the predictor has an elbow, and ``energy_capped`` (bool); empty with those columns when
+        there are no points.
+    """
     v, x, y = (a.ravel() for a in np.broadcast_arrays(np.asarray(speed_m_s, float),
                                                       np.asarray(x_mm, float),
                                                       np.asarray(y_mm, float)))
@@ -274,7 +317,26 @@ class SweetSpots:
 def first_mode_node_mm(racket: Racket, model: ModalModel, *, response: str = "G",
                        step_mm: float = 1.0) -> float:
     """Where the first mode's shape changes sign on the face centreline (the crossing
-    nearest the face centre, linearly interpolated); NaN if it does not."""
+    nearest the face centre, linearly interpolated); NaN if it does not.
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket whose face centreline is searched.
+    model : ident.ModalModel
+        Its modal model; the first mode is the one of the lowest frequency.
+    response : str, optional
+        The model's response point at the grip (default ``"G"``).
+    step_mm : float, optional
+        The spacing of the centreline points searched, mm (where face and measured area
+        overlap).
+
+    Returns
+    -------
+    float
+        The node, mm from the butt; NaN without modes, with fewer than 2 points searched, or
+        without a sign change.
+    """
     modes = face_modes(model, response)
     if modes.n_modes == 0:
         return float("nan")
@@ -302,8 +364,9 @@ def sweet_spots(racket: Racket, model: ModalModel, sweep: pd.DataFrame, *,
     Parameters
     ----------
     racket : Racket
+        The racket the sweep was made with.
     model : ident.ModalModel
-        The racket and the model the sweep was made with.
+        The model the sweep was made with.
     sweep : pandas.DataFrame
         A :func:`grid_sweep` (or :func:`centreline_sweep`) at one speed.
     arm_mass_kg : float
@@ -318,7 +381,13 @@ def sweet_spots(racket: Racket, model: ModalModel, sweep: pd.DataFrame, *,
     SweetSpots
         The feel (``feel_x_mm``, ``feel_y_mm``, ``feel_wrist_pp_m_s2`` and the region's size),
         the first mode's node (``node_x_mm``), the centre of percussion for the grip
-        (``cop_x_mm``) and the largest COR (``max_cor_x_mm``, ``max_cor_y_mm``, ``max_cor``)."""
+        (``cop_x_mm``) and the largest COR (``max_cor_x_mm``, ``max_cor_y_mm``, ``max_cor``).
+
+    Raises
+    ------
+    ValueError
+        The sweep is not at exactly one speed.
+    """
     speeds = np.unique(sweep["speed_m_s"].to_numpy(float))
     if speeds.size != 1:
         raise ValueError(f"sweet_spots needs a sweep at one speed, got speeds {speeds.tolist()}")
@@ -352,7 +421,20 @@ def spots_arm_mass_kg(predictor, speed_m_s: float) -> float:
     """The arm's mass at the grip that a predictor's sweet spots take (the centre of
     percussion's): its knob ``arm_mass_kg``, and with the ``player`` method the player's
     apparent mass at the contact's frequency of an impact at the face centre
-    (``predict.held.contact_arm_mass_kg``), the arm its impacts see."""
+    (``predict.held.contact_arm_mass_kg``), the arm its impacts see.
+
+    Parameters
+    ----------
+    predictor : predict.Predictor
+        The predictor of the sweep.
+    speed_m_s : float
+        The sweep's impact speed, m/s (used by the ``player`` method only).
+
+    Returns
+    -------
+    float
+        The arm's mass, kg.
+    """
     if getattr(predictor, Method.PLAYER, None) is not None and predictor.method == Method.PLAYER:
         from predict.held import contact_arm_mass_kg
 
@@ -378,7 +460,9 @@ def sweet_spots_of(predictor, sweep: pd.DataFrame, *,
 
     Returns
     -------
-    SweetSpots"""
+    SweetSpots
+        As :func:`sweet_spots`.
+    """
     speeds = np.unique(sweep["speed_m_s"].to_numpy(float))
     speed = float(speeds[0]) if speeds.size else float("nan")
     return sweet_spots(predictor.racket, predictor.held_model, sweep,
