@@ -102,6 +102,25 @@ class PlayerParameters:
 
     @classmethod
     def from_vector(cls, values) -> PlayerParameters:
+        """The parameters from their values in the order of :meth:`names` (the inverse of
+        :meth:`vector`).
+
+        Parameters
+        ----------
+        values : array_like (19,)
+            One value a parameter, each in its field's SI unit (kg, kg m^2, N/m, N s/m, N m/rad,
+            N m s/rad, Hz, or a damping ratio).
+
+        Returns
+        -------
+        PlayerParameters
+            Validated as on construction.
+
+        Raises
+        ------
+        PlayerError
+            A value that is not finite and positive, or a mounting's damping ratio of 1.5 or more.
+        """
         return cls(**{n: float(v) for n, v in zip(cls.names(), np.asarray(values, float))})
 
     @property
@@ -120,7 +139,19 @@ _N = _NH + len(CHAIN_DOFS)
 
 def chain_matrices(p: PlayerParameters) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """M, C, K (8 x 8) of the chain in the coordinates ``HANDLE_DOFS`` + ``CHAIN_DOFS``;
-    the handle's carry no mass of the player's."""
+    the handle's carry no mass of the player's.
+
+    Parameters
+    ----------
+    p : PlayerParameters
+        The chain's parameters.
+
+    Returns
+    -------
+    m, c, k : numpy.ndarray, shape (8, 8)
+        Mass, damping and stiffness matrices, symmetric, in SI units per coordinate (kg or
+        kg m^2; N s/m or N m s/rad; N/m or N m/rad).
+    """
     m = np.diag([0.0, 0.0, 0.0, p.hand_kg, p.hand_pitch_kg_m2, p.hand_roll_kg_m2,
                  p.forearm_kg, p.upper_arm_kg])
     k = np.zeros((_N, _N))
@@ -139,7 +170,22 @@ def chain_matrices(p: PlayerParameters) -> tuple[np.ndarray, np.ndarray, np.ndar
 
 def mount(freq_hz, f_hz: float, zeta: float) -> np.ndarray:
     """A sensor's mounting: its acceleration per unit of the base's, a base-excited oscillator
-    of natural frequency ``f_hz`` and damping ratio ``zeta`` (complex, e^{+i w t})."""
+    of natural frequency ``f_hz`` and damping ratio ``zeta`` (complex, e^{+i w t}).
+
+    Parameters
+    ----------
+    freq_hz : float or array_like
+        Frequencies, Hz.
+    f_hz : float
+        The mounting's natural frequency, Hz.
+    zeta : float
+        Its damping ratio.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        ``T(i w)`` (dimensionless), of the shape of ``freq_hz``.
+    """
     s = 2j * np.pi * np.asarray(freq_hz, float)
     w = 2 * np.pi * f_hz
     return (2 * zeta * w * s + w**2) / (s**2 + 2 * zeta * w * s + w**2)
@@ -195,7 +241,20 @@ class Player:
         return -np.linalg.solve(d[:, _NH:, _NH:], d[:, _NH:, :_NH])
 
     def responses(self, freq_hz) -> tuple[np.ndarray, dict]:
-        """``apparent_mass`` and ``transmissibility`` at once (one solve of the chain)."""
+        """``apparent_mass`` and ``transmissibility`` at once (one solve of the chain).
+
+        Parameters
+        ----------
+        freq_hz : array_like (nf,)
+            Frequencies, Hz (the chain is evaluated at no less than 1 mHz in magnitude).
+
+        Returns
+        -------
+        apparent_mass : numpy.ndarray of complex, shape (nf, 3, 3)
+            As :meth:`apparent_mass`.
+        transmissibility : dict
+            As :meth:`transmissibility`.
+        """
         p = self.parameters
         d, w = self._dynamic(freq_hz)
         follow = self._follow(d)
@@ -210,12 +269,36 @@ class Player:
 
     def apparent_mass(self, freq_hz) -> np.ndarray:
         """``M_H(w)`` (nf, 3, 3): the handle's force and moments on the hand per unit of its
-        translational and angular accelerations (module notes). Complex, e^{+i w t}."""
+        translational and angular accelerations (module notes). Complex, e^{+i w t}.
+
+        Parameters
+        ----------
+        freq_hz : array_like (nf,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (nf, 3, 3)
+            Rows and columns in ``HANDLE_DOFS`` order (u, theta, psi): kg, kg m and kg m^2 (per
+            radian where a rotation is involved).
+        """
         return self.responses(freq_hz)[0]
 
     def impedance(self, freq_hz) -> np.ndarray:
         """Driving-point mechanical impedance in translation, F / v (N s/m, complex): ISO
-        10068's quantity, with the handle's pitch and roll free of moment."""
+        10068's quantity, with the handle's pitch and roll free of moment.
+
+        Parameters
+        ----------
+        freq_hz : array_like (nf,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (nf,)
+            ``i w M_eff``, N s/m, ``M_eff`` the translation's apparent mass with the rotations
+            free.
+        """
         m = self.apparent_mass(freq_hz)
         w = 2 * np.pi * np.maximum(np.abs(np.asarray(freq_hz, float)), _F_MIN_HZ)
         # the rotations free of moment: the Schur complement of the translation's entry
@@ -225,7 +308,19 @@ class Player:
 
     def transmissibility(self, freq_hz) -> dict:
         """Sensor name (``sensors``) -> (nf, 3): its acceleration per unit of the handle's
-        translational and angular accelerations at the grip's centre (1, m/rad, m/rad)."""
+        translational and angular accelerations at the grip's centre (1, m/rad, m/rad).
+
+        Parameters
+        ----------
+        freq_hz : array_like (nf,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        dict
+            ``"wrist"`` (and ``"elbow"`` when :attr:`has_elbow`) -> complex array (nf, 3), columns
+            in ``HANDLE_DOFS`` order, the mounting included.
+        """
         return self.responses(freq_hz)[1]
 
     # ------------------------------------------------------------------ PLAYER.json
@@ -253,6 +348,29 @@ class Player:
 
     @classmethod
     def from_dict(cls, data: dict, *, where: str = "PLAYER.json") -> Player:
+        """A player read back from its PLAYER.json form (:meth:`to_dict`).
+
+        Parameters
+        ----------
+        data : dict
+            The PLAYER.json form (``wristshock-player/1``, docs/guide/files.md):
+            ``model.parameters`` with every parameter (a number, or ``{"value": ...,
+            "ci95": [low, high]}``), and optionally ``model.covariance_log``,
+            ``model.has_elbow`` (default True), ``name``, ``fitted_on`` and ``provenance``.
+        where : str, optional
+            The file's name in messages.
+
+        Returns
+        -------
+        Player
+            The player; a missing interval leaves the parameter out of ``ci95``.
+
+        Raises
+        ------
+        PlayerError
+            Not an object, another format, a parameter missing or invalid, or a covariance of the
+            wrong shape.
+        """
         if not isinstance(data, dict):
             raise PlayerError(f"{where}: a player is a JSON object, got {type(data).__name__}")
         fmt = data.get("format")
@@ -294,6 +412,13 @@ class Player:
                    provenance=dict(data.get("provenance") or {}))
 
     def save(self, path) -> None:
+        """Write PLAYER.json (:meth:`to_dict`), atomically: a temporary file renamed when complete.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write.
+        """
         from recordings.files import write_json_atomic
 
         write_json_atomic(path, self.to_dict())
@@ -310,6 +435,7 @@ class Player:
         Returns
         -------
         Player
+            The player it holds (:meth:`from_dict`).
 
         Raises
         ------
