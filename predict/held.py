@@ -111,6 +111,36 @@ class RacketModes:
     @classmethod
     def from_model(cls, racket: Racket, model: ModalModel, *, response: str = "G",
                    where: str = "MODEL.json") -> RacketModes:
+        """A racket's modes for the coupling, from its record and its hammer test's model.
+
+        The rigid modes come from the racket's mass and inertias; the flexible ones' translation
+        and slope at the grip's centre from a quadratic fit over the handle's points, their roll
+        from G's offset from the axis, and their face shapes from the model with the strings'
+        share taken out (module notes).
+
+        Parameters
+        ----------
+        racket : Racket
+            The racket's rigid-body properties.
+        model : ident.ModalModel
+            Its free-free model, with mode shapes at three or more points on the handle's axis
+            (``HANDLE_SPAN_MM``, within ``AXIS_TOL_MM`` of it) and the driving point of
+            ``response``.
+        response : str, optional
+            The grip accelerometer's point in the model (default ``"G"``).
+        where : str, optional
+            The model's name (its file) in the error message.
+
+        Returns
+        -------
+        RacketModes
+            Rigid (3) then flexible modes at the grip's centre, at G and over the face.
+
+        Raises
+        ------
+        CouplingError
+            Fewer than three points with shapes on the handle's axis.
+        """
         shapes = model.mode_shapes(response)
         xs, ys = [], []
         for point in shapes.index:
@@ -154,13 +184,45 @@ class RacketModes:
                    sensor_phi=np.concatenate([rigid_g, phi_g]), string_bed=string_bed)
 
     def with_frequencies(self, f_hz) -> RacketModes:
+        """The same modes with other free-free frequencies of the flexible modes.
+
+        Parameters
+        ----------
+        f_hz : array_like (n_flex,)
+            The new frequencies, Hz.
+
+        Returns
+        -------
+        RacketModes
+            A copy; the shapes (and ``faces``) are unchanged.
+        """
         from dataclasses import replace
 
         return replace(self, f_hz=np.asarray(f_hz, float))
 
     def impact_rows(self, x_mm, y_mm) -> tuple[np.ndarray, np.ndarray]:
         """At impact points: the shapes of every mode (n, 3 + n_flex) and the products with
-        the sensor's, ``A_Gjk`` (n, 3 + n_flex; the flexible ones as the model measured them)."""
+        the sensor's, ``A_Gjk`` (n, 3 + n_flex; the flexible ones interpolated from the model's
+        constants with the strings' share taken out, :func:`frame_model`).
+
+        Parameters
+        ----------
+        x_mm, y_mm : array_like
+            Impact points, mm from the butt along the long axis and across it (flattened, of one
+            size n).
+
+        Returns
+        -------
+        shapes : numpy.ndarray, shape (n, 3 + n_flex)
+            Each mode's shape at the points, 1/sqrt(kg).
+        products : numpy.ndarray, shape (n, 3 + n_flex)
+            Each mode's shape at G times that at the points, 1/kg.
+
+        Raises
+        ------
+        MeasuredAreaError
+            A point outside the area the model measured.
+        """
         x = np.asarray(x_mm, float).ravel()
         y = np.asarray(y_mm, float).ravel()
         a_gj, phi_j = self.faces.at(x, y)  # the frame's (``frame_model``)
@@ -173,7 +235,18 @@ class RacketModes:
         return shapes, products
 
     def accelerance_factors(self, freq_hz) -> np.ndarray:
-        """(3 + n_flex, nf): 1 for the rigid modes, -w^2 / (w_k^2 - w^2 + 2 i zeta_k w_k w)."""
+        """(3 + n_flex, nf): 1 for the rigid modes, -w^2 / (w_k^2 - w^2 + 2 i zeta_k w_k w).
+
+        Parameters
+        ----------
+        freq_hz : array_like (nf,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (3 + n_flex, nf)
+            Each mode's factor (dimensionless) of the accelerance ``sum_k phi_a phi_b factor_k``.
+        """
         w = 2 * np.pi * np.asarray(freq_hz, float)[None, :]
         wk = 2 * np.pi * self.f_hz[:, None]
         flex = -w**2 / (wk**2 - w**2 + 2j * self.zeta[:, None] * wk * w)
@@ -183,7 +256,21 @@ class RacketModes:
 def membrane_shape(racket: Racket, x_mm, y_mm) -> np.ndarray:
     """The string bed's fundamental shape at face points: J0(2.405 rho), rho the elliptical
     radius of the face (1 on its rim, the frame; 0 outside), the fundamental of a circular
-    membrane mapped onto the face's ellipse (Rayleigh's approximation for an elliptical one)."""
+    membrane mapped onto the face's ellipse (Rayleigh's approximation for an elliptical one).
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket whose face ellipse the shape fills.
+    x_mm, y_mm : float or array_like
+        Face points, mm from the butt along the long axis and across it; they broadcast
+        together.
+
+    Returns
+    -------
+    numpy.ndarray
+        The shape (dimensionless, 1 at the face centre), of the broadcast shape.
+    """
     from scipy.special import j0
 
     a, b = racket.face_semi_axes_m
@@ -201,6 +288,20 @@ def string_bed_amplitudes(racket: Racket, x_mm, y_mm, phi) -> np.ndarray:
     pair's mean is c_k (psi(x, 0) - psi(x, y)), the frame's part cancelling; c_k is the
     least-squares fit over the stations (the centre line's shape interpolated along x at the
     pair's x). Zeros when the points hold no such pair.
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket, for its face (:func:`membrane_shape`).
+    x_mm, y_mm : array_like (n_points,)
+        The measured points, mm from the butt along the long axis and across it.
+    phi : array_like (n_points, n_modes)
+        The flexible modes' shapes at them, 1/sqrt(kg).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_modes,)
+        The amplitudes c_k, 1/sqrt(kg).
     """
     x = np.asarray(x_mm, float)
     y = np.asarray(y_mm, float)
@@ -236,7 +337,25 @@ def frame_model(model: ModalModel, racket: Racket, string_bed: np.ndarray,
                 response: str = "G") -> ModalModel:
     """The model with the strings' share taken out of its constants at face points:
     ``A_Gjk - phi_Gk c_k psi(x_j, y_j)``, so that what is interpolated between the points is
-    the frame's smooth motion (the membrane's curved shape is not linear between them)."""
+    the frame's smooth motion (the membrane's curved shape is not linear between them).
+
+    Parameters
+    ----------
+    model : ident.ModalModel
+        The hammer test's model.
+    racket : Racket
+        The racket, for its face (:func:`membrane_shape`).
+    string_bed : numpy.ndarray (n_modes,)
+        Each mode's string-bed amplitude c_k, 1/sqrt(kg) (:func:`string_bed_amplitudes`).
+    response : str, optional
+        The row corrected (default ``"G"``).
+
+    Returns
+    -------
+    ident.ModalModel
+        A copy with corrected ``A_per_kg`` (1/kg) in the row of ``response``; ``model`` itself
+        when every c_k is 0.
+    """
     import dataclasses
 
     if not np.any(string_bed):
@@ -259,7 +378,22 @@ def frame_model(model: ModalModel, racket: Racket, string_bed: np.ndarray,
 def half_sine_transform(freq_hz, peak_force_n, contact_time_s) -> np.ndarray:
     """Fourier transform (N s, complex, e^{-i w t}) of F(t) = F_max sin(pi t / T_c) on
     0 <= t <= T_c: F_max W (1 + e^{-i w T_c}) / (W^2 - w^2), W = pi / T_c (its limit at w = W).
-    Shapes broadcast: (n, 1) pulses against (nf,) frequencies."""
+    Shapes broadcast: (n, 1) pulses against (nf,) frequencies.
+
+    Parameters
+    ----------
+    freq_hz : array_like
+        Frequencies f, Hz (w = 2 pi f).
+    peak_force_n : array_like
+        The peak force F_max, N.
+    contact_time_s : array_like
+        The contact time T_c, s.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The transform, N s, of the broadcast shape.
+    """
     w = 2 * np.pi * np.asarray(freq_hz, float)
     tc = np.asarray(contact_time_s, float)
     big_w = np.pi / tc
@@ -285,6 +419,23 @@ class Coupling:
 
     @classmethod
     def of(cls, modes: RacketModes, x_mm, y_mm, freq_hz) -> Coupling:
+        """The racket's side of the coupling at these impact points and frequencies.
+
+        Parameters
+        ----------
+        modes : RacketModes
+            The racket's free-free modes.
+        x_mm, y_mm : array_like
+            Impact points, mm from the butt along the long axis and across it (n of them).
+        freq_hz : array_like (nf,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        Coupling
+            The accelerances (m/s^2 per N, or per N m and rad for the rotations) between the
+            handle's coordinates, G and the impact points.
+        """
         freq_hz = np.asarray(freq_hz, float)
         shapes, products = modes.impact_rows(x_mm, y_mm)
         dk = modes.accelerance_factors(freq_hz)                  # (k, nf)
@@ -299,7 +450,20 @@ class Coupling:
     def spectra(self, player: Player) -> dict:
         """Per unit force at each impact point: the spectra (n, nf) of the grip accelerometer,
         the handle's translation and angular acceleration at the grip's centre and each
-        sensor of the player (module notes)."""
+        sensor of the player (module notes).
+
+        Parameters
+        ----------
+        player : predict.player.Player
+            The player holding the handle.
+
+        Returns
+        -------
+        dict
+            ``"grip"``, ``"handle_u"``, ``"handle_theta"``, ``"handle_psi"`` and each of the
+            player's sensors -> complex array (n, nf): (m/s^2)/N, and rad/s^2 per N for the
+            angles.
+        """
         mh, trans = player.responses(self.freq_hz)               # (nf, c, c)
         nc = mh.shape[1]
         q = np.linalg.inv(np.eye(nc)[None] + self.acc_cc @ mh)
@@ -316,19 +480,66 @@ class Coupling:
 
 
 def held_spectra(modes: RacketModes, player: Player, x_mm, y_mm, freq_hz) -> dict:
-    """``Coupling.spectra`` of these impact points and frequencies."""
+    """``Coupling.spectra`` of these impact points and frequencies.
+
+    Parameters
+    ----------
+    modes : RacketModes
+        The racket's free-free modes.
+    player : predict.player.Player
+        The player holding the handle.
+    x_mm, y_mm : array_like
+        Impact points, mm from the butt along the long axis and across it.
+    freq_hz : array_like (nf,)
+        Frequencies, Hz.
+
+    Returns
+    -------
+    dict
+        As :meth:`Coupling.spectra`.
+    """
     return Coupling.of(modes, x_mm, y_mm, freq_hz).spectra(player)
 
 
 def effective_arm_mass_kg(player: Player, f_hz: float) -> float:
-    """The player's translational apparent mass at ``f_hz`` (``|M_uu|``, kg): the arm's share of the
-    reduced mass at the impact's frequencies (``predict.arm``'s point mass at the grip)."""
+    """The player's translational apparent mass at ``f_hz`` (``|M_uu|``, kg): the arm's share of
+    the reduced mass at the impact's frequencies (``predict.arm``'s point mass at the grip).
+
+    Parameters
+    ----------
+    player : predict.player.Player
+        The player.
+    f_hz : float
+        The frequency, Hz.
+
+    Returns
+    -------
+    float
+        The apparent mass's magnitude, kg.
+    """
     return float(abs(player.apparent_mass([f_hz])[0, 0, 0]))
 
 
 def fft_grid(t_s, fs_hz: float, tail_s: float | None = None) -> tuple[int, np.ndarray]:
     """The FFT length and its frequencies (Hz) for waveforms on ``t_s``: the window and
-    ``tail_s`` (default ``TAIL_S``) after it, to a power of two."""
+    ``tail_s`` (default ``TAIL_S``) after it, to a power of two.
+
+    Parameters
+    ----------
+    t_s : array_like (n_samples,)
+        The window's times, s.
+    fs_hz : float
+        Its sample rate, Hz.
+    tail_s : float, optional
+        The zero-padding after the window, s; None: ``TAIL_S`` (1 s).
+
+    Returns
+    -------
+    n_fft : int
+        The FFT length, a power of two.
+    freq_hz : numpy.ndarray, shape (n_fft // 2 + 1,)
+        Its frequencies (``numpy.fft.rfftfreq``), Hz.
+    """
     t = np.asarray(t_s, float)
     tail_s = TAIL_S if tail_s is None else float(tail_s)
     n_fft = int(2 ** np.ceil(np.log2((t[-1] - t[0] + tail_s) * fs_hz + 1)))
@@ -339,7 +550,25 @@ def contact_arm_mass_kg(racket: Racket, player: Player, speed_m_s, x_mm, y_mm, *
                         ball: Ball = Ball()) -> float:
     """The arm's mass in the impact's reduced mass: the player's apparent mass
     (``effective_arm_mass_kg``) at the contact's frequency 1 / (2 T_c) of the strokes'
-    median, T_c of the free racket."""
+    median, T_c of the free racket.
+
+    Parameters
+    ----------
+    racket : Racket
+        The racket.
+    player : predict.player.Player
+        The player.
+    speed_m_s, x_mm, y_mm : float or array_like
+        The strokes' impact speeds, m/s, and points, mm from the butt along the long axis and
+        across it; broadcast together.
+    ball : Ball, optional
+        The ball and string bed (default :class:`predict.impact.Ball`'s defaults).
+
+    Returns
+    -------
+    float
+        The arm's mass, kg, one for all the strokes.
+    """
     v, x, y = np.broadcast_arrays(np.atleast_1d(np.asarray(speed_m_s, float)),
                                   np.asarray(x_mm, float), np.asarray(y_mm, float))
     free = impact(racket_arm(racket, 0.0).reduced_mass_kg(x * 1e-3, y * 1e-3), v, ball=ball)
@@ -363,15 +592,54 @@ def held_strokes(modes: RacketModes, player: Player, speed_m_s, x_mm, y_mm, t_s,
                  fs_hz: float, ball: Ball = Ball(), gain=None,
                  coupling: Coupling | None = None, pulse: str = DEFAULT_PULSE,
                  tail_s: float | None = None) -> HeldStrokes:
-    """Grip, wrist and elbow of strokes at these speeds and points, on the clock ``t_s``
-    (s, 0 at contact start, spaced 1 / ``fs_hz``): the held racket's response to the half-sine
-    contact force of ``predict.impact`` (its reduced mass with the player's apparent mass at
+    """Grip, wrist and elbow of strokes at these speeds and points, on the clock ``t_s``.
+
+    The clock is in s, 0 at contact start, spaced 1 / ``fs_hz``: the held racket's response to
+    the contact force of ``predict.impact`` (its reduced mass with the player's apparent mass at
     the contact's frequency as the arm's). ``gain``, a function of frequency (Hz) to a real
     factor, filters every signal (the zero-phase low-pass that a decimation applied to the
     measured ones, say). ``pulse`` is the contact force's shape (``predict.pulse``:
     ``hertz``, the default, or the paper's ``half-sine``), with the impulse and the contact
-    time of ``predict.impact`` either way. ``coupling`` is the racket's side (``Coupling.of`` these points and
-    the FFT grid's frequencies, ``fft_grid`` with ``tail_s``), when the caller keeps it."""
+    time of ``predict.impact`` either way. ``coupling`` is the racket's side (``Coupling.of``
+    these points and the FFT grid's frequencies, ``fft_grid`` with ``tail_s``), when the
+    caller keeps it.
+
+    Parameters
+    ----------
+    modes : RacketModes
+        The racket's free-free modes.
+    player : predict.player.Player
+        The player holding the handle.
+    speed_m_s, x_mm, y_mm : float or array_like
+        Impact speeds, m/s, and points, mm from the butt along the long axis and across it;
+        broadcast together and flattened to n strokes.
+    t_s : array_like (n_samples,)
+        The clock, s, uniform.
+    fs_hz : float
+        Its sample rate, Hz.
+    ball : Ball, optional
+        The ball and string bed (default :class:`predict.impact.Ball`'s defaults).
+    gain : callable, optional
+        ``gain(freq_hz)`` -> real factor per frequency; None: no filter.
+    coupling : Coupling, optional
+        As above; None: computed here (in blocks of ``CHUNK`` strokes).
+    pulse : str, optional
+        ``"hertz"`` or ``"half-sine"``.
+    tail_s : float, optional
+        The zero-padding after the window, s (:func:`fft_grid`; None: ``TAIL_S``).
+
+    Returns
+    -------
+    HeldStrokes
+        ``signals``: ``"grip"`` and the player's sensors -> acceleration (n, n_samples), m/s^2;
+        the force on the clock (N), and per stroke the contact time (s), peak force (N),
+        reduced mass (kg) and COR.
+
+    Raises
+    ------
+    ValueError
+        ``pulse`` is not one of ``PULSES``.
+    """
     v, x, y = np.broadcast_arrays(np.atleast_1d(np.asarray(speed_m_s, float)),
                                   np.asarray(x_mm, float), np.asarray(y_mm, float))
     v, x, y = v.ravel(), x.ravel(), y.ravel()
@@ -433,6 +701,19 @@ def hand_held_modes(modes: RacketModes, player: Player) -> pd.DataFrame:
     From the complex eigenvalues of racket (modal coordinates, rigid and flexible) and chain
     assembled together: for mode k, the eigenvector whose kinetic energy lies most in modal
     coordinate k is that mode held.
+
+    Parameters
+    ----------
+    modes : RacketModes
+        The racket's free-free modes.
+    player : predict.player.Player
+        The player holding the handle.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a flexible mode, frequencies in Hz; ``multiplier`` NaN where the free-free
+        damping is 0.
     """
     from predict.player import CHAIN_DOFS, chain_matrices
 

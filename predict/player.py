@@ -148,9 +148,12 @@ def chain_matrices(p: PlayerParameters) -> tuple[np.ndarray, np.ndarray, np.ndar
 
     Returns
     -------
-    m, c, k : numpy.ndarray, shape (8, 8)
-        Mass, damping and stiffness matrices, symmetric, in SI units per coordinate (kg or
-        kg m^2; N s/m or N m s/rad; N/m or N m/rad).
+    m : numpy.ndarray, shape (8, 8)
+        The mass matrix, diagonal: kg or kg m^2 per coordinate (0 for the handle's).
+    c : numpy.ndarray, shape (8, 8)
+        The damping matrix, symmetric: N s/m or N m s/rad.
+    k : numpy.ndarray, shape (8, 8)
+        The stiffness matrix, symmetric: N/m or N m/rad.
     """
     m = np.diag([0.0, 0.0, 0.0, p.hand_kg, p.hand_pitch_kg_m2, p.hand_roll_kg_m2,
                  p.forearm_kg, p.upper_arm_kg])
