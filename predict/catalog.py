@@ -270,14 +270,42 @@ class Racket:
         return self.face_aspect_ratio * b, b
 
     def on_face(self, x_mm, y_mm, *, tol_mm: float = 1e-6) -> np.ndarray:
-        """True where (x_mm, y_mm) lies on the face ellipse (edge included)."""
+        """True where (x_mm, y_mm) lies on the face ellipse (edge included).
+
+        Parameters
+        ----------
+        x_mm, y_mm : float or array_like
+            Points, mm from the butt along the long axis and across it; they broadcast together.
+        tol_mm : float, optional
+            A margin added to both semi-axes, mm, so that points computed on the rim count as on
+            it.
+
+        Returns
+        -------
+        numpy.ndarray of bool
+            Of the broadcast shape of ``x_mm`` and ``y_mm``.
+        """
         a, b = self.face_semi_axes_m
         u = (np.asarray(x_mm, float) * 1e-3 - self.face_centre_m) / (a + tol_mm * 1e-3)
         v = np.asarray(y_mm, float) * 1e-3 / (b + tol_mm * 1e-3)
         return u * u + v * v <= 1.0
 
     def face_outline_mm(self, n: int = 181) -> tuple[np.ndarray, np.ndarray]:
-        """Points (x_mm, y_mm) around the face ellipse."""
+        """Points (x_mm, y_mm) around the face ellipse.
+
+        Parameters
+        ----------
+        n : int, optional
+            The number of points, evenly spaced in the ellipse's angle, the first and the last the
+            same (default 181).
+
+        Returns
+        -------
+        x_mm : numpy.ndarray, shape (n,)
+            The points' distance from the butt along the long axis, mm.
+        y_mm : numpy.ndarray, shape (n,)
+            Their distance across it, mm.
+        """
         a, b = self.face_semi_axes_m
         theta = np.linspace(0.0, 2 * np.pi, n)
         return (self.face_centre_m + a * np.cos(theta)) * 1e3, b * np.sin(theta) * 1e3
@@ -314,6 +342,17 @@ class Racket:
           :data:`REDUCED_MASS_TOLERANCE_G` of the stated ``reduced_mass_centre_g`` (an
           absolute tolerance, not ``rtol``). The predictor uses the face centre; the stated
           reduced mass only checks it.
+
+        Parameters
+        ----------
+        rtol : float, optional
+            The relative tolerance of the parallel-axis rule (default 0.02, 2 %).
+
+        Returns
+        -------
+        tuple of ConsistencyFinding
+            One a rule broken, with the expected and the found value and their unit; empty when
+            the values are consistent.
         """
         findings = []
         if self.I_GR_g_m2 is not None:
@@ -375,7 +414,33 @@ class Racket:
     def from_properties(cls, values: dict, *, racket_id: str | None = None,
                         source: str = "<dict>") -> "Racket":
         """A racket from a flat mapping of Table 1 fields (a TOML table, a recording's
-        ``racket`` metadata). Unknown keys, and known quantities in another unit, are errors."""
+        ``racket`` metadata). Unknown keys, and known quantities in another unit, are errors.
+
+        Parameters
+        ----------
+        values : dict
+            Field name -> plain number in the unit of the name (``mass_g``, ``length_mm``,
+            ``I_GY_g_m2`` ...), and ``name`` and ``source`` as text; the id as ``racket_id`` (or
+            ``id``) unless given apart.
+        racket_id : str, optional
+            The racket's id; None: the one in ``values``.
+        source : str, optional
+            Where the values come from (a file's name), in messages and as the racket's
+            ``source`` when ``values`` has none.
+
+        Returns
+        -------
+        Racket
+            The racket, warned about (:class:`RacketWarning`) for each rule of
+            :meth:`consistency` it breaks.
+
+        Raises
+        ------
+        RacketError
+            No id, an unknown field, a quantity in another unit, a required field missing, a
+            value given as text, or a racket that is implausible or impossible; the message starts
+            with ``source``.
+        """
         values = dict(values)
         rid = racket_id if racket_id is not None else values.pop("racket_id", values.pop("id", None))
         values.pop("racket_id", None)
@@ -438,6 +503,22 @@ class Racket:
             reduced_mass_centre_g = 220.0   # or face_centre_from_butt_mm
 
         A ``[modes]`` table (the virtual lab's target modes) is allowed and left to the lab.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The TOML file: the fields at its top level, or in a ``[racket]`` table that is its
+            only table.
+
+        Returns
+        -------
+        Racket
+            As :meth:`from_properties`, with the file's path as the source.
+
+        Raises
+        ------
+        RacketError
+            The file is not TOML (or not UTF-8 text), or its fields make no racket.
         """
         path = Path(path)
         try:
@@ -496,10 +577,24 @@ def racket_of_recordings(racket_id: str, recordings: Sequence) -> Racket:
     ``recordings.read`` returns; None entries are skipped) of that racket that has a
     ``racket`` record; the same checks as a TOML file's (:meth:`Racket.from_properties`).
 
+    Parameters
+    ----------
+    racket_id : str
+        The session's racket id (case-insensitive).
+    recordings : sequence
+        The session's recordings, None entries allowed; a recording without a ``racket_id``
+        counts as of this racket.
+
+    Returns
+    -------
+    Racket
+        The racket.
+
     Raises
     ------
-    RacketError when the id is not in the catalogue and no recording has the record; it names
-    every file looked in.
+    RacketError
+        The id is not in the catalogue and no recording has the record; it names every file
+        looked in.
     """
     try:
         return Racket.from_catalog(racket_id)
