@@ -36,7 +36,21 @@ from predict.validation.strokes import StrokeError, StrokeSet
 def reject_uncovered(strokes: StrokeSet, predictor) -> StrokeSet:
     """Strokes outside what the predictor covers (``predictor.covers``: off the face, or
     outside the area the hammer test measured; a speed outside the ball model's, 0 to
-    ``predict.impact.MAX_SPEED_M_S``) rejected as ``outside_model``."""
+    ``predict.impact.MAX_SPEED_M_S``) rejected as ``outside_model``.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The session's strokes.
+    predictor : predict.Predictor
+        Or a stand-in with ``covers(x_mm, y_mm)`` (module notes).
+
+    Returns
+    -------
+    StrokeSet
+        A new set with those of the used strokes rejected (``drop_detail`` says which rule);
+        ``strokes`` itself when none is.
+    """
     from predict.impact import MAX_SPEED_M_S
 
     table = strokes.table
@@ -58,7 +72,30 @@ def reject_uncovered(strokes: StrokeSet, predictor) -> StrokeSet:
 
 def predict_for(strokes: StrokeSet, predictor) -> tuple[np.ndarray, np.ndarray]:
     """Predicted grip and wrist windows for every stroke of ``strokes`` (its ``t_s`` axis),
-    at the predictor's knobs (``predictor.with_knobs(...)`` for others)."""
+    at the predictor's knobs (``predictor.with_knobs(...)`` for others).
+
+    Every stroke is predicted, used or not: select the used ones first
+    (``strokes.select(strokes.used)``) when some may lie where the predictor cannot answer.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The strokes: their speeds (m/s), points (mm), ``t_s`` (s) and ``fs_hz`` (Hz).
+    predictor : predict.Predictor
+        Or a stand-in with its ``predict`` (module notes).
+
+    Returns
+    -------
+    grip_m_s2 : numpy.ndarray, shape (n_strokes, n_t)
+        The predicted grip, m/s^2, in the direction of the force on the racket.
+    wrist_m_s2 : numpy.ndarray, shape (n_strokes, n_t)
+        The predicted wrist, m/s^2.
+
+    Raises
+    ------
+    StrokeError
+        The predictor's arrays are not of that shape.
+    """
     table = strokes.table
     grip, wrist = predictor.predict(table["speed_m_s"].to_numpy(float),
                                     table["x_mm"].to_numpy(float),
@@ -77,7 +114,25 @@ def predict_for(strokes: StrokeSet, predictor) -> tuple[np.ndarray, np.ndarray]:
 # ------------------------------------------------------------------ alignment
 def signals_for(strokes: StrokeSet, predictor) -> dict:
     """Every predicted signal (``predictor.signals``: grip, wrist and, where the predictor has
-    one, elbow) for every stroke of ``strokes``, on its ``t_s`` axis."""
+    one, elbow) for every stroke of ``strokes``, on its ``t_s`` axis.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The strokes (every one is predicted, as in :func:`predict_for`).
+    predictor : predict.Predictor
+        The predictor.
+
+    Returns
+    -------
+    dict
+        Signal name -> acceleration (n_strokes, n_t), m/s^2.
+
+    Raises
+    ------
+    StrokeError
+        A signal is not of that shape.
+    """
     table = strokes.table
     out = predictor.signals(table["speed_m_s"].to_numpy(float), table["x_mm"].to_numpy(float),
                             table["y_mm"].to_numpy(float), strokes.t_s, fs_hz=strokes.fs_hz)
@@ -96,6 +151,23 @@ def align_to_prediction(strokes: StrokeSet, predicted_grip_m_s2: np.ndarray, *,
     For each stroke, the shift within ``max_shift_s`` (default: the search margin the
     strokes were cut with) that maximises the normalised cross-correlation, refined to a
     fraction of a sample by a parabola through the three best lags. Returns a new StrokeSet.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The strokes, with their raw windows (``raw_grip_m_s2``) to shift in.
+    predicted_grip_m_s2 : numpy.ndarray (n_strokes, n_t)
+        The predicted grip of each stroke on ``strokes.t_s`` (:func:`predict_for`), m/s^2.
+    max_shift_s : float, optional
+        The largest shift either way, s; None: ``strokes.settings["search_s"]`` (0.002 when
+        it is not recorded).
+
+    Returns
+    -------
+    StrokeSet
+        The windows re-cut at the refined ``t_impact_s`` (:meth:`StrokeSet.with_impact_times`);
+        a stroke without raw data, with a zero prediction or without a valid lag keeps its
+        time.
     """
     if max_shift_s is None:
         max_shift_s = float(strokes.settings.get("search_s", 0.002))
@@ -150,7 +222,27 @@ def _first_peak_times(t_s: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def waveform_metrics(t_s: np.ndarray, measured: np.ndarray, predicted: np.ndarray) -> pd.DataFrame:
-    """Per row of ``measured`` and ``predicted`` (same shape): the metrics of the module notes."""
+    """Per row of ``measured`` and ``predicted`` (same shape): the metrics of the module notes.
+
+    Parameters
+    ----------
+    t_s : numpy.ndarray (n_t,)
+        The window's time axis, s (0 at the start of contact).
+    measured, predicted : numpy.ndarray (n, n_t)
+        The signals, one row a stroke (a 1-D array is one row), in one unit (m/s^2).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a stroke: ``nrmse``, ``corr``, ``pp_measured_m_s2``, ``pp_predicted_m_s2``,
+        ``pp_error_m_s2``, ``pp_error_rel``, ``t_peak_measured_s``, ``t_peak_predicted_s`` and
+        ``t_peak_error_s`` (s); NaN where a metric is undefined (a zero signal).
+
+    Raises
+    ------
+    StrokeError
+        The shapes differ, or the rows are not as long as ``t_s``.
+    """
     m = np.atleast_2d(np.asarray(measured, float))
     p = np.atleast_2d(np.asarray(predicted, float))
     if m.shape != p.shape or m.shape[1] != np.asarray(t_s).size:
@@ -177,6 +269,21 @@ def compare_strokes(strokes: StrokeSet, predictions: Mapping[str, tuple]) -> pd.
     ``predictions`` maps a label (a method, or "fitted" / "default") to the pair
     ``(grip_m_s2, wrist_m_s2)`` on the strokes' axis (``predict_for``). One row per
     stroke, label and signal, with the stroke's racket, location and speed.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The strokes; only the used ones are compared.
+    predictions : mapping
+        Label -> ``(grip_m_s2, wrist_m_s2)``, each (n_strokes, n_t) in m/s^2, one row for
+        every stroke of ``strokes``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``stroke``, ``racket``, ``method`` (the label), ``signal``, the metrics of
+        :func:`waveform_metrics`, and ``x_mm``, ``y_mm`` (mm) and ``speed_m_s`` (m/s); empty
+        without predictions.
     """
     used = strokes.used
     table = strokes.table.loc[used]
@@ -206,6 +313,22 @@ def compare_methods(strokes: StrokeSet, predictor, *, methods=METHODS,
     ``align``, each impact time is refined on the predicted grip pulse of the *last* method
     (``convolution`` by default, the exact modal response), once for all methods, so that
     the methods are compared on the same windows.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The session's strokes.
+    predictor : predict.Predictor
+        The predictor, at its knobs.
+    methods : sequence of str, optional
+        The methods compared (default the modal methods, ``("kawazoe", "convolution")``).
+    align : bool, optional
+        Refine the impact times first (default True).
+
+    Returns
+    -------
+    pandas.DataFrame
+        As :func:`compare_strokes`, the method's name as the label.
     """
     predictors = {m: predictor.with_method(m) for m in methods}
     strokes = reject_uncovered(strokes, predictor)
@@ -221,7 +344,23 @@ def compare_methods(strokes: StrokeSet, predictor, *, methods=METHODS,
 def aggregate(metrics: pd.DataFrame, by=("racket", "method", "signal")) -> pd.DataFrame:
     """Per group: number of strokes, median and mean NRMSE, median correlation, median and
     median absolute peak-to-peak error (relative), median and median absolute first-peak
-    timing error."""
+    timing error.
+
+    Parameters
+    ----------
+    metrics : pandas.DataFrame
+        Long-form metrics (:func:`compare_strokes`).
+    by : sequence of str, optional
+        The columns grouped by (default racket, method and signal).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row a group: the ``by`` columns, ``n_strokes``, ``nrmse_median``, ``nrmse_mean``,
+        ``corr_median``, ``pp_error_rel_median``, ``abs_pp_error_rel_median``,
+        ``t_peak_error_median_s`` and ``abs_t_peak_error_median_s`` (s); empty for empty
+        metrics.
+    """
     if metrics.empty:
         return pd.DataFrame()
     work = metrics.assign(abs_pp_error_rel=metrics["pp_error_rel"].abs(),
@@ -245,6 +384,22 @@ def face_map(metrics: pd.DataFrame, *, x_edges_mm=None, y_edges_mm=None,
 
     Default bins: 40 mm along the face between the extreme impacts, and three across
     (y < -30, -30 to 30, > 30 mm). Adds the cell centres ``x_mm`` and ``y_mm``.
+
+    Parameters
+    ----------
+    metrics : pandas.DataFrame
+        Long-form metrics (:func:`compare_strokes`), with ``x_mm`` and ``y_mm``.
+    x_edges_mm, y_edges_mm : array_like, optional
+        The cells' edges along x (mm from the butt) and across y (mm), increasing; impacts
+        beyond the outer edges count in the outer cells. None: the default bins.
+    by : sequence of str, optional
+        The columns grouped by besides the cell.
+
+    Returns
+    -------
+    pandas.DataFrame
+        As :func:`aggregate`, one row a group and cell; a cell open on one side (an infinite
+        edge) is placed at its finite edge.
     """
     if metrics.empty:
         return pd.DataFrame()

@@ -75,6 +75,21 @@ def aic_onset(x: np.ndarray) -> int:
     AIC(k) = k log var(x[:k]) + (N - k - 1) log var(x[k:]) (Maeda 1985, as in ObsPy's
     ``aic_simple``, written here with cumulative sums so it is O(N) on one window); the
     onset is its minimum. ObsPy is not a dependency, hence the dozen lines.
+
+    Parameters
+    ----------
+    x : numpy.ndarray (N,)
+        The signal: noise, then the onset; at least 8 samples.
+
+    Returns
+    -------
+    int
+        The index k (2 to N - 3) of the least AIC: the first sample of the signal.
+
+    Raises
+    ------
+    StrokeError
+        Fewer than 8 samples.
     """
     x = np.asarray(x, float)
     n = x.size
@@ -106,6 +121,20 @@ def onset_view(g: np.ndarray, quiet: np.ndarray, fs_hz: float) -> np.ndarray:
     with a grip noise of 2e-5 of its peak was picked 0.12 ms early in the median, 0.65 ms
     for one stroke in 20). A causal filter cannot move energy earlier; its delay, the same
     for every stroke, is ``onset_view_delay_samples()`` and the picker takes it off.
+
+    Parameters
+    ----------
+    g : numpy.ndarray (n,)
+        The grip window, m/s^2.
+    quiet : numpy.ndarray of bool (n,)
+        The samples before the search region; none: no level taken off.
+    fs_hz : float
+        The window's sample rate, Hz.
+
+    Returns
+    -------
+    numpy.ndarray (n,)
+        The filtered window, m/s^2, delayed by about ``onset_view_delay_samples()`` samples.
     """
     from scipy.signal import butter, sosfilt
 
@@ -217,7 +246,23 @@ class StrokeSet:
         return {str(k): int(v) for k, v in reasons.value_counts().sort_index().items()}
 
     def select(self, mask) -> "StrokeSet":
-        """A new StrokeSet with the strokes where ``mask`` is true (e.g. ``s.used``)."""
+        """A new StrokeSet with the strokes where ``mask`` is true (e.g. ``s.used``).
+
+        Parameters
+        ----------
+        mask : array_like of bool (n_strokes,)
+            One value a stroke, in the table's order.
+
+        Returns
+        -------
+        StrokeSet
+            The selected strokes' rows, windows and raw windows (the table's index kept).
+
+        Raises
+        ------
+        StrokeError
+            ``mask`` is not of shape (n_strokes,).
+        """
         mask = np.asarray(mask, bool)
         if mask.shape != (self.n_strokes,):
             raise StrokeError(f"select mask must have shape ({self.n_strokes},), got {mask.shape}")
@@ -233,7 +278,21 @@ class StrokeSet:
         )
 
     def with_rejections(self, reasons: dict, detail: str = "") -> "StrokeSet":
-        """A new StrokeSet with the strokes of ``reasons`` (stroke -> drop_reason) rejected."""
+        """A new StrokeSet with the strokes of ``reasons`` (stroke -> drop_reason) rejected.
+
+        Parameters
+        ----------
+        reasons : dict
+            Stroke number (the table's index) -> drop reason (one of ``DROP_REASONS``); a stroke
+            already rejected gets the new reason.
+        detail : str, optional
+            The ``drop_detail`` of every stroke rejected here.
+
+        Returns
+        -------
+        StrokeSet
+            The same windows, the table with those strokes unused.
+        """
         table = self.table.copy()
         for stroke, reason in reasons.items():
             table.loc[stroke, "used"] = False
@@ -246,6 +305,22 @@ class StrokeSet:
 
         The new times must stay within the search margin that was read around each
         annotation; a stroke whose new time leaves it keeps NaN samples at the edges.
+
+        Parameters
+        ----------
+        t_impact_s : array_like (n_strokes,)
+            The impact times, s from the session's ``start_time_ns``.
+
+        Returns
+        -------
+        StrokeSet
+            With ``t_impact_s`` and ``shift_s`` updated and the grip, wrist (and elbow) windows
+            interpolated anew from the raw ones (cubic spline).
+
+        Raises
+        ------
+        StrokeError
+            ``t_impact_s`` is not of shape (n_strokes,).
         """
         t_impact_s = np.asarray(t_impact_s, float)
         if t_impact_s.shape != (self.n_strokes,):
@@ -404,6 +479,14 @@ def extract_strokes(rec, *, pre_s: float = 0.005, post_s: float = 0.100,
     Returns
     -------
     StrokeSet
+        Every annotated stroke, in annotation order, each used or rejected with its
+        ``drop_reason``; windows in m/s^2 in the direction of the force on the racket.
+
+    Raises
+    ------
+    StrokeError
+        Invalid settings, a recording that is not of kind ``strokes``, one without stroke
+        events, or an event without its speed or impact point.
     """
     if not (pre_s > 0 and post_s > 0 and search_s >= 0):
         raise StrokeError(
@@ -552,6 +635,36 @@ def free_decay(strokes: StrokeSet, f_hz: float, *, signal: str = "grip",
 
     Returns one row a used stroke: ``f_hz``, ``zeta``, ``sigma_1_s``, ``r2`` (of the log
     envelope line) and ``n_samples`` used; NaN where too little decay is above the floor.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The session's strokes; only the used ones are analysed.
+    f_hz : float
+        The mode's frequency, Hz, about which the band is placed.
+    signal : {"grip", "wrist"}, optional
+        The window analysed.
+    band : tuple of float, optional
+        ``(low, high)`` as fractions of ``f_hz`` (default 0.5 to 1.6); the band must lie below
+        ``PASSBAND_FRACTION`` of the sample rate.
+    start_s : float, optional
+        Start of the free decay, s after the impact.
+    end_s : float, optional
+        Its end, s after the impact; None: the window's end less ``max(5 ms, 2.5 /
+        bandwidth)``.
+    floor : float, optional
+        The envelope's floor as a multiple of the band-limited noise.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by ``stroke``: ``f_hz`` (Hz), ``zeta``, ``sigma_1_s`` (1/s), ``r2`` and
+        ``n_samples``; a row needs at least ``max(16, 3 fs / f_hz)`` samples, else NaN.
+
+    Raises
+    ------
+    StrokeError
+        An unknown signal, or a band outside ``(0, PASSBAND_FRACTION fs)``.
     """
     from scipy.signal import hilbert
 
