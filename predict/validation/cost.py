@@ -33,7 +33,23 @@ from predict.validation.strokes import StrokeError, StrokeSet
 
 def parabolic_min(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Minimum of each row of y (on the common abscissa x) refined by a parabola through the
-    best grid point and its neighbours; returns (x_min, at_edge)."""
+    best grid point and its neighbours; returns (x_min, at_edge).
+
+    Parameters
+    ----------
+    x : numpy.ndarray (n_grid,)
+        The abscissa, evenly spaced, at least 3 points.
+    y : numpy.ndarray (n_rows, n_grid)
+        The values (a 1-D array is one row).
+
+    Returns
+    -------
+    x_min : numpy.ndarray (n_rows,)
+        Each row's minimum, moved by at most one grid step from the best point; the grid point
+        itself where it is at an edge.
+    at_edge : numpy.ndarray of bool (n_rows,)
+        True where the best grid point is the first or the last.
+    """
     y = np.atleast_2d(y)
     j = np.argmin(y, axis=1)
     at_edge = (j == 0) | (j == x.size - 1)
@@ -50,18 +66,60 @@ def parabolic_min(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 
 
 def interp_rows(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """``numpy.interp`` row by row: each row of ``fp`` at its own abscissa in ``x``.
+
+    Parameters
+    ----------
+    x : float or array_like (n_rows,)
+        One abscissa a row (a single value only serves the first row).
+    xp : numpy.ndarray (n_grid,)
+        The common abscissae of the rows, increasing.
+    fp : numpy.ndarray (n_rows, n_grid)
+        The values.
+
+    Returns
+    -------
+    numpy.ndarray (n_rows,)
+        Each row's value at its ``x``.
+    """
     return np.array([np.interp(xi, xp, row) for xi, row in zip(np.atleast_1d(x), fp)])
 
 
 def wrap_deg(x):
-    """Angles in degrees wrapped to [-180, 180)."""
+    """Angles in degrees wrapped to [-180, 180).
+
+    Parameters
+    ----------
+    x : float or array_like
+        Angles, degrees.
+
+    Returns
+    -------
+    numpy.ndarray
+        The same angles in [-180, 180), degrees, of the shape of ``x``.
+    """
     return (np.asarray(x, float) + 180.0) % 360.0 - 180.0
 
 
 def solve_two_columns(pp, ph, hh, pm, hm):
     """The two-column least squares ``m ~ a p + b h`` from the sums <p,p>, <p,h>, <h,h>,
     <p,m>, <h,m> (arrays, elementwise): returns (a, b, explained), ``explained`` the part
-    of <m,m> the fit takes away (a <p,m> + b <h,m>). With h None (no phase), one column."""
+    of <m,m> the fit takes away (a <p,m> + b <h,m>). With h None (no phase), one column.
+
+    Parameters
+    ----------
+    pp, ph, hh, pm, hm : float or array_like
+        The sums, broadcasting together (normalised by <m,m> in the cost, so dimensionless);
+        ``ph`` None (and then ``hh``, ``hm`` ignored) for the one column ``p``.
+
+    Returns
+    -------
+    a, b : numpy.ndarray
+        The coefficients: ``a`` 0 where <p,p> is 0, ``b`` 0 without ``h`` or where the
+        columns are (nearly) collinear, and then ``a`` that of ``p`` alone.
+    explained : numpy.ndarray
+        ``a <p,m> + b <h,m>``.
+    """
     pp = np.asarray(pp, float)
     if ph is None:
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -78,7 +136,22 @@ def solve_two_columns(pp, ph, hh, pm, hm):
 
 def gain_phase(a, b, phase: bool):
     """(gain, phase_deg) from the linear coefficients a = g cos(phi), b = g sin(phi): the
-    gain >= 0 with the phase in [-180, 180), or without a phase the signed gain a."""
+    gain >= 0 with the phase in [-180, 180), or without a phase the signed gain a.
+
+    Parameters
+    ----------
+    a, b : float or array_like
+        The coefficients of ``y`` and of its quadrature (:func:`solve_two_columns`).
+    phase : bool
+        Whether the phase is fitted; False: ``b`` is ignored.
+
+    Returns
+    -------
+    gain : numpy.ndarray
+        ``hypot(a, b)``, or ``a`` (signed) without a phase; dimensionless.
+    phase_deg : numpy.ndarray
+        ``atan2(b, a)`` in degrees, or 0 without a phase.
+    """
     if not phase:
         return np.asarray(a, float), np.zeros_like(np.asarray(a, float))
     return np.hypot(a, b), np.degrees(np.arctan2(b, a))
@@ -165,7 +238,25 @@ class SessionCost:
 
     def raw_predictions(self, hand: float, wrist: float, arm: float,
                         fscale: float) -> tuple[np.ndarray, np.ndarray]:
-        """The predictor's grip and wrist (no gain, no phase) on the fit's clock."""
+        """The predictor's grip and wrist (no gain, no phase) on the fit's clock.
+
+        Parameters
+        ----------
+        hand, wrist : float
+            The hand-held and wrist damping multipliers.
+        arm : float
+            The arm's equivalent mass, kg.
+        fscale : float
+            The frequency scale.
+
+        Returns
+        -------
+        grip_m_s2 : numpy.ndarray (n_strokes, n_t)
+            The predicted grip, m/s^2, on ``t_s`` (every ``step``-th sample of the windows),
+            unfiltered.
+        wrist_m_s2 : numpy.ndarray (n_strokes, n_t)
+            The predicted wrist, m/s^2.
+        """
         self.calls += 1
         at = self.predictor.with_knobs(hand_multiplier=hand, wrist_multiplier=wrist,
                                        arm_mass_kg=arm, frequency_scale=fscale,
@@ -186,7 +277,27 @@ class SessionCost:
 
     def predict(self, hand, wrist, arm, fscale=1.0):
         """Grip and wrist predictions as the cost sees them (filtered, in their windows),
-        and the wrist's quadrature (None without a wrist phase)."""
+        and the wrist's quadrature (None without a wrist phase).
+
+        Parameters
+        ----------
+        hand, wrist : float
+            The hand-held and wrist damping multipliers; clipped so that neither ``hand`` nor
+            ``hand * wrist`` exceeds ``max_total``.
+        arm : float
+            The arm's equivalent mass, kg.
+        fscale : float, optional
+            The frequency scale (default 1).
+
+        Returns
+        -------
+        grip_m_s2 : numpy.ndarray (n_strokes, n_grip)
+            The grip, m/s^2, band-passed and cut to the grip's cost window.
+        wrist_m_s2 : numpy.ndarray (n_strokes, n_wrist)
+            The wrist, m/s^2, band-passed and cut to the wrist's cost window.
+        quad_wrist : numpy.ndarray (n_strokes, n_wrist) or None
+            The wrist's quadrature, m/s^2, or None without a wrist phase.
+        """
         hand = min(hand, self.max_total)
         wrist = min(wrist, self.max_total / hand)  # keeps every damping ratio below 1
         grip, wr = self.raw_predictions(hand, wrist, arm, fscale)
@@ -229,20 +340,67 @@ class SessionCost:
         return solve_two_columns(s["wrist_pp"], None, None, s["wrist_pm"], None)
 
     def wrist_free_cost(self, pred_wrist, quad_wrist) -> np.ndarray:
-        """Per stroke: the normalised wrist cost with the stroke's own amplitude (and phase)."""
+        """Per stroke: the normalised wrist cost with the stroke's own amplitude (and phase).
+
+        Parameters
+        ----------
+        pred_wrist : numpy.ndarray (n_strokes, n_wrist)
+            The predicted wrist as :meth:`predict` gives it, m/s^2.
+        quad_wrist : numpy.ndarray (n_strokes, n_wrist) or None
+            Its quadrature; None: amplitude only.
+
+        Returns
+        -------
+        numpy.ndarray (n_strokes,)
+            ``1 - explained`` (0 to 1, dimensionless), times the stroke's weight.
+        """
         if quad_wrist is None:
             return self.wrist_weight * self._free_amplitude_cost(pred_wrist, self.measured_wrist, self.wrist_norm ** 2)
         _, _, explained = self._solve_sums(self._wrist_sums(pred_wrist, quad_wrist))
         return self.wrist_weight * (1.0 - explained)
 
     def grip_cost(self, pred_grip) -> np.ndarray:
+        """Per stroke: the normalised grip cost ``||p - m||^2 / ||m||^2``, times its weight.
+
+        With ``stroke_amplitude`` the stroke's own best amplitude is applied to ``p`` first,
+        which leaves one minus the squared (uncentred) correlation.
+
+        Parameters
+        ----------
+        pred_grip : numpy.ndarray (n_strokes, n_grip)
+            The predicted grip as :meth:`predict` gives it, m/s^2.
+
+        Returns
+        -------
+        numpy.ndarray (n_strokes,)
+            The cost of each stroke (dimensionless).
+        """
         if self.stroke_amplitude:
             return self.grip_weight * self._free_amplitude_cost(pred_grip, self.measured_grip, self.grip_norm ** 2)
         return self.grip_weight * np.sum((pred_grip - self.measured_grip) ** 2, axis=1) / self.grip_norm ** 2
 
     def amplitudes(self, pred_grip, pred_wrist, quad_wrist=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each stroke's best amplitude factor on the prediction (grip, wrist; signed without
-        a wrist phase, else the wrist's is >= 0) and its wrist phase (degrees; 0 without)."""
+        a wrist phase, else the wrist's is >= 0) and its wrist phase (degrees; 0 without).
+
+        Parameters
+        ----------
+        pred_grip : numpy.ndarray (n_strokes, n_grip)
+            The predicted grip as :meth:`predict` gives it, m/s^2.
+        pred_wrist : numpy.ndarray (n_strokes, n_wrist)
+            The predicted wrist, m/s^2.
+        quad_wrist : numpy.ndarray (n_strokes, n_wrist), optional
+            Its quadrature; None: no phase.
+
+        Returns
+        -------
+        grip : numpy.ndarray (n_strokes,)
+            The grip's factor (dimensionless).
+        wrist : numpy.ndarray (n_strokes,)
+            The wrist's factor (dimensionless).
+        phase_deg : numpy.ndarray (n_strokes,)
+            The wrist's phase, degrees.
+        """
         pp = np.sum(pred_grip * pred_grip, axis=1)
         cg = np.sum(pred_grip * self.measured_grip, axis=1) / np.where(pp > 0, pp, 1.0)
         a, b, _ = self._solve_sums(self._wrist_sums(pred_wrist, quad_wrist))
@@ -252,7 +410,24 @@ class SessionCost:
     def session_wrist(self, pred_wrist, quad_wrist, weights=None) -> tuple[float, float]:
         """The session's wrist gain and phase (degrees): least squares over every stroke's
         wrist window, each stroke's residual normalised by its measured norm and weighted as
-        in the cost."""
+        in the cost.
+
+        Parameters
+        ----------
+        pred_wrist : numpy.ndarray (n_strokes, n_wrist)
+            The predicted wrist as :meth:`predict` gives it, m/s^2.
+        quad_wrist : numpy.ndarray (n_strokes, n_wrist) or None
+            Its quadrature; None: a signed gain and no phase.
+        weights : array_like (n_strokes,), optional
+            Extra weights of the strokes (a bootstrap's counts); None: 1.
+
+        Returns
+        -------
+        gain : float
+            The wrist gain (dimensionless).
+        phase_deg : float
+            The wrist's phase, degrees (0 without ``quad_wrist``).
+        """
         s = self._wrist_sums(pred_wrist, quad_wrist)
         w = self.wrist_weight if weights is None else self.wrist_weight * weights
         total = {k: np.sum(w * v) for k, v in s.items()}
@@ -261,6 +436,28 @@ class SessionCost:
         return float(gain), float(phase)
 
     def curves(self, ln_grid, arm, fscale) -> dict:
+        """The per-stroke cost terms along a grid of the total damping multiplier.
+
+        The predictor runs at each hand-held multiplier ``exp(ln_grid[j])`` with the wrist
+        multiplier 1, so that the wrist is damped by that same total.
+
+        Parameters
+        ----------
+        ln_grid : numpy.ndarray (n_grid,)
+            Natural logarithms of the total multiplier.
+        arm : float
+            The arm's equivalent mass, kg.
+        fscale : float
+            The frequency scale.
+
+        Returns
+        -------
+        dict
+            Each value (n_strokes, n_grid), weighted as in the cost: ``grip``
+            (:meth:`grip_cost`), ``wrist_free`` (:meth:`wrist_free_cost`) and the wrist sums
+            ``wrist_pp``, ``wrist_pm`` (and with a phase ``wrist_hh``, ``wrist_ph``,
+            ``wrist_hm``; module notes).
+        """
         n = self.measured_grip.shape[0]
         keys = self._WRIST_KEYS if self.phase else self._WRIST_KEYS[:2]
         out = {k: np.empty((n, ln_grid.size)) for k in ("grip", "wrist_free") + keys}
@@ -274,7 +471,24 @@ class SessionCost:
         return out
 
     def frequency_search(self, params, *, span: float = 0.015, xatol: float = 2e-4) -> float:
-        """The frequency scale that minimises the grip cost within ``span`` of the start."""
+        """The frequency scale that minimises the grip cost within ``span`` of the start.
+
+        Parameters
+        ----------
+        params : dict
+            ``hand_multiplier``, ``wrist_multiplier``, ``arm_mass_kg`` (kg) and the start's
+            ``frequency_scale``.
+        span : float, optional
+            The search's half-width, a fraction of the start (default 1.5 %), within the knob's
+            bounds.
+        xatol : float, optional
+            The tolerance on the scale, a fraction of the start.
+
+        Returns
+        -------
+        float
+            The frequency scale (bounded scalar search, ``scipy.optimize.minimize_scalar``).
+        """
         s0 = float(params["frequency_scale"])
         lo = max(BOUNDS["frequency_scale"][0], s0 * (1 - span))
         hi = min(BOUNDS["frequency_scale"][1], s0 * (1 + span))
@@ -292,7 +506,31 @@ class SessionCost:
         """Cost curves (as ``curves``) for several analysis settings at once: ``settings`` is
         a list of (band_hz, start_s, wrist_start_s); the predictor runs once per grid point,
         the filtering (and the wrist's quadrature) and the window are applied afterwards for
-        every setting."""
+        every setting.
+
+        Parameters
+        ----------
+        ln_grid : numpy.ndarray (n_grid,)
+            Natural logarithms of the total multiplier (as :meth:`curves`).
+        arm : float
+            The arm's equivalent mass, kg.
+        fscale : float
+            The frequency scale.
+        settings : list of tuple
+            ``(band_hz, start_s, wrist_start_s)``: the band (Hz) and the starts (s from the
+            impact) of the grip's and the wrist's cost windows, each running to the window's end.
+
+        Returns
+        -------
+        list of dict
+            One a setting, in the order of ``settings``, as :meth:`curves` returns, the weights
+            from each setting's own windows.
+
+        Raises
+        ------
+        FitError
+            A window keeps 16 samples or fewer.
+        """
         raw_g, raw_w = [], []
         for ln_g in ln_grid:
             hand = min(float(np.exp(ln_g)), self.max_total)
@@ -342,6 +580,20 @@ class SessionCost:
         return out
 
     def stroke_nrmse(self, params) -> np.ndarray:
+        """Each stroke's grip NRMSE at these parameters, without the strokes' weights.
+
+        Parameters
+        ----------
+        params : dict
+            ``hand_multiplier``, ``wrist_multiplier``, ``arm_mass_kg`` (kg) and
+            ``frequency_scale``.
+
+        Returns
+        -------
+        numpy.ndarray (n_strokes,)
+            ``||p - m|| / ||m||`` over the grip's cost window (with ``stroke_amplitude``, at
+            the stroke's own best amplitude).
+        """
         pred_grip, _, _ = self.predict(params["hand_multiplier"], params["wrist_multiplier"],
                                 params["arm_mass_kg"], params["frequency_scale"])
         return np.sqrt(np.maximum(self.grip_cost(pred_grip) / self.grip_weight, 0.0))
@@ -350,6 +602,24 @@ class SessionCost:
         return {k: weights @ curves[k] for k in self._WRIST_KEYS if k in curves}
 
     def wrist_cost(self, curves, weights) -> np.ndarray:
+        """The session's wrist cost along the grid, for each set of stroke weights.
+
+        The wrist's amplitudes as the fit has them: each stroke its own (``stroke_amplitude``),
+        or the session's best gain (and phase) when it is fitted, or the gain 1.
+
+        Parameters
+        ----------
+        curves : dict
+            :meth:`curves` (or one of :meth:`settings_curves`).
+        weights : numpy.ndarray (n_rep, n_strokes)
+            One row of stroke weights a replicate (ones for the fit, resampling counts for the
+            bootstrap).
+
+        Returns
+        -------
+        numpy.ndarray (n_rep, n_grid)
+            The cost, up to a constant in each row.
+        """
         if self.stroke_amplitude:
             return weights @ curves["wrist_free"]
         s = self._summed(curves, weights)
@@ -365,6 +635,26 @@ class SessionCost:
         return s["wrist_pp"] - 2 * s["wrist_pm"] + total
 
     def grid_estimates(self, ln_grid, curves, weights) -> dict:
+        """The best total multipliers on the grid, and the wrist's gain and phase there.
+
+        Parameters
+        ----------
+        ln_grid : numpy.ndarray (n_grid,)
+            The grid of :meth:`curves`.
+        curves : dict
+            :meth:`curves` (or one of :meth:`settings_curves`).
+        weights : numpy.ndarray (n_rep, n_strokes)
+            As :meth:`wrist_cost`.
+
+        Returns
+        -------
+        dict
+            Each value (n_rep,): ``ln_a`` and ``ln_c``, the natural logarithms of the total
+            multiplier that minimises the grip cost (the hand-held multiplier) and the wrist cost
+            (hand-held times wrist), refined by :func:`parabolic_min`; ``edge_a`` and ``edge_c``
+            (bool), where that minimum is at the grid's edge; ``gain`` and ``phase`` (degrees),
+            the session's wrist coefficients at ``ln_c``.
+        """
         ln_a, edge_a = parabolic_min(ln_grid, weights @ curves["grip"])
         ln_c, edge_c = parabolic_min(ln_grid, self.wrist_cost(curves, weights))
         s = {k: interp_rows(ln_c, ln_grid, v) for k, v in self._summed(curves, weights).items()}
@@ -377,7 +667,29 @@ class SessionCost:
         """Least squares over the nonlinear parameters ``free`` (log space); the wrist's
         linear coefficients (per stroke with ``stroke_amplitude``, else the session's gain
         and phase when they are fitted) are solved for at every evaluation (variable
-        projection) and returned in ``params`` (``wrist_gain``, ``wrist_phase_deg``)."""
+        projection) and returned in ``params`` (``wrist_gain``, ``wrist_phase_deg``).
+
+        Parameters
+        ----------
+        free : sequence of str
+            The knobs searched (names of ``BOUNDS``: ``hand_multiplier``, ``wrist_multiplier``,
+            ``arm_mass_kg``, ...), within their bounds.
+        x0 : dict
+            The start: every knob the predictor needs (``hand_multiplier``,
+            ``wrist_multiplier``, ``arm_mass_kg`` in kg, ``frequency_scale``, ``wrist_gain``),
+            those not in ``free`` held fixed.
+        weights : array_like (n_strokes,), optional
+            Weights of the strokes' residuals (a bootstrap's counts); None: 1.
+        max_nfev : int, optional
+            The evaluations allowed (``scipy.optimize.least_squares``); None: its default.
+
+        Returns
+        -------
+        dict
+            ``params`` (``x0`` with the fitted values, and ``wrist_gain`` and
+            ``wrist_phase_deg`` when the session's are fitted), ``success``, ``message``,
+            ``nfev`` and ``cost`` (half the sum of squared residuals).
+        """
         fixed = dict(x0)
         sw = None if weights is None else np.sqrt(np.asarray(weights, float))[:, None]
         bw = None if weights is None else np.asarray(weights, float)
