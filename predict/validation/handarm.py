@@ -41,7 +41,21 @@ MIN_COHERENCE = 0.5
 
 def stroke_inputs(strokes: StrokeSet, predictor) -> dict:
     """The model's inputs (``INPUTS``) for every stroke of ``strokes``, on its clock, from the
-    modal ``predictor`` (its grip as it predicts it)."""
+    modal ``predictor`` (its grip as it predicts it).
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The strokes: speeds (m/s), points (mm) and ``t_s`` (s); every stroke is predicted.
+    predictor : predict.Predictor
+        A predictor of a modal method (its :meth:`~predict.Predictor.batch`).
+
+    Returns
+    -------
+    dict
+        ``INPUTS`` name -> array (n_strokes, n_t): force (N), moments (N m), grip (m/s^2)
+        (``predict.handarm.batch_inputs``).
+    """
     table = strokes.table
     batch = predictor.batch(table["speed_m_s"].to_numpy(float), table["x_mm"].to_numpy(float),
                             table["y_mm"].to_numpy(float), strokes.t_s)
@@ -57,7 +71,21 @@ def _decimated(x: np.ndarray, fs_hz: float, rate_hz: float) -> tuple[np.ndarray,
 
 
 def aligned_strokes(strokes: StrokeSet, fit) -> StrokeSet:
-    """The strokes a multiplier fit used, at the impact times it aligned them to."""
+    """The strokes a multiplier fit used, at the impact times it aligned them to.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The session's strokes, as the fit was given them.
+    fit : FitResult
+        The fit: its ``strokes`` table (``t_impact_s``, ``used``) by stroke number.
+
+    Returns
+    -------
+    StrokeSet
+        The strokes the fit used, re-cut at its impact times; strokes the fit's table lacks
+        are left out.
+    """
     index = strokes.table.index
     aligned = strokes.with_impact_times(fit.strokes["t_impact_s"].reindex(index).to_numpy(float))
     return aligned.select(fit.strokes["used"].reindex(index).fillna(False).to_numpy(bool))
@@ -67,7 +95,35 @@ def fit_hand_arm(strokes: StrokeSet, predictor, *,
                  signals=("grip", "wrist", "elbow")) -> HandArm:
     """A ``HandArm`` from the used strokes of ``strokes`` (their impact times as they are:
     align them first, e.g. as the multiplier fit does) for the predictor's excitation; the
-    ``signals`` the recording lacks are left out."""
+    ``signals`` the recording lacks are left out.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The session's strokes; only the used ones, and of those the ones whose window of a
+        signal is complete, identify its model.
+    predictor : predict.Predictor
+        The modal predictor whose excitation the models map (:func:`stroke_inputs`).
+    signals : sequence of str, optional
+        The signals modelled (default grip, wrist and elbow), each with ``N_POLES`` poles in
+        ``BAND_HZ`` at ``RATE_HZ``.
+
+    Returns
+    -------
+    HandArm
+        One transmission a signal modelled.
+
+    Raises
+    ------
+    predict.transmission.TransmissionError
+        A signal's model cannot be identified (too few strokes, say).
+
+    Warns
+    -----
+    UserWarning
+        A model's median multiple coherence is below ``MIN_COHERENCE``
+        (:func:`check_coherence`).
+    """
     used = strokes.select(strokes.used)
     measured = used.signals
     inputs = stroke_inputs(used, predictor)
@@ -88,7 +144,17 @@ def fit_hand_arm(strokes: StrokeSet, predictor, *,
 def check_coherence(model, name: str, path: str) -> None:
     """A ``UserWarning`` naming the file and the signal when the model's median multiple
     coherence in its band is below ``MIN_COHERENCE``: the predicted excitation explains little
-    of what was measured (a loose sensor, another player, strokes the annotation misplaces)."""
+    of what was measured (a loose sensor, another player, strokes the annotation misplaces).
+
+    Parameters
+    ----------
+    model : predict.transmission.Transmission
+        The identified model (its ``quality["coherence_median"]``; none counts as 1).
+    name : str
+        The signal's name, in the message.
+    path : str
+        The recording's file, in the message.
+    """
     coherence = float(model.quality.get("coherence_median", 1.0))
     if coherence < MIN_COHERENCE:
         warnings.warn(

@@ -70,6 +70,21 @@ class Session:
         return self.modes.racket.racket_id
 
     def predict(self, player: Player, strokes: StrokeSet | None = None) -> dict:
+        """The held racket's signals for the session's strokes (or others) with this player.
+
+        Parameters
+        ----------
+        player : predict.player.Player
+            The player holding the racket.
+        strokes : StrokeSet, optional
+            The strokes predicted (their speeds, points, ``t_s`` and rate); None: the session's.
+
+        Returns
+        -------
+        dict
+            ``"grip"`` and the player's sensors -> acceleration (n_strokes, n_t), m/s^2
+            (``predict.held.held_strokes``).
+        """
         s = self.strokes if strokes is None else strokes
         table = s.table
         return held_strokes(self.modes, player, table["speed_m_s"].to_numpy(float),
@@ -128,7 +143,20 @@ class _Decimated:
 
 def session_of(strokes: StrokeSet, modes: RacketModes) -> Session:
     """The used strokes of a set that the racket's modes cover (on the face, in the measured
-    area); the others are left out (they keep their reasons in the StrokeSet)."""
+    area); the others are left out (they keep their reasons in the StrokeSet).
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        A racket's strokes.
+    modes : predict.held.RacketModes
+        That racket's free-free modes.
+
+    Returns
+    -------
+    Session
+        The strokes kept and the modes.
+    """
     table = strokes.table
     x, y = table["x_mm"].to_numpy(float), table["y_mm"].to_numpy(float)
     ok = strokes.used & np.asarray(modes.racket.on_face(x, y), bool) \
@@ -214,7 +242,40 @@ def fit_player(sessions, *, start: PlayerParameters | None = None, signals=SIGNA
                name: str = "player", rounds: int = 2, rate_hz: float = FIT_RATE_HZ,
                progress=None) -> PlayerFit:
     """Fit one player to every session (module notes); ``start`` is the search's start
-    (default ``PlayerParameters()``: a generic adult hand and arm)."""
+    (default ``PlayerParameters()``: a generic adult hand and arm).
+
+    Parameters
+    ----------
+    sessions : iterable of Session
+        One a racket (:func:`session_of`), each with at least 3 strokes.
+    start : PlayerParameters, optional
+        The search's start; the bounds are 1/30 to 30 times it (the mounts' damping ratios
+        ``MOUNT_ZETA_BOUNDS``).
+    signals : sequence of str, optional
+        The signals compared (default grip, wrist and elbow); the elbow only when every
+        session has it.
+    name : str, optional
+        The player's label.
+    rounds : int, optional
+        Rounds of alignment and fit (default 2: the impact times are refined on the start's
+        prediction, then on the first round's).
+    rate_hz : float, optional
+        The rate the waveforms are compared at, Hz (default ``FIT_RATE_HZ``).
+    progress : callable, optional
+        Called with a message (str) at each round.
+
+    Returns
+    -------
+    PlayerFit
+        The player (its ``ci95``, ``covariance_log`` and ``fitted_on`` with the in-sample
+        NRMSEs), the sessions as aligned, the onset offset and its scatter (s), and the final
+        cost.
+
+    Raises
+    ------
+    FitError
+        No session, or a session with fewer than 3 strokes.
+    """
     sessions = tuple(sessions)
     if not sessions:
         raise FitError("a player is fitted on at least one session of strokes")
@@ -283,7 +344,23 @@ def fit_player(sessions, *, start: PlayerParameters | None = None, signals=SIGNA
 
 
 def in_sample(sessions, player: Player, signals=SIGNALS) -> dict:
-    """Per racket and signal the median NRMSE of the player on these (aligned) strokes."""
+    """Per racket and signal the median NRMSE of the player on these (aligned) strokes.
+
+    Parameters
+    ----------
+    sessions : iterable of Session
+        The sessions, at their full rate.
+    player : predict.player.Player
+        The player.
+    signals : sequence of str, optional
+        The signals scored, where both the strokes and the player have them.
+
+    Returns
+    -------
+    dict
+        Racket id -> signal -> median of ``||p - m|| / ||m||`` over the strokes with a
+        complete window.
+    """
     out = {}
     for s in sessions:
         predicted = s.predict(player)
@@ -301,7 +378,26 @@ def in_sample(sessions, player: Player, signals=SIGNALS) -> dict:
 
 
 def fitted_on(sessions, signals, offset: float, scatter: float) -> dict:
-    """What a player was fitted on: sessions, the ranges it covers, the timing."""
+    """What a player was fitted on: sessions, the ranges it covers, the timing.
+
+    Parameters
+    ----------
+    sessions : sequence of Session
+        The sessions fitted, as aligned.
+    signals : sequence of str
+        The signals compared.
+    offset, scatter : float
+        The lag between the onset picker and the predictor's time zero over the strokes, and
+        its robust scatter, s.
+
+    Returns
+    -------
+    dict
+        ``sessions`` (source, racket, ``strokes_used``), ``signals``, ``ranges`` (``[min,
+        max]`` of ``speed_m_s``, ``x_from_face_centre_mm``, ``y_mm``, ``racket_mass_kg``,
+        ``racket_I_GY_kg_m2``, ``racket_length_mm``) and ``timing`` (``onset_offset_s``,
+        ``onset_sd_s``).
+    """
     rows = []
     speeds, xs, ys = [], [], []
     masses, inertias, lengths = [], [], []
