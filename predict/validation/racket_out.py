@@ -55,13 +55,42 @@ class PlayerRangeWarning(UserWarning):
 
 
 def mode_labels(n: int) -> list:
-    """Labels of a model's modes in frequency order: ``mode 1``, ``mode 2``, ..."""
+    """Labels of a model's modes in frequency order: ``mode 1``, ``mode 2``, ...
+
+    Parameters
+    ----------
+    n : int
+        The number of modes.
+
+    Returns
+    -------
+    list of str
+        ``n`` labels.
+    """
     return [f"mode {i + 1}" for i in range(n)]
 
 
 def outside_ranges(player: Player, racket, speed_m_s=None, x_mm=None) -> list:
     """What of a racket and strokes lies beyond the player's fitted ranges (``RANGE_SLACK``),
-    as sentences; empty when the player was fitted over them or records no ranges."""
+    as sentences; empty when the player was fitted over them or records no ranges.
+
+    Parameters
+    ----------
+    player : predict.player.Player
+        The player, with ``fitted_on["ranges"]`` (:func:`predict.validation.player.fitted_on`).
+    racket : Racket
+        The racket it is applied to: its mass (kg), pitch inertia (kg m^2) and length (mm).
+    speed_m_s : float or array_like, optional
+        The strokes' impact speeds, m/s; None: not checked.
+    x_mm : float or array_like, optional
+        The strokes' impact points along the long axis, mm from the butt (checked from the
+        face centre); None: not checked.
+
+    Returns
+    -------
+    list of str
+        One sentence a quantity outside its range (widened by ``RANGE_SLACK``).
+    """
     ranges = (player.fitted_on or {}).get("ranges") or {}
     found = []
 
@@ -89,7 +118,20 @@ def outside_ranges(player: Player, racket, speed_m_s=None, x_mm=None) -> list:
 
 
 def warn_outside(player: Player, racket, speed_m_s=None, x_mm=None, *, where: str = "") -> None:
-    """``outside_ranges`` as one ``PlayerRangeWarning``."""
+    """``outside_ranges`` as one ``PlayerRangeWarning``.
+
+    Parameters
+    ----------
+    player, racket, speed_m_s, x_mm
+        As :func:`outside_ranges`.
+    where : str, optional
+        A prefix of the message (a file's name and a separator, say).
+
+    Warns
+    -----
+    PlayerRangeWarning
+        Something lies outside the player's fitted ranges.
+    """
     found = outside_ranges(player, racket, speed_m_s, x_mm)
     if found:
         warnings.warn(f"{where}the player {player.name!r} is applied outside what it was "
@@ -98,7 +140,20 @@ def warn_outside(player: Player, racket, speed_m_s=None, x_mm=None, *, where: st
 
 def held_modes_table(predictor) -> dict:
     """The held racket's modes (mode label -> figures) with 95 % intervals from the player's
-    covariance of log-parameters (delta method, numerical derivatives)."""
+    covariance of log-parameters (delta method, numerical derivatives).
+
+    Parameters
+    ----------
+    predictor : predict.Predictor
+        A predictor with a player (its racket's modes, :meth:`~predict.Predictor.held_modes`).
+
+    Returns
+    -------
+    dict
+        ``mode 1``, ... -> ``f_hz`` (Hz), ``zeta``, ``f_free_hz``, ``zeta_free``,
+        ``multiplier``, and with the player's covariance ``f_ci95_hz`` and ``zeta_ci95`` (the
+        damping's lower bound at least 0).
+    """
     player = predictor.player
     modes = predictor.held_modes()
     base = hand_held_modes(modes, player)
@@ -185,7 +240,30 @@ def fit_without(sessions, index: int, *, start: PlayerParameters | None = None,
                 coupled=None):
     """The player fitted on the sessions of every racket but that of ``sessions[index]``
     (``fit_player``, named ``fitted without <racket>``); ``coupled``: the sessions as
-    ``session_of`` makes them, when the caller has them (None where not needed)."""
+    ``session_of`` makes them, when the caller has them (None where not needed).
+
+    Parameters
+    ----------
+    sessions : sequence of tuple
+        ``(StrokeSet, predict.Predictor)`` pairs, of two rackets or more.
+    index : int
+        The held-out session.
+    start : PlayerParameters, optional
+        The fit's start (:func:`predict.validation.player.fit_player`).
+    coupled : list, optional
+        One ``Session`` (or None for the held-out racket's) a pair of ``sessions``; None:
+        made here.
+
+    Returns
+    -------
+    PlayerFit
+        The player fitted on the other rackets' sessions.
+
+    Raises
+    ------
+    FitError
+        The sessions are of fewer than two rackets.
+    """
     sessions = list(sessions)
     rackets = _racket_ids(sessions)
     racket = rackets[index]
@@ -202,7 +280,29 @@ def held_out_racket(sessions, index: int, options: ValidationOptions | None = No
     """Racket ``index`` of ``sessions`` (pairs of a ``StrokeSet`` and a ``Predictor``)
     scored by the player fitted on the other rackets' sessions (module notes); ``coupled``:
     the sessions as ``session_of`` makes them, when the caller has them; ``fit``: that
-    player's ``PlayerFit`` (:func:`fit_without`) when it is fitted already."""
+    player's ``PlayerFit`` (:func:`fit_without`) when it is fitted already.
+
+    Parameters
+    ----------
+    sessions : sequence of tuple
+        ``(StrokeSet, predict.Predictor)`` pairs, of two rackets or more.
+    index : int
+        The held-out session.
+    options : ValidationOptions, optional
+        The scoring's settings; None: the defaults.
+    start : PlayerParameters, optional
+        The player fit's start.
+    coupled : list, optional
+        As :func:`fit_without`.
+    fit : PlayerFit, optional
+        As above; None: fitted here.
+
+    Returns
+    -------
+    HeldOut
+        The racket's entry of VALIDATION.json version 2 (the methods' figures, floor,
+        ``hand_held`` modes, warnings ...), the player and the held-out scores.
+    """
     options = options or ValidationOptions()
     sessions = list(sessions)
     rackets = _racket_ids(sessions)
@@ -250,7 +350,22 @@ def held_out_racket(sessions, index: int, options: ValidationOptions | None = No
 
 def ranking_of(scores: pd.DataFrame, rackets) -> dict:
     """The rackets ordered by mean wrist peak-to-peak over each session's strokes, measured
-    and predicted by the ``player`` method (VALIDATION.json version 2's ``ranking``)."""
+    and predicted by the ``player`` method (VALIDATION.json version 2's ``ranking``).
+
+    Parameters
+    ----------
+    scores : pandas.DataFrame
+        The held-out scores (one row a method, stroke and signal, with ``racket``,
+        ``pp_measured_m_s2`` and ``pp_predicted_m_s2``).
+    rackets : iterable of str
+        The racket ids ranked.
+
+    Returns
+    -------
+    dict
+        ``measured`` and ``predicted`` (the ids, gentlest first), ``mean_wrist_pp_m_s2``
+        (``measured`` and ``predicted``: id -> m/s^2) and ``order`` (the rule, in words).
+    """
     measured = {r: _mean_pp(scores[scores["racket"] == r], "player", "pp_measured_m_s2")
                 for r in rackets}
     predicted = {r: _mean_pp(scores[scores["racket"] == r], "player", "pp_predicted_m_s2")
@@ -265,7 +380,22 @@ def combine(held, options: ValidationOptions | None = None, *,
             per_session: dict | None = None) -> RacketOutResult:
     """The rackets held out one by one (:func:`held_out_racket`, in any order of work) as one
     result; ``per_session`` maps a racket to its own k-fold validation (an object with
-    ``methods``: a ``ValidationResult``), whose ``handarm`` figures are shown beside."""
+    ``methods``: a ``ValidationResult``), whose ``handarm`` figures are shown beside.
+
+    Parameters
+    ----------
+    held : iterable of HeldOut
+        One a racket.
+    options : ValidationOptions, optional
+        The settings recorded; None: the defaults.
+    per_session : dict, optional
+        As above; None: none shown.
+
+    Returns
+    -------
+    RacketOutResult
+        The rackets' entries, the ranking, the players and every score.
+    """
     options = options or ValidationOptions()
     out, players = {}, {}
     for h in held:
@@ -287,7 +417,31 @@ def leave_racket_out(sessions, options: ValidationOptions | None = None, *,
     ``predict.Predictor`` of that racket's model) scored by the player fitted on the others
     (module notes); ``per_session`` maps a racket to its own k-fold ``ValidationResult``,
     whose ``handarm`` figures are shown beside. One racket at a time here; a caller with
-    processes to spare runs :func:`held_out_racket` in each and :func:`combine` after."""
+    processes to spare runs :func:`held_out_racket` in each and :func:`combine` after.
+
+    Parameters
+    ----------
+    sessions : iterable of tuple
+        ``(StrokeSet, predict.Predictor)`` pairs, of two rackets or more.
+    options : ValidationOptions, optional
+        The scoring's settings; None: the defaults.
+    per_session : dict, optional
+        As above.
+    start : PlayerParameters, optional
+        The player fits' start.
+    progress : callable, optional
+        Called with a message (str) before each racket.
+
+    Returns
+    -------
+    RacketOutResult
+        As :func:`combine`.
+
+    Raises
+    ------
+    FitError
+        The sessions are of fewer than two rackets.
+    """
     options = options or ValidationOptions()
     sessions = list(sessions)
     rackets = _racket_ids(sessions)
@@ -313,7 +467,22 @@ def far_worse(player: Player, racket_id: str, figures: dict) -> list:
     ``FAR_WORSE_FACTOR`` x the player's in-sample NRMSE + ``FAR_WORSE_MARGIN``, as phrases.
     The in-sample figure is that of the racket scored when the player was fitted on it,
     else the largest over the rackets it was fitted on; none without in-sample figures
-    (a PLAYER.json that records none)."""
+    (a PLAYER.json that records none).
+
+    Parameters
+    ----------
+    player : predict.player.Player
+        The player, with ``fitted_on["nrmse_in_sample"]``.
+    racket_id : str
+        The racket scored (case-insensitive).
+    figures : dict
+        Signal -> dict of the scored figures (its ``nrmse``); other values are skipped.
+
+    Returns
+    -------
+    list of str
+        One phrase a signal far worse explained.
+    """
     in_sample = (player.fitted_on or {}).get("nrmse_in_sample") or {}
     own = next((v for k, v in in_sample.items() if str(k).upper() == str(racket_id).upper()),
                None)
@@ -371,7 +540,29 @@ def score_player(strokes, predictor, options: ValidationOptions | None = None) -
     their onsets) as ``score_fit`` scores a given fit: no fitting, the windows placed by the
     player's own timing (``fitted_on["timing"]``). Warns (``PlayerRangeWarning``) when the
     strokes or the racket lie outside what the player was fitted on, or when its figures are
-    far worse than its own in-sample ones (:func:`far_worse`)."""
+    far worse than its own in-sample ones (:func:`far_worse`).
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The strokes scored.
+    predictor : predict.Predictor
+        A predictor with the ``player`` method.
+    options : ValidationOptions, optional
+        The scoring's settings; None: the defaults.
+
+    Returns
+    -------
+    PlayerScore
+        The figures, the held racket's modes, the warnings and the player.
+
+    Raises
+    ------
+    ValueError
+        The predictor has no player or another method.
+    FitError
+        No stroke left to score.
+    """
     player = predictor.player
     if player is None or predictor.method != Method.PLAYER:
         raise ValueError("score_player needs a predictor with the player method (a player)")
