@@ -248,10 +248,12 @@ def grid_sweep(racket: Racket, model: ModalModel, speed_m_s, *, nx: int = 100, n
 
     Parameters
     ----------
-    racket, model, speed_m_s, response, **options
+    racket, model, speed_m_s
         As :func:`centreline_sweep`.
     nx, ny : int
         Grid points along and across the bounding box.
+    response, **options
+        As :func:`centreline_sweep`.
 
     Returns
     -------
