@@ -134,8 +134,8 @@ def wh_rms(accel_m_s2, fs_hz: float, axis: int = -1) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        The weighted RMS, m/s^2, of the shape of ``accel_m_s2`` without ``axis`` (a 0-d array
-        for one signal).
+        The weighted RMS, m/s^2, of the shape of ``accel_m_s2`` without ``axis`` (a NumPy
+        scalar for one signal).
     """
     weighted = np.moveaxis(wh_filter(accel_m_s2, fs_hz, axis=axis), axis, -1)
     return np.sqrt(np.einsum("...i,...i->...", weighted, weighted) / weighted.shape[-1])

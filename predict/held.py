@@ -594,9 +594,9 @@ def held_strokes(modes: RacketModes, player: Player, speed_m_s, x_mm, y_mm, t_s,
                  tail_s: float | None = None) -> HeldStrokes:
     """Grip, wrist and elbow of strokes at these speeds and points, on the clock ``t_s``.
 
-    The clock is in s, 0 at contact start, spaced 1 / ``fs_hz``: the held racket's response to
-    the contact force of ``predict.impact`` (its reduced mass with the player's apparent mass at
-    the contact's frequency as the arm's). ``gain``, a function of frequency (Hz) to a real
+    The clock is in s, 0 at contact start, spaced 1 / ``fs_hz``. The signals are the held
+    racket's response to the contact force of ``predict.impact`` (its reduced mass with the
+    player's apparent mass at the contact's frequency as the arm's). ``gain``, a function of frequency (Hz) to a real
     factor, filters every signal (the zero-phase low-pass that a decimation applied to the
     measured ones, say). ``pulse`` is the contact force's shape (``predict.pulse``:
     ``hertz``, the default, or the paper's ``half-sine``), with the impulse and the contact
