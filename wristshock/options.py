@@ -53,7 +53,19 @@ class InputFile(FileOption):
         return None if self.none is not None and text == self.none else Path(text)
 
     def paths(self, value: Path) -> list[Path]:
-        """The existing files this value names (a missing one is its command's error)."""
+        """The existing files this value names (a missing one is its command's error).
+
+        Parameters
+        ----------
+        value : pathlib.Path
+            The option's value.
+
+        Returns
+        -------
+        list of pathlib.Path
+            With ``reads``: the files in the folder ``value`` that ``reads`` names (none when
+            ``value`` is not a folder); else ``value`` itself when it is a file, else none.
+        """
         if self.reads:
             return _matching(value, self.reads) if value.is_dir() else []
         return [value] if value.is_file() else []
@@ -75,11 +87,37 @@ class OutputFile(FileOption):
         self.writes = tuple(writes)
 
     def is_folder(self, args: argparse.Namespace) -> bool:
+        """Whether the value is a folder for the command that ``args`` runs.
+
+        Parameters
+        ----------
+        args : argparse.Namespace
+            The parsed options (read when ``folder`` names one of them).
+
+        Returns
+        -------
+        bool
+            ``folder`` itself when it is a bool, else whether the option it names is set.
+        """
         return bool(getattr(args, self.folder)) if isinstance(self.folder, str) \
             else bool(self.folder)
 
     def files(self, value: Path, args: argparse.Namespace) -> list[Path]:
-        """The files this value names (those of a folder: that exist, by ``writes``)."""
+        """The files this value names (those of a folder: that exist, by ``writes``).
+
+        Parameters
+        ----------
+        value : pathlib.Path
+            The option's value.
+        args : argparse.Namespace
+            The parsed options (:meth:`is_folder`).
+
+        Returns
+        -------
+        list of pathlib.Path
+            For a folder, its existing files that ``writes`` names (none when ``value`` is
+            not a folder); else ``names(value)``, or ``value`` itself without ``names``.
+        """
         if self.is_folder(args):
             return _matching(value, self.writes) if value.is_dir() else []
         return list(self.names(value)) if self.names is not None else [value]
@@ -90,7 +128,20 @@ _REST_ROLE = re.compile(r":(?:func|mod|class|meth|data|attr|doc|ref):`~?([^`]+)`
 
 def plain_text(text: str) -> str:
     """A module docstring's paragraph as plain ``--help`` text: reST literals and roles
-    (double backquotes, ``:func:`x```) reduced to their words."""
+    (double backquotes, ``:func:`x```) reduced to their words.
+
+    Parameters
+    ----------
+    text : str
+        The paragraph, reST.
+
+    Returns
+    -------
+    str
+        ``text`` with every ``:func:``, ``:mod:``, ``:class:``, ``:meth:``, ``:data:``,
+        ``:attr:``, ``:doc:`` and ``:ref:`` role replaced by its target's name and every
+        double backquote removed.
+    """
     return _REST_ROLE.sub(r"\1", text).replace("``", "")
 
 
@@ -100,12 +151,33 @@ def _matching(folder: Path, patterns: Sequence[str]) -> list[Path]:
 
 
 def input_file(**kwargs) -> InputFile:
-    """The ``type`` of an option naming a file the command reads (:class:`InputFile`)."""
+    """The ``type`` of an option naming a file the command reads (:class:`InputFile`).
+
+    Parameters
+    ----------
+    **kwargs
+        :class:`InputFile`'s arguments: ``reads`` (globs, for a folder) and ``none`` (the
+        text that means no file).
+
+    Returns
+    -------
+    InputFile
+    """
     return InputFile(**kwargs)
 
 
 def output_file(**kwargs) -> OutputFile:
-    """The ``type`` of an option naming a file the command writes (:class:`OutputFile`)."""
+    """The ``type`` of an option naming a file the command writes (:class:`OutputFile`).
+
+    Parameters
+    ----------
+    **kwargs
+        :class:`OutputFile`'s arguments: ``names``, ``folder`` and ``writes``.
+
+    Returns
+    -------
+    OutputFile
+    """
     return OutputFile(**kwargs)
 
 
@@ -137,7 +209,7 @@ class Number:
 
     @property
     def rule(self) -> str:
-        """The rule in words: ``a number > 0 and <= 80 m/s``, ``an integer >= 20``."""
+        """The rule in words: ``a finite number > 0 and <= 80 m/s``, ``an integer >= 20``."""
         def shown(bound):
             return f"{int(bound)}" if self.kind is int else f"{bound:g}"
 
@@ -152,7 +224,20 @@ class Number:
         return text + (f" ({self.why})" if self.why else "")
 
     def problem(self, values) -> str | None:
-        """What is wrong with the values given (one, or a list for ``nargs``), or None."""
+        """What is wrong with the values given (one, or a list for ``nargs``), or None.
+
+        Parameters
+        ----------
+        values : int, float, or list or tuple of them
+            The option's value as argparse made it (through :meth:`__call__`).
+
+        Returns
+        -------
+        str or None
+            ``must be <rule>, got <value>`` for the first value that is not finite or lies
+            out of bounds, ``must satisfy LO < HI, got ...`` when ``rising`` values do not
+            rise; None when the values follow the rule.
+        """
         import math
 
         values = list(values) if isinstance(values, (list, tuple)) else [values]
@@ -187,7 +272,25 @@ def speed() -> Number:
 def number_options(parser: argparse.ArgumentParser, args: argparse.Namespace
                    ) -> Iterator[tuple[str, Number, object]]:
     """``(option, its Number, the value given)`` for every numeric option with a rule of the
-    command that ``args`` runs (unset ones left out)."""
+    command that ``args`` runs (unset ones left out).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The ``wristshock`` parser (with its subcommands).
+    args : argparse.Namespace
+        The options ``parser`` parsed.
+
+    Yields
+    ------
+    option : str
+        The option as the user spells it (:func:`option_name`).
+    kind : Number
+        Its ``type``, which carries the rule.
+    value : int, float or list
+        Its value (a list for ``nargs``); options that are None or an empty list are left
+        out.
+    """
     for action in chosen_parser(parser, args)._actions:
         if isinstance(action.type, Number):
             value = getattr(args, action.dest, None)
@@ -197,7 +300,20 @@ def number_options(parser: argparse.ArgumentParser, args: argparse.Namespace
 
 def chosen_parser(parser: argparse.ArgumentParser,
                   args: argparse.Namespace) -> argparse.ArgumentParser:
-    """The (sub)parser of the command that ``args`` runs (``recordings import`` ...)."""
+    """The (sub)parser of the command that ``args`` runs (``recordings import`` ...).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The ``wristshock`` parser (with its subcommands).
+    args : argparse.Namespace
+        The options ``parser`` parsed.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The innermost subparser that ``args`` chose, ``parser`` itself when it has none.
+    """
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
             name = getattr(args, action.dest, None)
@@ -207,7 +323,18 @@ def chosen_parser(parser: argparse.ArgumentParser,
 
 
 def option_name(action: argparse.Action) -> str:
-    """How the user spells an option: ``-o``, ``--fit``, or a positional's metavar."""
+    """How the user spells an option: ``-o``, ``--fit``, or a positional's metavar.
+
+    Parameters
+    ----------
+    action : argparse.Action
+        The option, as its parser holds it.
+
+    Returns
+    -------
+    str
+        Its first option string; for a positional its metavar, else its ``dest``.
+    """
     if action.option_strings:
         return action.option_strings[0]
     return str(action.metavar or action.dest)
@@ -216,7 +343,24 @@ def option_name(action: argparse.Action) -> str:
 def file_options(parser: argparse.ArgumentParser, args: argparse.Namespace
                  ) -> Iterator[tuple[str, FileOption, Path]]:
     """``(option, its FileOption, a path given)`` for every file option of the command that
-    ``args`` runs, once a value (an option repeated: one a value; unset ones left out)."""
+    ``args`` runs, once a value (an option repeated: one a value; unset ones left out).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The ``wristshock`` parser (with its subcommands).
+    args : argparse.Namespace
+        The options ``parser`` parsed.
+
+    Yields
+    ------
+    option : str
+        The option as the user spells it (:func:`option_name`).
+    kind : FileOption
+        Its ``type``: an :class:`InputFile` or an :class:`OutputFile`.
+    path : pathlib.Path
+        One value given (a value that is not a path, such as None, is left out).
+    """
     for action in chosen_parser(parser, args)._actions:
         if not isinstance(action.type, FileOption):
             continue
@@ -227,14 +371,44 @@ def file_options(parser: argparse.ArgumentParser, args: argparse.Namespace
 
 
 def settings_default(name: str):
-    """The default of the field ``name`` of ``wristshock.pipeline.Settings``."""
+    """The default of the field ``name`` of ``wristshock.pipeline.Settings``.
+
+    Parameters
+    ----------
+    name : str
+        The field's name, such as ``speed_m_s``.
+
+    Returns
+    -------
+    object
+        The field's default (for a field made by a ``default_factory``, ``fit`` and
+        ``validation``, ``dataclasses.MISSING``).
+
+    Raises
+    ------
+    StopIteration
+        ``Settings`` has no field ``name``.
+    """
     from wristshock.pipeline import Settings
 
     return next(f.default for f in fields(Settings) if f.name == name)
 
 
 def racket(*, from_recording: bool = False) -> argparse.ArgumentParser:
-    """``--racket ID`` and ``--racket-file R.toml`` (the catalogue or a described racket)."""
+    """``--racket ID`` and ``--racket-file R.toml`` (the catalogue or a described racket).
+
+    Parameters
+    ----------
+    from_recording : bool, optional
+        The command falls back on the recording's racket: ``--racket``'s help says so.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parent parser holding ``--racket`` (``args.racket``: str or None) and
+        ``--racket-file`` (``args.racket_file``: a ``pathlib.Path`` or None); both default
+        to None.
+    """
     from predict import CATALOG
 
     p = _parser()
@@ -249,7 +423,29 @@ def racket(*, from_recording: bool = False) -> argparse.ArgumentParser:
 
 def racket_of(args: argparse.Namespace, rec=None):
     """The racket that ``racket()``'s options name: ``--racket-file``, else ``--racket``, else
-    the recording's own (``rec``): the catalogue's, else the recording's racket record."""
+    the recording's own (``rec``): the catalogue's, else the recording's racket record.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options, with those of :func:`racket`.
+    rec : recordings.Recording, optional
+        The recording the command reads (``recordings.read``): its ``racket_id`` when there is
+        no ``--racket``, its racket record when the id is not in the catalogue. Needed unless
+        ``--racket-file`` or ``--racket`` is given.
+
+    Returns
+    -------
+    predict.Racket
+        The racket read from ``--racket-file`` (``--racket`` is then not looked at), else the
+        catalogue's of the id, else the one of ``rec``'s racket record.
+
+    Raises
+    ------
+    predict.RacketError
+        The id is not in the catalogue and ``rec`` has no racket record of it, or the
+        ``--racket-file`` is not a valid racket.
+    """
     import predict
     from predict.catalog import racket_of_recordings
 
@@ -290,7 +486,19 @@ def racket_files() -> argparse.ArgumentParser:
 
 def player_file(*, what: str) -> argparse.ArgumentParser:
     """``--player PLAYER.json``: a player's substructure (``wristshock player fit``); ``what``
-    says what the command does with it."""
+    says what the command does with it.
+
+    Parameters
+    ----------
+    what : str
+        The end of the option's help.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parent parser holding ``--player`` (``args.player``: a ``pathlib.Path``, default
+        None).
+    """
     p = _parser()
     p.add_argument("--player", metavar="PLAYER.json", type=input_file(), default=None,
                    help=f"a player (wristshock-player/1, from wristshock player fit): {what}")
@@ -299,7 +507,24 @@ def player_file(*, what: str) -> argparse.ArgumentParser:
 
 def method(*, default: str | None, what: str, modal: bool = False) -> argparse.ArgumentParser:
     """``--method`` (``predict.defaults.METHODS``, or with ``modal`` only the modal ones);
-    ``what`` says what it chooses (and, with ``default`` None, what the default is)."""
+    ``what`` says what it chooses (and, with ``default`` None, what the default is).
+
+    Parameters
+    ----------
+    default : str or None
+        The method used without the option (None: the command chooses; the help then shows
+        no default).
+    what : str
+        The start of the option's help.
+    modal : bool, optional
+        Offer only ``predict.defaults.MODAL_METHODS`` (``kawazoe``, ``convolution``).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parent parser holding ``--method`` (``args.method``: str, one of the choices, or
+        ``default``).
+    """
     from predict.defaults import METHODS, MODAL_METHODS
 
     p = _parser()
@@ -324,7 +549,19 @@ def fitted() -> argparse.ArgumentParser:
 
 def arm_mass(note: str = "") -> argparse.ArgumentParser:
     """``--arm-mass-kg M`` (``predict.defaults.ARM_MASS_KG``), >= 0 with 0 the free racket in
-    every command; ``note`` ends its help."""
+    every command; ``note`` ends its help.
+
+    Parameters
+    ----------
+    note : str, optional
+        Added at the end of the help (none by default).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parent parser holding ``--arm-mass-kg`` (``args.arm_mass_kg``: float, the arm's
+        equivalent mass at the grip axis in kilograms; a :class:`Number` >= 0).
+    """
     from predict.defaults import ARM_MASS_KG
 
     p = _parser()
@@ -351,7 +588,23 @@ def multipliers() -> argparse.ArgumentParser:
 
 def clock(*, n_samples_default: int | None | str = "N_SAMPLES") -> argparse.ArgumentParser:
     """``--fs-hz``, ``--n-samples`` of a predicted waveform, and ``--self-consistent``;
-    ``n_samples_default`` None: the method's own window (``Predictor.default_clock``)."""
+    ``n_samples_default`` None: the method's own window (``Predictor.default_clock``).
+
+    Parameters
+    ----------
+    n_samples_default : int, str or None, optional
+        None: ``--n-samples`` defaults to None (the method's own window, which its help
+        describes); any other value, the default ``"N_SAMPLES"`` included: it defaults to
+        ``predict.defaults.N_SAMPLES`` (the value given is not used).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parent parser holding ``--fs-hz`` (``args.fs_hz``: float, the sample rate in Hz,
+        default ``predict.defaults.FS_HZ``), ``--n-samples`` (``args.n_samples``: int, 2 to
+        ``predict.stroke.MAX_N_SAMPLES`` samples from the contact's start, or None) and
+        ``--self-consistent`` (``args.self_consistent``: bool).
+    """
     from predict.defaults import FS_HZ, HANDARM_WINDOW_S, N_SAMPLES
     from predict.stroke import MAX_N_SAMPLES
 
@@ -479,7 +732,26 @@ def hits() -> argparse.ArgumentParser:
 
 def hit_settings_of(args: argparse.Namespace):
     """``ident.hits.HitSettings`` from :func:`hits`'s options (None for every one left out:
-    ident's defaults); an inconsistent pair is refused with the options' names."""
+    ident's defaults); an inconsistent pair is refused with the options' names.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options, with those of :func:`hits` (an attribute missing counts as left
+        out).
+
+    Returns
+    -------
+    ident.hits.HitSettings or None
+        The settings with the options given and ident's defaults for the others; None when
+        no option was given.
+
+    Raises
+    ------
+    ValueError
+        The values given do not go together (``ident.hits.HitError``), the message naming
+        the options.
+    """
     from ident import hits as h
 
     given = {name: getattr(args, name) for name in h.OPTIONS
@@ -506,7 +778,20 @@ def _fit_default(name: str):
 
 def fit_switches(*, arm_mass: bool = False) -> argparse.ArgumentParser:
     """What the fit of the damping multipliers frees besides them: ``--fit-wrist-gain``,
-    ``--fit-frequency`` and, with ``arm_mass``, ``--fit-arm-mass``."""
+    ``--fit-frequency`` and, with ``arm_mass``, ``--fit-arm-mass``.
+
+    Parameters
+    ----------
+    arm_mass : bool, optional
+        Also hold ``--fit-arm-mass``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parent parser holding the switches (each with its ``--no-`` form):
+        ``args.fit_wrist_gain``, ``args.fit_frequency`` and, with ``arm_mass``,
+        ``args.fit_arm_mass``, bools defaulting to ``predict.validation.FitOptions``'.
+    """
     def said(name: str) -> str:
         return "yes" if _fit_default(name) else "no"
 
@@ -557,7 +842,19 @@ def bootstrap() -> argparse.ArgumentParser:
 
 def jobs(what: str = "rackets analysed in parallel processes (default: one a racket, at "
                     "most one a core)") -> argparse.ArgumentParser:
-    """``--jobs N``: parallel processes (``what`` says of what)."""
+    """``--jobs N``: parallel processes (``what`` says of what).
+
+    Parameters
+    ----------
+    what : str, optional
+        The option's help (by default: rackets in parallel, at most one a core).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parent parser holding ``--jobs`` (``args.jobs``: int >= 1, default None: the
+        command chooses).
+    """
     p = _parser()
     p.add_argument("--jobs", type=Number(int, low=1), default=None, metavar="N", help=what)
     return p
@@ -573,7 +870,27 @@ def progress() -> argparse.ArgumentParser:
 def output(metavar: str, help: str, *, required: bool = True, default: str | None = None,
            **kind) -> argparse.ArgumentParser:
     """``-o/--output``: the file (or folder) the command writes; ``kind``: the
-    :class:`OutputFile` arguments (``folder=True, writes=(...)`` for a folder)."""
+    :class:`OutputFile` arguments (``folder=True, writes=(...)`` for a folder).
+
+    Parameters
+    ----------
+    metavar : str
+        The value's name in the usage (``FIT.json``, ``OUT``).
+    help : str
+        The option's help; ``(default: ...)`` is added when there is a ``default``.
+    required : bool, optional
+        The option must be given (True by default).
+    default : str or None, optional
+        The value without the option (None: none).
+    **kind
+        :class:`OutputFile`'s arguments (``names``, ``folder``, ``writes``).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A parent parser holding ``-o``/``--output`` (``args.output``: a ``pathlib.Path``,
+        ``default`` made one, or None).
+    """
     p = _parser()
     if default is not None:
         help = f"{help} (default: %(default)s)"
