@@ -5,8 +5,8 @@ returns an :class:`Analysis`: the modal model, the fit, the sweep, the
 :class:`~wristshock.results.RacketResult` that the report lays out and the racket's report
 sections, rendered. :func:`analyse_many` runs several rackets, in parallel processes when
 there are cores for it; :func:`write_outputs` writes ``model.json``, ``fit.json`` and
-``sweep.csv`` (and ``validation.json``); :func:`build_report` makes the report. ``wristshock report`` and
-``wristshock demo`` are thin wrappers around these.
+``sweep.csv`` (and ``validation.json``); :func:`build_report` makes the report.
+``wristshock report`` and ``wristshock demo`` are thin wrappers around these.
 
 Steps, each a call into the package that owns it:
 
@@ -163,14 +163,46 @@ class Analysis:
 
 # ------------------------------------------------------------------------------ inputs
 def file_info(path: str | os.PathLike) -> dict:
-    """Path, size and SHA-256 of an input file, for the provenance."""
+    """Path, size and SHA-256 of an input file, for the provenance.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An existing file.
+
+    Returns
+    -------
+    dict
+        ``path`` (str, as given), ``bytes`` (int, the size) and ``sha256`` (str, hex).
+    """
     path = Path(path)
     return {"path": str(path), "bytes": path.stat().st_size, "sha256": sha256_file(path)}
 
 
 def sample_recordings(directory: str | os.PathLike | None = None,
                       rackets: Sequence[str] = RACKETS) -> list[tuple[str, Path, Path]]:
-    """``(racket, hammer.mcap, strokes.mcap)`` of the sample recordings shipped in ``recordings``."""
+    """``(racket, hammer.mcap, strokes.mcap)`` of the sample recordings shipped in ``recordings``.
+
+    Parameters
+    ----------
+    directory : str, os.PathLike or None, optional
+        The folder of the recordings, named ``<racket>_hammer.mcap`` and
+        ``<racket>_strokes.mcap``; None: the ``samples`` folder of the ``recordings`` package.
+    rackets : sequence of str, optional
+        The rackets' ids, by default ``RACKETS`` (the three sample rackets: IS-10, TSL,
+        EOS120A).
+
+    Returns
+    -------
+    list of tuple (str, pathlib.Path, pathlib.Path)
+        One ``(racket, hammer test, strokes)`` a racket, in the order of ``rackets``: jobs
+        for :func:`analyse_many`.
+
+    Raises
+    ------
+    PipelineError
+        A recording is missing.
+    """
     if directory is None:
         import recordings
 
@@ -390,7 +422,28 @@ _AXIS_POINTS = 49
 
 
 def read_validation(path: str | os.PathLike, racket_id: str) -> dict:
-    """A VALIDATION.json file (``wristshock-validation/1``) of racket ``racket_id``."""
+    """A VALIDATION.json file (``wristshock-validation/1``) of racket ``racket_id``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file (``wristshock validate``'s output).
+    racket_id : str
+        The racket the report's recordings are of; the file's ``racket``, when it has one,
+        must be the same (case aside).
+
+    Returns
+    -------
+    dict
+        The file's JSON, with at least ``format``, ``methods``, ``floor`` and
+        ``default_method``.
+
+    Raises
+    ------
+    PipelineError
+        The file cannot be read or is not JSON, is of another format, lacks one of those
+        keys, or is of another racket.
+    """
     import json
 
     from predict.validation.crossval import FORMAT
@@ -650,6 +703,47 @@ def analyse(racket_id: str | None, hammer: str | os.PathLike, strokes: str | os.
     Warnings of the steps (a fit at the edge of its grid, an implausible modal constant...)
     are not lost and not fatal: each distinct one is kept in the result's ``notes``, which
     the report shows under "Notes and warnings", and, with ``progress``, printed on stderr.
+
+    Parameters
+    ----------
+    racket_id : str or None
+        The racket's id (the catalogue's, or a recording's racket record's); None: the
+        hammer recording's. With ``racket``, its id is used instead.
+    hammer : str or os.PathLike
+        The hammer-test recording (MCAP).
+    strokes : str, os.PathLike or None, optional
+        The strokes recording of the same racket; None: the hammer test alone (no fit, no
+        comparison with strokes, no validation).
+    settings : Settings, optional
+        None: ``Settings()``.
+    progress : bool, optional
+        A bar of the steps on stderr, and the warnings printed.
+    racket : predict.Racket, optional
+        The racket's properties (``--racket-file``); None: the catalogue's, else the
+        recordings'.
+    validation : str, os.PathLike or None, optional
+        A VALIDATION.json of these strokes (:func:`read_validation`) to report instead of
+        running the held-out validation; used even with ``settings.validate`` off.
+
+    Returns
+    -------
+    Analysis
+        The model, the primary method's fit (None without strokes), the sweep (SWEEP.csv's
+        table), the :class:`~wristshock.results.RacketResult` with the warnings in its
+        ``notes`` and the time of each step (s) in its ``timings_s``, the input files, the
+        rendered sections and the ``ValidationResult`` (None without strokes, without
+        validation, with a given VALIDATION.json or when the folds could not be fitted);
+        ``players`` is None (:func:`analyse_many` sets it).
+
+    Raises
+    ------
+    PipelineError
+        A VALIDATION.json without strokes, strokes of another racket than the hammer
+        test's, or a VALIDATION.json that :func:`read_validation` refuses.
+    ValueError
+        An error of a step (a recording that cannot be read, a racket that cannot be
+        named, a primary fit that fails). Too few strokes for the validation's folds is a
+        note, not an error.
     """
     settings = settings or Settings()
     with warnings.catch_warnings(record=True) as caught:
@@ -803,6 +897,24 @@ def analyse_many(jobs: Sequence[RacketJob | tuple], settings: Settings | None = 
     this process. ``progress``: a bar of the rackets (and the players' jobs) on stderr (and,
     in this process, of each racket's steps); the warnings of each racket are printed when
     it is done.
+
+    Parameters
+    ----------
+    jobs : sequence of RacketJob or tuple
+        The rackets, each a :class:`RacketJob` or the tuple of its fields in their order
+        (``racket_id, hammer[, strokes[, racket[, validation]]]``), as
+        :func:`sample_recordings` returns them.
+    settings : Settings, optional
+        The same for every racket; None: ``Settings()``.
+    progress : bool, optional
+        Bars on stderr and the warnings printed (above).
+
+    Returns
+    -------
+    list of Analysis
+        One a job, in the order of ``jobs``. When the leave-one-racket-out failed, its
+        message is added to every racket's ``notes`` and the analyses keep their own
+        sweeps, without players.
     """
     from tqdm import tqdm
 
@@ -941,7 +1053,24 @@ def _run_pool(work: list, plan, n_workers: int, analyses: dict, analysed, bar) -
 def write_run_outputs(analyses: Sequence[Analysis], directory: str | os.PathLike) -> dict:
     """The run's players in ``directory``: ``validation_racket_out.json`` (VALIDATION.json
     version 2, the leave-one-racket-out) and ``player.json`` (PLAYER.json: the player fitted
-    on every racket's strokes); nothing without them."""
+    on every racket's strokes); nothing without them.
+
+    Parameters
+    ----------
+    analyses : sequence of Analysis
+        The run's analyses (:func:`analyse_many`); the run's players are the first
+        ``players`` that is not None, and each racket's strokes file goes into the
+        provenance.
+    directory : str or os.PathLike
+        The folder written in (made when missing).
+
+    Returns
+    -------
+    dict
+        ``validation_racket_out`` and, when a player was fitted on every racket,
+        ``player``: the ``pathlib.Path`` written; empty when the run has no players or no
+        leave-one-racket-out result.
+    """
     run = next((a.players for a in analyses if a.players is not None), None)
     if run is None or run.result is None:
         return {}
@@ -966,7 +1095,22 @@ def write_run_outputs(analyses: Sequence[Analysis], directory: str | os.PathLike
 def write_outputs(analysis: Analysis, directory: str | os.PathLike) -> dict[str, Path]:
     """``model.json``, ``fit.json`` (when strokes were fitted), ``validation.json`` (when they
     were validated: VALIDATION.json, ``wristshock-validation/1``) and ``sweep.csv`` in
-    ``directory``."""
+    ``directory``.
+
+    Parameters
+    ----------
+    analysis : Analysis
+        One racket's analysis (:func:`analyse`).
+    directory : str or os.PathLike
+        The folder written in (made when missing), such as ``out/<racket>``.
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+        ``model``, ``fit``, ``validation``, ``sweep`` -> the file written, for those written.
+        The validation written is the one the report shows: the run's, or the VALIDATION.json
+        it was given.
+    """
     directory = Path(directory)
     written = {"model": analysis.model.save(directory / "model.json")}
     if analysis.fit is not None:
@@ -982,7 +1126,27 @@ def write_outputs(analysis: Analysis, directory: str | os.PathLike) -> dict[str,
 
 def build_report(analyses: Sequence[Analysis], settings: Settings, *, command: str | None = None,
                  timings_s: dict | None = None, title: str = "wristshock validation report"):
-    """The validation report (``wristshock.report.Report``) of the analysed rackets."""
+    """The validation report (``wristshock.report.Report``) of the analysed rackets.
+
+    Parameters
+    ----------
+    analyses : sequence of Analysis
+        The rackets, in the report's order, with their sections rendered where they were
+        analysed (the others are rendered here).
+    settings : Settings
+        The run's settings, recorded in the provenance (:meth:`Settings.to_dict`).
+    command : str or None, optional
+        The command line that wrote the report, shown in the provenance (None: none shown).
+    timings_s : dict or None, optional
+        Step name -> seconds, shown with each racket's step times.
+    title : str, optional
+        The report's title.
+
+    Returns
+    -------
+    wristshock.report.Report
+        The report (``wristshock.report.write_html`` writes it).
+    """
     from wristshock import report_sections
 
     inputs = {}
