@@ -1,4 +1,4 @@
-"""Subcommands of `wristshock` (group: validate): ``fit-damping`` (and ``report``, ``demo``).
+"""Subcommands of ``wristshock`` (group: validate): ``fit-damping`` (and ``report``, ``demo``).
 
 ``register`` adds every subcommand of the group; each has its own ``register_*`` function so
 that the pieces can be written (and tested) apart.
@@ -22,7 +22,15 @@ DEMO_OUTPUTS = PAIR_OUTPUTS
 
 
 def register(subparsers) -> None:
-    """Add this group's subcommands to the `wristshock` parser."""
+    """Add this group's subcommands to the ``wristshock`` parser.
+
+    ``fit-damping``, ``validate`` (``wristshock.commands_crossval``), ``report`` and ``demo``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands.
+    """
     register_fit_damping(subparsers)
     commands_crossval.register(subparsers)
     register_report(subparsers)
@@ -31,7 +39,18 @@ def register(subparsers) -> None:
 
 # ---------------------------------------------------------------------- fit-damping
 def register_fit_damping(subparsers) -> argparse.ArgumentParser:
-    """``wristshock fit-damping STROKES.mcap --model MODEL.json -o FIT.json``."""
+    """``wristshock fit-damping STROKES.mcap --model MODEL.json -o FIT.json``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``fit-damping`` parser; it runs :func:`run_fit_damping`.
+    """
     parser = subparsers.add_parser(
         "fit-damping",
         help="fit the hand-held and wrist damping multipliers to measured strokes",
@@ -56,6 +75,28 @@ def register_fit_damping(subparsers) -> argparse.ArgumentParser:
 
 
 def run_fit_damping(args) -> int:
+    """Run ``wristshock fit-damping``: fit the multipliers to the strokes, write FIT.json to
+    ``--output`` and print :func:`summary`.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status, 0; a failure is raised.
+
+    Raises
+    ------
+    ValueError
+        An ``--arm-mass-kg`` outside the fit's bounds with ``--fit-arm-mass``, options the
+        fit refuses, a model of another racket than the strokes', too few usable strokes,
+        or a recording or model that cannot be read.
+    OSError
+        A file that cannot be read or written.
+    """
     import predict
     import recordings
     from ident import ModalModel
@@ -102,7 +143,22 @@ def run_fit_damping(args) -> int:
 
 
 def summary(fit) -> str:
-    """A few lines on the fit, for the terminal."""
+    """A few lines on the fit, for the terminal.
+
+    Parameters
+    ----------
+    fit : predict.validation.FitResult
+        The fit (:meth:`predict.validation.MultiplierFit.fit`).
+
+    Returns
+    -------
+    str
+        The multipliers, the arm mass (kg), the wrist gain and the wrist phase (degrees),
+        each with its 95 % interval (``fixed`` where it has none), the frequency scale, the
+        strokes used and rejected, how the intervals were made, the mean NRMSE of the grip
+        and the wrist fitted and at the default knobs, and one line a hand-arm model; the
+        lines joined by newlines, without a final one.
+    """
     def ci(estimate):
         values = estimate.ci95
         return "fixed" if values is None else f"95 % {values[0]:.3g} to {values[1]:.3g}"
@@ -174,7 +230,18 @@ def _settings(args):
 
 
 def register_report(subparsers) -> argparse.ArgumentParser:
-    """``wristshock report --hammer H.mcap --strokes S.mcap [...] -o REPORT.html``."""
+    """``wristshock report --hammer H.mcap --strokes S.mcap [...] -o REPORT.html``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``report`` parser; it runs :func:`run_report`.
+    """
     parser = subparsers.add_parser(
         "report",
         help="write the validation report (one self-contained HTML file)",
@@ -229,6 +296,28 @@ def register_report(subparsers) -> argparse.ArgumentParser:
 
 
 def run_report(args) -> int:
+    """Run ``wristshock report``: analyse each ``--hammer``/``--strokes`` pair
+    (:func:`wristshock.pipeline.analyse_many`), write the ``--outputs`` when asked and the
+    HTML report to ``--output``, and print where it is.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status, 0; a failure is raised.
+
+    Raises
+    ------
+    ValueError
+        Counts of ``--strokes``, ``--racket``, ``--racket-file`` or ``--validation`` that do
+        not match, ``--validation`` with ``--no-validation``, or an error of the pipeline.
+    FileNotFoundError
+        A recording or a ``--validation`` file that does not exist.
+    """
     import shlex
 
     from wristshock import pipeline, report
@@ -320,7 +409,18 @@ def _pair_racket(racket_id, hammer: Path, strokes: Path | None, racket_file):
 
 
 def register_demo(subparsers) -> argparse.ArgumentParser:
-    """``wristshock demo [-o out]``."""
+    """``wristshock demo [-o out]``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``wristshock`` parser's subcommands.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``demo`` parser; it runs :func:`run_demo`.
+    """
     parser = subparsers.add_parser(
         "demo",
         help="run everything on the sample recordings and write out/report.html",
@@ -343,6 +443,19 @@ def register_demo(subparsers) -> argparse.ArgumentParser:
 
 
 def run_demo(args) -> int:
+    """Run ``wristshock demo`` (:func:`wristshock.demo.run_demo`) and print the files written,
+    the time it took and where the report is.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        The exit status, 0; a failure is raised.
+    """
     from wristshock import demo, pipeline
 
     result = demo.run_demo(args.output, samples_dir=args.samples,

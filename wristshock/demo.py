@@ -42,7 +42,38 @@ def run_demo(out_dir: str | os.PathLike = "out", *, samples_dir: str | os.PathLi
              rackets: Sequence[str] = pipeline.RACKETS,
              settings: pipeline.Settings | None = None, progress: bool = True,
              command: str | None = "wristshock demo") -> DemoResult:
-    """Run the whole pipeline on the sample recordings and write the outputs under ``out_dir``."""
+    """Run the whole pipeline on the sample recordings and write the outputs under ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike, optional
+        The output folder (made when missing), ``out`` by default; the files listed in the
+        module notes are written there.
+    samples_dir : str, os.PathLike or None, optional
+        The folder of the sample recordings (``<racket>_hammer.mcap``,
+        ``<racket>_strokes.mcap``); None: the ``recordings`` package's.
+    rackets : sequence of str, optional
+        The rackets run, by default the three samples (``wristshock.pipeline.RACKETS``).
+    settings : wristshock.pipeline.Settings, optional
+        None: ``Settings()``.
+    progress : bool, optional
+        Bars and messages on stderr (on by default).
+    command : str or None, optional
+        The command line shown in the report's provenance (None: none).
+
+    Returns
+    -------
+    DemoResult
+        The report's path; per racket the files written (``wristshock.pipeline.write_outputs``)
+        and the run's (``write_run_outputs``); the seconds of the analysis, of the players'
+        jobs in the workers, of the report and in total (``timings_s``, key ``total``); and
+        the ``Analysis`` of each racket.
+
+    Raises
+    ------
+    wristshock.pipeline.PipelineError
+        ``out_dir`` exists and is not a folder, or a sample recording is missing.
+    """
     settings = settings or pipeline.Settings()
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
