@@ -137,10 +137,13 @@ class FitOptions:
     # ---------------------------------------------------------------- what follows
     @property
     def wrist_phase(self) -> bool:
+        """Whether the wrist phase is fitted: ``fit_wrist_phase``, or when None
+        ``fit_wrist_gain``."""
         return bool(self.fit_wrist_gain if self.fit_wrist_phase is None else self.fit_wrist_phase)
 
     @property
     def decay(self) -> bool:
+        """Whether the objective is ``decay``."""
         return self.objective == "decay"
 
     @property

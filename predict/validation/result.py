@@ -45,7 +45,22 @@ def onset_alignment(strokes: pd.DataFrame) -> tuple[float, float]:
     """The fitted alignment about the grip's onset over the used strokes of a stroke table
     (``t_impact_s`` - ``t_onset_s``, s): its median (the lag a held-out stroke cut at its onset
     is moved by) and its scatter (1.4826 times the median absolute deviation); (0, 0) when the
-    table has no onsets (strokes cut at their annotations)."""
+    table has no onsets (strokes cut at their annotations).
+
+    Parameters
+    ----------
+    strokes : pandas.DataFrame
+        A stroke table (``StrokeSet.table``, ``FitResult.strokes``): ``t_impact_s`` and
+        ``t_onset_s`` in s, and ``used`` (without it every row counts); rows whose lag is
+        not finite are left out.
+
+    Returns
+    -------
+    offset_s : float
+        The median of ``t_impact_s - t_onset_s``, s (0 without onsets or finite lags).
+    scatter_s : float
+        Its robust standard deviation, s (0 then too).
+    """
     if not {"t_impact_s", "t_onset_s"} <= set(strokes.columns):
         return 0.0, 0.0
     rows = strokes if "used" not in strokes.columns else strokes[strokes["used"].astype(bool)]
@@ -81,6 +96,7 @@ class Estimate:
             object.__setattr__(self, "ci95", (lo, hi))
 
     def to_dict(self) -> dict:
+        """FIT.json's form: ``{"value", "ci95" (a list, or None), "fitted"}``."""
         return {"value": self.value, "ci95": None if self.ci95 is None else list(self.ci95),
                 "fitted": bool(self.fitted)}
 
@@ -145,14 +161,17 @@ class FitResult:
 
     @property
     def n_used(self) -> int:
+        """The strokes the fit used."""
         return int(self.strokes["used"].sum())
 
     @property
     def n_rejected(self) -> int:
+        """The annotated strokes the fit did not use."""
         return int((~self.strokes["used"].astype(bool)).sum())
 
     @property
     def rejected_by_reason(self) -> dict:
+        """Drop reason -> the number of strokes rejected for it, sorted by reason."""
         reasons = self.strokes.loc[~self.strokes["used"].astype(bool), "drop_reason"]
         return {str(k): int(v) for k, v in reasons.value_counts().sort_index().items()}
 
@@ -172,14 +191,37 @@ class FitResult:
     def predictor(self, hand_arm: bool = True):
         """The fitted predictor: the one the fit was made for, at the fitted knobs, and with
         the ``handarm`` method when the fit has hand-arm models (``hand_arm`` False: the modal
-        predictor the multipliers were fitted for)."""
+        predictor the multipliers were fitted for).
+
+        Parameters
+        ----------
+        hand_arm : bool, optional
+            Use the fit's hand-arm models when it has them (True by default).
+
+        Returns
+        -------
+        predict.Predictor
+            ``base`` at :meth:`knobs`, with the fit's hand-arm models (the ``handarm``
+            method) when ``hand_arm`` and the fit has them.
+        """
         modal = self.base.with_knobs(**vars(self.knobs()))
         if hand_arm and self.hand_arm is not None:
             return modal.with_hand_arm(self.hand_arm)
         return modal
 
     def with_hand_arm(self, hand_arm) -> FitResult:
-        """The same fit with the hand-arm transmissions identified on its strokes."""
+        """The same fit with the hand-arm transmissions identified on its strokes.
+
+        Parameters
+        ----------
+        hand_arm : predict.handarm.HandArm or None
+            The hand-arm models (``predict.validation.handarm.fit_hand_arm``); None: none.
+
+        Returns
+        -------
+        FitResult
+            A copy with ``hand_arm`` replaced; this one is unchanged.
+        """
         return dataclasses.replace(self, hand_arm=hand_arm)
 
     # --------------------------------------------------------------- file form
@@ -303,7 +345,18 @@ class FitResult:
 
     def to_json(self, path: str | os.PathLike | None = None) -> str:
         """FIT.json text; with ``path``, also written there (``recordings.files``: a temporary
-        file renamed when complete, mode 0644)."""
+        file renamed when complete, mode 0644).
+
+        Parameters
+        ----------
+        path : str, os.PathLike or None, optional
+            Where to write the file (None: not written).
+
+        Returns
+        -------
+        str
+            :meth:`to_dict` as strict JSON, indented by one space.
+        """
         text = json.dumps(self.to_dict(), indent=1, allow_nan=False)
         if path is not None:
             write_text_atomic(path, text)
@@ -322,7 +375,25 @@ def _renamed_settings(settings: dict, rename: dict) -> dict:
 
 
 def read_fit(path) -> dict:
-    """FIT.json (version 1 or 2) as a dict; an error names the file and what is wrong."""
+    """FIT.json (version 1 or 2) as a dict; an error names the file and what is wrong.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    dict
+        The file's JSON; its format is one of ``FORMATS_READ`` and each knob's entry
+        (``KNOB_OF``) holds a number ``value`` and a valid interval.
+
+    Raises
+    ------
+    FitError
+        The file cannot be read or is not JSON, is of another format, or a knob's entry is
+        missing or not a valid ``Estimate``.
+    """
     from pathlib import Path
 
     path = Path(path)
