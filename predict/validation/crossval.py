@@ -78,7 +78,22 @@ ABLATION_ARM_MASS_KG = 0.2
 
 
 def fold_of(n: int, folds: int, seed: int) -> np.ndarray:
-    """The fold (0 .. folds-1) of each of ``n`` strokes, at random but balanced."""
+    """The fold (0 .. folds-1) of each of ``n`` strokes, at random but balanced.
+
+    Parameters
+    ----------
+    n : int
+        The number of strokes.
+    folds : int
+        The number of folds.
+    seed : int
+        The seed of numpy's generator (the same seed, the same folds).
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (n,)
+        Each stroke's fold; the folds' sizes differ by one at most.
+    """
     order = np.random.default_rng(seed).permutation(n)
     out = np.empty(n, int)
     for k, part in enumerate(np.array_split(order, folds)):
@@ -98,7 +113,20 @@ class FoldFit:
     onset_sd_s: float
 
     def place(self, strokes: StrokeSet) -> StrokeSet:
-        """Held-out ``strokes`` (cut at their onsets) cut at onset + ``onset_offset_s``."""
+        """Held-out ``strokes`` (cut at their onsets) cut at onset + ``onset_offset_s``.
+
+        Parameters
+        ----------
+        strokes : StrokeSet
+            Strokes cut at their onsets (``t_impact_s`` the onset, s).
+
+        Returns
+        -------
+        StrokeSet
+            The strokes with every impact time moved by ``onset_offset_s`` and their windows
+            cut again (``StrokeSet.with_impact_times``); ``strokes`` itself when the offset
+            is 0.
+        """
         if self.onset_offset_s == 0.0:
             return strokes
         return strokes.with_impact_times(strokes.table["t_impact_s"].to_numpy(float)
@@ -108,7 +136,34 @@ class FoldFit:
 def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int) -> FoldFit:
     """The fit of ``method`` on ``strokes`` (cut at their onsets): the fitted predictor, for
     ``handarm`` the hand-arm models identified on the strokes as the multiplier fit aligned
-    them, and the alignment's offset and scatter about the onsets."""
+    them, and the alignment's offset and scatter about the onsets.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The training strokes, cut at their onsets.
+    predictor : predict.Predictor
+        The racket's predictor; the fit is made for it without hand-arm models and with the
+        modal method (``convolution`` for ``handarm``).
+    method : str
+        ``kawazoe``, ``convolution`` or ``handarm`` (the convolution fit with hand-arm
+        models).
+    n_boot : int
+        Bootstrap replicates of the fit (>= 20); the fit's other options are
+        ``FitOptions``' defaults, without the settings variants and the second pass of the
+        cost curves (its intervals are not scored).
+
+    Returns
+    -------
+    FoldFit
+        The fitted modal predictor, the hand-arm models (``handarm``; else None) and the
+        fit's onset offset and scatter (s, ``FitResult.onset_alignment``).
+
+    Raises
+    ------
+    FitError
+        The strokes cannot be fitted (fewer than 3 usable ones, for one).
+    """
     modal = Method.CONVOLUTION.value if method == Method.HANDARM else method
     base = predictor.with_hand_arm(None, modal)
     # a fold's intervals are never scored: its bootstrap resamples the strokes only (the
@@ -123,7 +178,24 @@ def fit_method(strokes: StrokeSet, predictor, method: str, n_boot: int) -> FoldF
 
 def predictions(strokes: StrokeSet, predictor, hand_arm: HandArm | None) -> dict:
     """Signal name -> predicted windows for every stroke of ``strokes``: the predictor's
-    signals, with the ``handarm`` method where ``hand_arm`` is given."""
+    signals, with the ``handarm`` method where ``hand_arm`` is given.
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The strokes: their speeds (m/s), places (mm) and clock (``t_s``, ``fs_hz``).
+    predictor : predict.Predictor
+        The predictor.
+    hand_arm : predict.handarm.HandArm or None
+        Hand-arm models to predict with (the ``handarm`` method); None: ``predictor`` as it
+        is.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``grip``, ``wrist`` and, where the predictor has it, ``elbow`` -> the predicted
+        accelerations, m/s^2, shape (strokes, samples) on ``strokes.t_s``.
+    """
     if hand_arm is not None:
         predictor = predictor.with_hand_arm(hand_arm)
     return signals_for(strokes, predictor)
@@ -146,7 +218,21 @@ def _scores(strokes: StrokeSet, predicted: dict) -> pd.DataFrame:
 
 
 def summary(scores: pd.DataFrame) -> dict:
-    """Per signal: median nrmse and corr, pp_ratio, pp_spearman, n."""
+    """Per signal: median nrmse and corr, pp_ratio, pp_spearman, n_strokes.
+
+    Parameters
+    ----------
+    scores : pandas.DataFrame
+        One row a stroke and signal, with ``signal``, ``nrmse``, ``corr``,
+        ``pp_measured_m_s2`` and ``pp_predicted_m_s2`` (m/s^2), as the held-out scores.
+
+    Returns
+    -------
+    dict
+        Signal -> ``{"nrmse", "corr"}`` (medians over the rows), ``pp_ratio`` (the median of
+        predicted over measured peak-to-peak), ``pp_spearman`` (their rank correlation, NaN
+        with 2 rows or fewer) and ``n_strokes`` (the rows), in the order the signals come.
+    """
     out = {}
     for name, rows in scores.groupby("signal", sort=False):
         ratio = rows["pp_predicted_m_s2"] / rows["pp_measured_m_s2"]
@@ -175,7 +261,19 @@ class HeldOutWaves:
 
     def of(self, stroke) -> tuple[float, dict, dict] | None:
         """``(t_cut_s, measured, predicted)`` of one stroke, signal -> 1-D window; None if the
-        stroke was not held out."""
+        stroke was not held out.
+
+        Parameters
+        ----------
+        stroke : int
+            The stroke's label (its number, as in ``strokes``).
+
+        Returns
+        -------
+        tuple (float, dict, dict) or None
+            The stroke's cut on the recording's clock (s), and signal -> its measured and
+            its predicted window (m/s^2, on ``t_s``).
+        """
         if stroke not in self.strokes:
             return None
         i = self.strokes.index(stroke)
@@ -184,7 +282,19 @@ class HeldOutWaves:
 
     @staticmethod
     def joined(parts) -> HeldOutWaves | None:
-        """The folds' waves of one method as one (the strokes in the folds' order)."""
+        """The folds' waves of one method as one (the strokes in the folds' order).
+
+        Parameters
+        ----------
+        parts : iterable of HeldOutWaves or None
+            Each fold's waves (None entries are skipped); they share ``t_s``.
+
+        Returns
+        -------
+        HeldOutWaves or None
+            The signals predicted in every part (measured: those also measured in every
+            part), on the first part's ``t_s``; None without a part.
+        """
         parts = [p for p in parts if p is not None]
         if not parts:
             return None
@@ -223,6 +333,8 @@ class ValidationResult:
     waves: dict = field(default_factory=dict, repr=False)
 
     def to_dict(self) -> dict:
+        """VALIDATION.json (``wristshock-validation/1``): everything but ``scores`` and
+        ``waves``, with the options."""
         from recordings.files import jsonable
 
         return jsonable({
@@ -237,7 +349,18 @@ class ValidationResult:
 
 def best_method(methods: dict) -> str:
     """The method with the least held-out NRMSE summed over the signals every method has
-    (grip and wrist), the elbow counted where a method has it."""
+    (grip and wrist); the elbow is not counted.
+
+    Parameters
+    ----------
+    methods : dict
+        Method -> signal -> figures with ``nrmse`` (``ValidationResult.methods``).
+
+    Returns
+    -------
+    str
+        The method (of a tie, the first in ``methods``).
+    """
     def total(name):
         figures = methods[name]
         return sum(figures[s]["nrmse"] for s in ("grip", "wrist") if s in figures)
@@ -247,7 +370,28 @@ def best_method(methods: dict) -> str:
 def ablation_scores(test: StrokeSet, predictor, fitted: dict, fold: int) -> pd.DataFrame:
     """The held-out scores of each ``ABLATION`` step on one fold's ``test`` strokes (cut at
     their onsets), from the fold's fits of ``kawazoe`` and ``convolution`` (the latter with
-    its hand-arm models): one row a step, stroke and signal."""
+    its hand-arm models): one row a step, stroke and signal.
+
+    Parameters
+    ----------
+    test : StrokeSet
+        The fold's held-out strokes, cut at their onsets.
+    predictor : predict.Predictor
+        The racket's predictor: at its own knobs (the defaults in :func:`cross_validate`),
+        with the ``kawazoe`` and ``convolution`` methods, it is the unfitted steps'.
+    fitted : dict
+        ``kawazoe`` and ``convolution`` -> the fold's :class:`FoldFit`; without hand-arm
+        models in the convolution's, the ``handarm`` step is left out.
+    fold : int
+        The fold, written in the ``fold`` column.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``step``, ``fold``, ``stroke``, ``signal`` and the metrics of
+        ``compare.waveform_metrics`` (``nrmse``, ``corr``, ``pp_measured_m_s2``,
+        ``pp_predicted_m_s2``, ...), the steps in the order of ``ABLATION``.
+    """
     paper = fitted["kawazoe"]
     conv = fitted["convolution"]
     defaults_of = {"kawazoe": predictor.with_hand_arm(None, "kawazoe"),
@@ -277,7 +421,19 @@ def ablation_scores(test: StrokeSet, predictor, fitted: dict, fold: int) -> pd.D
 
 
 def ablation_table(scores: pd.DataFrame) -> list:
-    """The ablation's rows: per step its change and the held-out median NRMSE per signal."""
+    """The ablation's rows: per step its change and the held-out median NRMSE per signal.
+
+    Parameters
+    ----------
+    scores : pandas.DataFrame
+        The folds' :func:`ablation_scores`, concatenated.
+
+    Returns
+    -------
+    list of dict
+        One a step, in the order the steps come: ``step``, ``change`` (its words in
+        ``ABLATION``) and signal -> the median NRMSE over the rows.
+    """
     rows = []
     changes = dict(ABLATION)
     for name, part in scores.groupby("step", sort=False):
@@ -424,7 +580,30 @@ def annotation_floor(strokes: StrokeSet, predictor, hand_arm, options: Validatio
                      time_sd_s: float | None = None) -> dict:
     """The floor per signal (module notes): the prediction's own NRMSE under the annotation
     uncertainties, with the sensor noise, median over strokes and draws; ``time_sd_s`` the
-    uncertainty of the impact times the strokes are cut at (None: the annotation's)."""
+    uncertainty of the impact times the strokes are cut at (None: the annotation's).
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The strokes, cut where they are scored.
+    predictor : predict.Predictor
+        The predictor scored (the best method, fitted).
+    hand_arm : predict.handarm.HandArm or None
+        Its hand-arm models, for the ``handarm`` method (None: ``predictor`` as it is).
+    options : ValidationOptions
+        ``annotation_sd`` (place, mm; speed, m/s; time, s), ``floor_draws`` and ``seed``
+        (the draws use ``seed + 1``).
+    time_sd_s : float or None, optional
+        The standard deviation of the impact times, s.
+
+    Returns
+    -------
+    dict
+        Signal (those measured and predicted) -> ``nrmse`` (the floor), ``annotation_nrmse``
+        and ``noise_nrmse`` (its two parts, combined in quadrature) and ``time_sd_s`` (the
+        time uncertainty used, s). A place drawn off the measured area keeps the annotated
+        one; a speed drawn is at least 1 m/s.
+    """
     rng = np.random.default_rng(options.seed + 1)
     sd = dict(options.annotation_sd)
     if time_sd_s is not None:
@@ -472,7 +651,34 @@ def score_fit(strokes: StrokeSet, predictor, hand_arm: HandArm | None,
               onset_alignment: tuple = (0.0, 0.0)) -> ValidationResult:
     """No fitting: a given fitted predictor (and its hand-arm models) scores every used
     stroke of ``strokes``, e.g. a new session of the player it was fitted on; the strokes are
-    cut at their onsets moved by the fit's ``onset_alignment`` (offset, scatter; s)."""
+    cut at their onsets moved by the fit's ``onset_alignment`` (offset, scatter; s).
+
+    Parameters
+    ----------
+    strokes : StrokeSet
+        The session's strokes, cut at their onsets; those ``predictor`` does not cover are
+        rejected.
+    predictor : predict.Predictor
+        The fitted predictor.
+    hand_arm : predict.handarm.HandArm or None
+        Its hand-arm models (the method is then ``handarm``); None: ``predictor``'s method.
+    options : ValidationOptions, optional
+        The floor's options (None: ``ValidationOptions()``); there are no folds.
+    onset_alignment : tuple of float, optional
+        ``(offset, scatter)`` in s (``FitResult.onset_alignment``); the scatter is the
+        floor's time uncertainty (0: the annotation's).
+
+    Returns
+    -------
+    ValidationResult
+        ``folds`` 0, one method's figures (which is the default method), the floor, and
+        the scores (``fold`` -1); no in-sample NRMSE, ablation or waves.
+
+    Raises
+    ------
+    FitError
+        No usable stroke.
+    """
     options = options or ValidationOptions()
     work = reject_uncovered(strokes, predictor)
     placement = FoldFit(predictor, hand_arm, *onset_alignment)

@@ -118,6 +118,11 @@ class MultiplierFit:
     predictor is a ``predict.Predictor`` (or an object with its ``method``, ``f_hz``,
     ``zeta``, ``with_knobs``, ``predict`` and ``covers``); its own knobs are not used: the
     fit sets every one of them, starting from ``options``.
+
+    Parameters
+    ----------
+    options : FitOptions, optional
+        What the fit frees and how it estimates (None: ``FitOptions()``).
     """
 
     def __init__(self, options: FitOptions | None = None):
