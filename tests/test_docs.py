@@ -66,3 +66,67 @@ def test_every_public_name_has_a_page_in_the_api_reference():
             if (home, name) not in documented:
                 undocumented.append(f"{package}.{name} (defined in {home})")
     assert undocumented == [], undocumented
+
+
+def functions_without_parameters(source: str, where: str) -> list[str]:
+    """Each public function or method of ``source`` that takes arguments and whose docstring
+    has no numpydoc ``Parameters`` section (a class's methods count, nested functions not)."""
+    import ast
+
+    missing = []
+
+    def visit(body, prefix=""):
+        for node in body:
+            if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+                visit(node.body, f"{node.name}.")
+            elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) \
+                    and not node.name.startswith("_"):
+                a = node.args
+                names = [x.arg for x in (*a.posonlyargs, *a.args, *a.kwonlyargs)
+                         if x.arg not in ("self", "cls")]
+                names += [x.arg for x in (a.vararg, a.kwarg) if x is not None]
+                if names and "Parameters\n" not in (ast.get_docstring(node) or ""):
+                    missing.append(f"{where}:{node.lineno} {prefix}{node.name}")
+
+    visit(ast.parse(source).body)
+    return missing
+
+
+def test_every_public_function_states_its_parameters():
+    """numpydoc's Parameters section (names, types, units) on every public function and
+    method of the five packages that takes arguments."""
+    missing = []
+    for name in _tracked("*.py"):
+        parts = Path(name).parts
+        if parts[0] not in ("recordings", "ident", "predict", "lab", "wristshock") or any(
+                p.startswith("_") and p != "__init__.py" for p in parts):
+            continue
+        missing += functions_without_parameters((ROOT / name).read_text(encoding="utf-8"), name)
+    assert missing == [], f"{len(missing)} without a Parameters section:\n" + "\n".join(missing)
+
+
+def test_the_parameters_check_can_fail():
+    source = '''
+def documented(x):
+    """One.
+
+    Parameters
+    ----------
+    x : float
+        A length (m).
+    """
+
+
+def bare(x):
+    """Two."""
+
+
+def no_arguments():
+    """Three."""
+
+
+class Thing:
+    def method(self, y):
+        """Four."""
+'''
+    assert functions_without_parameters(source, "m.py") == ["m.py:12 bare", "m.py:21 Thing.method"]

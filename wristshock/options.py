@@ -15,7 +15,6 @@ import math
 import os
 import re
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import fields
 from pathlib import Path
 
 
@@ -381,17 +380,17 @@ def settings_default(name: str):
     Returns
     -------
     object
-        The field's default (for a field made by a ``default_factory``, ``fit`` and
-        ``validation``, ``dataclasses.MISSING``).
+        The field's default (the default settings' value, also for the options that a
+        ``default_factory`` makes, ``fit`` and ``validation``).
 
     Raises
     ------
-    StopIteration
+    AttributeError
         ``Settings`` has no field ``name``.
     """
     from wristshock.pipeline import Settings
 
-    return next(f.default for f in fields(Settings) if f.name == name)
+    return getattr(Settings(), name)
 
 
 def racket(*, from_recording: bool = False) -> argparse.ArgumentParser:
