@@ -4,8 +4,9 @@
 recording (path to an MCAP file or a ``recordings.Recording``) or a UFF file of FRFs (dataset
 58). Steps: hits -> quality checks -> windows -> H1 FRFs -> global RFP over model orders ->
 stabilization diagram -> automatic pole selection, with a second look at the residual and the
-missing-mode check (:mod:`ident.missing`) -> modal constants (LSFD with residuals) ->
-bootstrap intervals widened by the fit's bias (:mod:`ident.uncertainty`) ->
+missing-mode check (:mod:`ident.missing`) -> each selected pole refined on its own band
+(:mod:`ident.refine`) -> modal constants (LSFD with residuals) -> bootstrap intervals of the
+refined poles (:mod:`ident.uncertainty`) ->
 :class:`ident.ModalModel`. Residual peaks that no identified mode explains are warned about
 and kept in MODEL.json's ``quality.missing_mode_check``.
 """
@@ -27,6 +28,7 @@ from ident.constants import ConstantsFit, fit_constants
 from ident.frf import PASSBAND_FRACTION, FRFSet, frfs_from_hits
 from ident.missing import MissingModeCheck, second_look
 from ident.model import ModalModel
+from ident.refine import refined_selection
 from ident.rfp import RFP, check_band
 from ident.uncertainty import INTERVAL_METHOD, bootstrap_intervals, intervals_unavailable
 from recordings.files import sha256_file
@@ -311,6 +313,9 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
         if keep.size == 0:
             warnings.warn(f"{where}: no stable mode found in {band[0]:g}-{band[1]:g} Hz",
                           stacklevel=2)
+        if selection is not None and keep.size:
+            selection = refined_selection(data, selection, keep)
+            modes = selection.modes
         unexplained = selection.check.unexplained_hz if selection is not None else []
         if unexplained:
             warnings.warn(f"{where}: {missing_mode_note(unexplained)}", stacklevel=2)
@@ -330,7 +335,8 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
                 synthesized=fit.synthesized, components=est.components_, n_boot=n_boot,
                 estimate_f_hz=modes["f_hz"].to_numpy(float)[keep],
                 estimate_zeta=modes["zeta"].to_numpy(float)[keep],
-                modes_hz=np.abs(selection.poles) / (2 * np.pi))
+                modes_hz=np.abs(selection.poles) / (2 * np.pi),
+                refined=modes["refined"].to_numpy(bool)[keep])
         else:
             ci = pd.DataFrame(index=range(keep.size),
                               columns=["f_ci95_lo_hz", "f_ci95_hi_hz", "zeta_ci95_lo",
@@ -425,13 +431,16 @@ def _build_model(frfs, est, all_modes, selection, fit, ci, table, points, respon
         "f_ci95_hi_hz": ci["f_ci95_hi_hz"].to_numpy(float),
         "zeta_ci95_lo": ci["zeta_ci95_lo"].to_numpy(float),
         "zeta_ci95_hi": ci["zeta_ci95_hi"].to_numpy(float),
-        # the fit's bias estimates d (local refit minus estimate; ident.uncertainty)
+        # the estimate's bias estimates d (ident.uncertainty: the refined pole on a wider band,
+        # or for a mode not refined the local refit, minus the estimate)
         "f_bias_hz": ci["f_bias_hz"].to_numpy(float) if "f_bias_hz" in ci else np.nan,
         "zeta_bias": ci["zeta_bias"].to_numpy(float) if "zeta_bias" in ci else np.nan,
         "f_spread_hz": modes["f_spread_hz"].to_numpy(float),
         "zeta_spread": modes["zeta_spread"].to_numpy(float),
         "n_stable_orders": modes["n_stable"].to_numpy(int),
         "selection": modes["selection"].to_numpy(str) if "selection" in modes else "stable",
+        # refined on the mode's own band (ident.refine); False: the global fit's estimate
+        "refined": modes["refined"].to_numpy(bool) if "refined" in modes else False,
     })
     if fit is not None:
         for response in responses:
@@ -474,7 +483,8 @@ def _build_model(frfs, est, all_modes, selection, fit, ci, table, points, respon
         "max_order": int(est.orders_[-1]), "requested_max_order": int(order),
         "orders": [int(o) for o in est.orders_],
         "method": "global RFP (orthonormal polynomials, Sanathanan-Koerner weights), "
-                  "stabilization diagram, LSFD with residuals",
+                  "stabilization diagram, each selected pole refined on its own band "
+                  "(pole-residue least squares), LSFD with residuals",
         "frf_kind": frfs.kind, "estimator": frfs.meta.get("estimator", "given"),
         "exp_window_tau_s": float(1.0 / frfs.decay_rate_1_s) if frfs.decay_rate_1_s > 0 else None,
         **({"force_window_end_s": float(frfs.meta["force_window_end_s"]),

@@ -1,14 +1,17 @@
-"""95 % intervals of natural frequencies and damping ratios: bootstrap, widened by the fit's bias.
+"""95 % intervals of frequencies and damping ratios: a bootstrap widened by the estimate's bias.
 
 Notes
 -----
 With the hits' spectra at hand (a hammer test), each replicate draws the accepted hits of every
-point with replacement, forms H1 again and repeats the estimator: the RFP at every order of the
-diagram (the Sanathanan-Koerner line weights of the original fit are kept, so a replicate costs
-one set of normal equations) and, for each mode, the pole nearest it at the highest order
-that has one. Without hits (FRFs read from a UFF file) the replicate adds to the fitted model
-the measured residual with every line's phase drawn at random (a wild bootstrap over
-frequency lines).
+point with replacement, forms H1 again and repeats the estimator. The reported estimate of a
+mode is its pole refined on its own band (``ident.refine.refine_poles``), and so is each
+replicate's, from the same start. A mode that could not be refined keeps the global fit's
+estimate, and its replicates repeat the RFP at every order of the diagram (the
+Sanathanan-Koerner line weights of the original fit are kept, so a replicate costs one set of
+normal equations) and take, for each mode, the pole nearest it at the highest order that has
+one. Without hits (FRFs read from a UFF file) the replicate adds to the fitted model the
+measured residual with every line's phase drawn at random (a wild bootstrap over frequency
+lines).
 
 The interval of a frequency, and likewise of a damping ratio, is
 
@@ -20,22 +23,25 @@ the 20 that ``identify`` draws; :func:`t95`):
 - ``s_boot``, the replicates' standard deviation, times ``c = sqrt(n / (n - 1))`` for the
   median number n of hits a point (:func:`small_sample_inflation`): resampling three hits
   spreads a mean by only 2/3 of its variance;
-- ``b``, the global fit's bias. One denominator over the whole wide band has to carry, with
-  its numerators, every mode and residual term of the band and beyond; what it cannot carry
-  shifts the poles slightly, the same in every test of a racket, and a bootstrap does not
-  see a shift that every replicate shares. On the virtual lab's tests it shows at the lowest
-  bending mode (3 bootstrap deviations of its frequency on IS-10 and TSL, about 1e-5 of it,
-  and the same at noise x0.001) and in some damping ratios (EOS120A T1, -0.15 %). It is
-  estimated from the data by ``d``, the difference between :func:`local_refit` (the same
-  estimator on the lines from f/1.15 to 1.15 f alone, its edges kept off the neighbouring
-  modes, nearly free of that bias) and the estimate. ``d`` also carries the refit's own
-  noise, 1 to 6 times ``s_boot``, most for a mode with a neighbour within 10 %; ``s_d``, its
-  standard deviation over the same replicates (each one refitted locally as well), is taken
-  off its square, so that the noise of the bias estimate does not widen the interval again.
+- ``b``, the estimate's bias, which a bootstrap does not see when every replicate shares it.
+  For a refined mode, ``d`` is how far the refined pole moves when its band is widened to
+  f/1.3..1.3 f (``ident.refine.WIDE_BAND_RATIO``): what the band's model (its modes, the
+  neighbours held at the global fit's poles, a linear polynomial) lacks shows as a
+  dependence on the band. On the virtual lab's tests the refined poles' errors spread 1.2 to
+  1.4 times as much as the bootstrap alone says, at noise x1 and x10 alike (seeds 5000 to
+  5009), and the bootstrap alone covered 87 to 92 % of frequencies and 82 to 91 % of damping
+  ratios. For a mode left at the global fit's estimate, ``d`` is the difference between
+  :func:`local_refit` (the global estimator on the lines from f/1.15 to 1.15 f alone, its
+  edges kept off the neighbouring modes) and the estimate: one denominator over the whole
+  wide band has to carry every mode and residual term, and what it cannot carry shifts the
+  poles slightly, the same in every test of a racket. Either ``d`` also carries its own
+  noise; ``s_d``, its standard deviation over the same replicates (each one refitted the
+  same way), is taken off its square, so that the noise of the bias estimate does not widen
+  the interval again.
 
 The mode's spread across the diagram's orders (``f_spread_hz``, ``zeta_spread`` in MODEL.json)
 is reported but not in the interval: it measured the bias poorly (from 0.5 to 1000 times
-``s_boot`` on modes with the same error), where ``d`` measures it directly.
+``s_boot`` on modes with the same error).
 
 No interval is given (NaN, null in MODEL.json, ``n/a`` in tables) from fewer than
 ``MIN_HITS_PER_POINT`` usable hits a point (:func:`intervals_unavailable` says why): every
@@ -49,6 +55,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -61,9 +68,11 @@ LOCAL_BAND_RATIO = 1.15  # the local refit's band: f / 1.15 to 1.15 f around eac
 LOCAL_ORDERS = (4, 6, 8)  # its orders (2 to 4 modes in the band); the highest that has the mode
 INTERVAL_METHOD = ("estimate +- t sqrt((sqrt(n/(n-1)) s_boot)^2 + max(0, d^2 - s_d^2)), t "
                    "Student's 97.5 % point for the bootstrap replicates less one: "
-                   "s_boot over bootstrap replicates of the hits (n hits a point), d the fit's "
-                   "bias, a refit of the mode on f/1.15..1.15 f alone minus the estimate, s_d "
-                   "its standard deviation over the same replicates; f and zeta alike")
+                   "s_boot over bootstrap replicates of the hits (n hits a point), each "
+                   "refined on the mode's own band as the estimate, d the refined pole on "
+                   "f/1.3..1.3 f minus the estimate, s_d its standard deviation over the "
+                   "same replicates; f and zeta alike (a mode that could not be refined: the "
+                   "global fit's estimate and replicates, d a refit on f/1.15..1.15 f)")
 
 
 def _estimate(system: RFPSystem, orders, ref_poles: np.ndarray, decay: float, tol: float):
@@ -200,12 +209,15 @@ def bootstrap_replicates(
     tol: float = 0.005,
     local: bool = False,
     modes_hz=None,
-) -> tuple[np.ndarray, ...]:
-    """The bootstrap replicates (f_hz, zeta), each (n_boot, n_modes).
+    refine: bool = False,
+    refine_weights=(None, None),
+    global_fit: bool = True,
+) -> Replicates:
+    """The bootstrap replicates of each estimator.
 
-    NaN where a replicate did not find the mode; arguments as :func:`bootstrap_intervals`.
-    With ``local``, also each replicate's :func:`local_refit` about ``ref_poles`` (f_hz,
-    zeta): four arrays.
+    Each replicate's global estimate (with ``global_fit``), its :func:`local_refit` about
+    ``ref_poles`` (with ``local``) and its refined poles (with ``refine``:
+    ``ident.refine.refine_poles`` from ``ref_poles``).
 
     Parameters
     ----------
@@ -231,13 +243,21 @@ def bootstrap_replicates(
         Also refit every replicate locally (default False).
     modes_hz : array_like of float, optional
         As :func:`bootstrap_intervals` (Hz).
+    refine : bool, optional
+        Also refine every replicate's poles from ``ref_poles`` (default False), on the
+        mode's own band and on the wider one (``ident.refine.WIDE_BAND_RATIO``).
+    refine_weights : (weights, weights), optional
+        The FRFs' weights of each mode's band in the two refinements (``Refined.weights``
+        of the estimate's, so that every replicate is weighted as the estimate was); None:
+        each replicate's own.
+    global_fit : bool, optional
+        Repeat the global estimator on every replicate (default True).
 
     Returns
     -------
-    f_hz, zeta : (n_boot, n_modes) ndarray of float
-        The replicates' natural frequencies (Hz) and damping ratios.
-    f_local_hz, zeta_local : (n_boot, n_modes) ndarray of float
-        The replicates' local refits, likewise; only with ``local``.
+    Replicates
+        Each estimator's (n_boot, n_modes) natural frequencies (Hz) and damping ratios, NaN
+        where a replicate did not find (or refine) the mode; None for those not asked for.
 
     Raises
     ------
@@ -253,6 +273,10 @@ def bootstrap_replicates(
     z_rep = np.full((n_boot, ref_poles.size), np.nan)
     f_loc = np.full((n_boot, ref_poles.size), np.nan)
     z_loc = np.full((n_boot, ref_poles.size), np.nan)
+    f_ref = np.full((n_boot, ref_poles.size), np.nan)
+    z_ref = np.full((n_boot, ref_poles.size), np.nan)
+    f_wide = np.full((n_boot, ref_poles.size), np.nan)
+    z_wide = np.full((n_boot, ref_poles.size), np.nan)
     if spectra is not None:
         f_spec, x_spec, hit_points, response_names = spectra
         hit_points = np.asarray(hit_points)
@@ -276,6 +300,18 @@ def bootstrap_replicates(
         if local:
             f_loc[b], z_loc[b] = local_refit(replace(frfs, frf=h, hit_spectra=None),
                                              ref_poles, tol=tol, modes_hz=modes_hz)
+        if refine:
+            from ident.refine import WIDE_BAND_RATIO, refine_poles  # it builds on local_band
+
+            replicate = replace(frfs, frf=h, hit_spectra=None)
+            f, z, ok, _ = refine_poles(replicate, ref_poles, modes_hz=modes_hz,
+                                       weights=refine_weights[0])
+            f_ref[b], z_ref[b] = np.where(ok, f, np.nan), np.where(ok, z, np.nan)
+            f, z, ok, _ = refine_poles(replicate, ref_poles, modes_hz=modes_hz,
+                                       ratio=WIDE_BAND_RATIO, weights=refine_weights[1])
+            f_wide[b], z_wide[b] = np.where(ok, f, np.nan), np.where(ok, z, np.nan)
+        if not global_fit:
+            continue
         if components is not None:
             h = components.T @ h
         replicate = replace(frfs, frf=h, hit_spectra=None, coherence=None, h2=None,
@@ -283,7 +319,24 @@ def bootstrap_replicates(
                             points=tuple(str(i) for i in range(h.shape[0])), n_averages=())
         rep_system = build_system(replicate, max_order, reuse=system)
         f_rep[b], z_rep[b] = _estimate(rep_system, orders, ref_poles, frfs.decay_rate_1_s, tol)
-    return (f_rep, z_rep, f_loc, z_loc) if local else (f_rep, z_rep)
+    return Replicates(f_rep if global_fit else None, z_rep if global_fit else None,
+                      f_loc if local else None, z_loc if local else None,
+                      f_ref if refine else None, z_ref if refine else None,
+                      f_wide if refine else None, z_wide if refine else None)
+
+
+class Replicates(NamedTuple):
+    """Bootstrap replicates, each (n_boot, n_modes), NaN where a replicate did not find the
+    mode (or could not refine it); None for an estimator not asked for."""
+
+    f_hz: np.ndarray | None          # the global fit's
+    zeta: np.ndarray | None
+    local_f_hz: np.ndarray | None    # local_refit's
+    local_zeta: np.ndarray | None
+    refined_f_hz: np.ndarray | None  # ident.refine.refine_poles'
+    refined_zeta: np.ndarray | None
+    wide_f_hz: np.ndarray | None     # the same on the wider band (ident.refine.WIDE_BAND_RATIO)
+    wide_zeta: np.ndarray | None
 
 
 def bootstrap_intervals(
@@ -301,6 +354,7 @@ def bootstrap_intervals(
     estimate_zeta: np.ndarray | None = None,
     local_bias: bool = True,
     modes_hz=None,
+    refined=None,
 ) -> pd.DataFrame:
     """95 % intervals for the modes at ``ref_poles`` (structure's, rad/s).
 
@@ -332,34 +386,88 @@ def bootstrap_intervals(
         ``estimate_*`` are the reported values (Hz, ratio; the interval's centre; default
         the replicates' median).
     local_bias : bool, optional
-        Widen the intervals by the fit's bias (default True; see the module notes; without
-        it, the bootstrap alone).
+        Widen the intervals of the modes not refined by the global fit's bias (default
+        True; see the module notes; without it, the bootstrap alone).
     modes_hz : array_like of float, optional
         ``modes_hz``, every mode of the fit (Hz), keeps the local refits' band edges off
         them.
+    refined : (n_modes,) array_like of bool, optional
+        Which estimates are ``ident.refine.refine_poles``' (default none): each replicate
+        of such a mode is refined the same way from ``ref_poles``, and its interval is the
+        refined replicates', widened by the refinement's dependence on its band (see the
+        module notes).
 
     Returns
     -------
     DataFrame
         One row a mode: ``f_ci95_lo_hz``, ``f_ci95_hi_hz``, ``zeta_ci95_lo``,
         ``zeta_ci95_hi``; ``f_sd_boot_hz``, ``zeta_sd_boot`` (the replicates' standard
-        deviation, small-sample corrected); ``f_bias_hz``, ``zeta_bias`` (local refit minus
-        estimate, d) and ``f_bias_sd_hz``, ``zeta_bias_sd`` (its standard deviation over the
-        replicates, s_d); ``n_boot`` (replicates that found the mode). Frequencies in Hz,
-        damping ratios dimensionless; NaN where not available (all NaN, ``n_boot`` 0, when
+        deviation, small-sample corrected); ``f_bias_hz``, ``zeta_bias`` (the bias
+        estimate d: for a refined mode the refined pole on the wider band, for another the
+        local refit, minus the estimate) and ``f_bias_sd_hz``, ``zeta_bias_sd`` (its
+        standard deviation over the replicates, s_d); ``n_boot`` (replicates that found the
+        mode). Frequencies in Hz, damping ratios dimensionless; NaN where not available (all NaN, ``n_boot`` 0, when
         :func:`intervals_unavailable` says so).
     """
     columns = ("f_ci95_lo_hz", "f_ci95_hi_hz", "zeta_ci95_lo", "zeta_ci95_hi", "f_sd_boot_hz",
                "zeta_sd_boot", "f_bias_hz", "zeta_bias", "f_bias_sd_hz", "zeta_bias_sd")
+    n_modes = np.asarray(ref_poles).size
     if intervals_unavailable(frfs) is not None:
-        nan = np.full(np.asarray(ref_poles).size, np.nan)
+        nan = np.full(n_modes, np.nan)
         return pd.DataFrame({**{c: nan for c in columns}, "n_boot": np.zeros(nan.size, int)})
-    f_rep, z_rep, *local_rep = bootstrap_replicates(
+    refined = np.zeros(n_modes, bool) if refined is None else np.asarray(refined, bool)
+    need_global = not refined.all()
+    weights = (None, None)
+    if refined.any():
+        from ident.refine import WIDE_BAND_RATIO, refine_poles
+
+        # the estimate's own refinement again (for its weights) and the wider band's
+        own = refine_poles(frfs, ref_poles, modes_hz=modes_hz)
+        wide = refine_poles(frfs, ref_poles, modes_hz=modes_hz, ratio=WIDE_BAND_RATIO)
+        weights = (own.weights, wide.weights)
+    reps = bootstrap_replicates(
         frfs, orders=orders, ref_poles=ref_poles, system=system, synthesized=synthesized,
-        components=components, n_boot=n_boot, seed=seed, tol=tol, local=local_bias,
-        modes_hz=modes_hz)
-    n_modes = f_rep.shape[1]
+        components=components, n_boot=n_boot, seed=seed, tol=tol,
+        local=local_bias and need_global, modes_hz=modes_hz, refine=bool(refined.any()),
+        refine_weights=weights, global_fit=need_global)
     inflation = small_sample_inflation(frfs)
+    nan = np.full(n_modes, np.nan)
+    out = {c: nan.copy() for c in columns}
+    out["n_boot"] = np.zeros(n_modes, int)
+    if need_global:
+        rows = _global_rule(frfs, reps, ref_poles, inflation, tol, estimate_f_hz, estimate_zeta,
+                            local_bias, modes_hz)
+        for c in out:
+            out[c] = np.where(refined, out[c], rows[c])
+    if refined.any():
+        ok = wide.refined
+        bias = (np.where(ok, wide.f_hz, np.nan), np.where(ok, wide.zeta, np.nan),
+                reps.wide_f_hz, reps.wide_zeta)
+        rows = _interval(reps.refined_f_hz, reps.refined_zeta, inflation, estimate_f_hz,
+                         estimate_zeta, bias)
+        for c in out:
+            out[c] = np.where(refined, rows.get(c, nan), out[c])
+    return pd.DataFrame(out)
+
+
+def _global_rule(frfs, reps: Replicates, ref_poles, inflation: float, tol: float,
+                 estimate_f_hz, estimate_zeta, local_bias: bool, modes_hz) -> dict:
+    """The global fit's intervals, widened by its bias (``d``, ``s_d``) with ``local_bias``."""
+    bias = None
+    if local_bias:
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a mode no replicate found: NaN
+            loc_f, loc_z = local_refit(frfs, ref_poles, tol=tol, modes_hz=modes_hz)
+        bias = (loc_f, loc_z, reps.local_f_hz, reps.local_zeta)
+    return _interval(reps.f_hz, reps.zeta, inflation, estimate_f_hz, estimate_zeta, bias)
+
+
+def _interval(f_rep, z_rep, inflation: float, estimate_f_hz, estimate_zeta,
+              bias=None) -> dict:
+    """``estimate +- t sqrt(s_boot^2 + max(0, d^2 - s_d^2))`` from the replicates (f_rep,
+    z_rep: (n_boot, n_modes)); ``bias``: (local f, local zeta, their replicates) for ``d``
+    and ``s_d``, None for none."""
+    n_modes = f_rep.shape[1]
     ok = np.isfinite(f_rep) & np.isfinite(z_rep)
     nan = np.full(n_modes, np.nan)
     with np.errstate(all="ignore"), warnings.catch_warnings():
@@ -375,10 +483,10 @@ def bootstrap_intervals(
         sd_f, sd_z = sd(f_rep), sd(z_rep)
         centre_f, centre_z = centre(f_rep, estimate_f_hz), centre(z_rep, estimate_zeta)
         bias_f = bias_z = sd_bias_f = sd_bias_z = nan
-        if local_bias:
-            loc_f, loc_z = local_refit(frfs, ref_poles, tol=tol, modes_hz=modes_hz)
+        if bias is not None:
+            loc_f, loc_z, loc_f_rep, loc_z_rep = bias
             bias_f, bias_z = loc_f - centre_f, loc_z - centre_z
-            sd_bias_f, sd_bias_z = sd(local_rep[0] - f_rep), sd(local_rep[1] - z_rep)
+            sd_bias_f, sd_bias_z = sd(loc_f_rep - f_rep), sd(loc_z_rep - z_rep)
     n_found = ok.sum(axis=0)
     quantile = t95(n_found)
     half_f = quantile * np.sqrt(sd_f**2 + debiased_square(bias_f, sd_bias_f))
@@ -388,12 +496,11 @@ def bootstrap_intervals(
     half_z[few] = np.nan
     # centred on the reported estimate with a half-width >= 0: the interval holds it (a
     # damping interval clipped at 0 still does, the estimate being >= 0)
-    return pd.DataFrame({"f_ci95_lo_hz": centre_f - half_f, "f_ci95_hi_hz": centre_f + half_f,
-                         "zeta_ci95_lo": np.minimum(np.maximum(centre_z - half_z, 0.0), centre_z),
-                         "zeta_ci95_hi": centre_z + half_z, "f_sd_boot_hz": sd_f,
-                         "zeta_sd_boot": sd_z, "f_bias_hz": bias_f, "zeta_bias": bias_z,
-                         "f_bias_sd_hz": sd_bias_f, "zeta_bias_sd": sd_bias_z,
-                         "n_boot": n_found})
+    return {"f_ci95_lo_hz": centre_f - half_f, "f_ci95_hi_hz": centre_f + half_f,
+            "zeta_ci95_lo": np.minimum(np.maximum(centre_z - half_z, 0.0), centre_z),
+            "zeta_ci95_hi": centre_z + half_z, "f_sd_boot_hz": sd_f, "zeta_sd_boot": sd_z,
+            "f_bias_hz": bias_f, "zeta_bias": bias_z, "f_bias_sd_hz": sd_bias_f,
+            "zeta_bias_sd": sd_bias_z, "n_boot": n_found}
 
 
 def t95(n_replicates) -> np.ndarray:
