@@ -5,7 +5,7 @@ The global fit (``ident.rfp``) finds every mode of a wide band at once from one 
 rational fraction; across a wide band the modes and residual terms it must carry bias each
 pole a little (a few 1e-5 of a frequency on the sample rackets). Commercial polyreference
 tools therefore refine the poles that the stabilization diagram selected. Here each selected
-mode is refined on its own band (``ident.uncertainty.local_band``: f/1.15 to 1.15 f, the
+mode is refined on its own band (:func:`local_band`: f/1.15 to 1.15 f, the
 edges kept off the neighbouring resonances) with the model
 
     H_i(w) = (j w)^p sum_m [A_im / (j w - lambda_m) + conj(A_im) / (j w - conj(lambda_m))]
@@ -40,8 +40,10 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ident.frf import FRFSet, correct_poles, poles_to_f_zeta
-from ident.uncertainty import LOCAL_BAND_RATIO, local_band
 
+#: each mode's own band: f / 1.15 to 1.15 f (the edges kept off the neighbours, local_band);
+#: the intervals' local refit of a mode that is not refined uses it too
+LOCAL_BAND_RATIO = 1.15
 #: the band of the refinement's check (f/1.3 to 1.3 f, the edges kept off the neighbours):
 #: how far the refined pole moves with the band estimates what the band's model lacks
 WIDE_BAND_RATIO = 1.3
@@ -52,6 +54,42 @@ RESIDUAL_DEGREE = 1
 MAX_MOVE = 0.005
 #: fewest real equations (two a line) a band must have per real unknown of one FRF
 MIN_EQUATIONS_PER_UNKNOWN = 2.0
+
+
+def local_band(f0_hz: float, modes_hz, ratio: float = LOCAL_BAND_RATIO) -> tuple[float, float]:
+    """The band of the mode at ``f0_hz`` (its refinement's, and the intervals' local refit's):
+    f/ratio to ratio f, with each edge pulled in to halfway (geometrically) between the last
+    mode of ``modes_hz`` inside it and the first outside, where that is nearer.
+
+    An edge through a resonance leaves the refit half a mode that its few poles cannot
+    carry, and the refit is biased by it: IS-10's B3 (1063.6 Hz) with T4 (1225.7 Hz) at
+    its band's edge 1223 Hz was refitted 17 times its own noise from the estimate, while the
+    estimate's error was within its bootstrap.
+
+    Parameters
+    ----------
+    f0_hz : float
+        The mode's natural frequency in Hz.
+    modes_hz : array_like of float
+        The natural frequencies (Hz) of every mode of the fit.
+    ratio : float, optional
+        The band's half-width as a frequency ratio (> 1; default ``LOCAL_BAND_RATIO``, 1.15).
+
+    Returns
+    -------
+    lo : float
+        The band's low edge in Hz.
+    hi : float
+        The band's high edge in Hz.
+    """
+    lo, hi = f0_hz / ratio, f0_hz * ratio
+    f = np.sort(np.asarray(modes_hz, float))
+    below, inside, above = f[f < lo], f[(f >= lo) & (f <= hi)], f[f > hi]
+    if below.size and inside.size:
+        lo = max(lo, float(np.sqrt(below[-1] * inside[0])))
+    if above.size and inside.size:
+        hi = min(hi, float(np.sqrt(inside[-1] * above[0])))
+    return lo, hi
 
 
 def refine_poles(frfs: FRFSet, poles: np.ndarray, *, modes_hz=None,

@@ -61,10 +61,10 @@ import numpy as np
 import pandas as pd
 
 from ident.frf import FRFSet, correct_poles, frf_estimates, poles_to_f_zeta
+from ident.refine import LOCAL_BAND_RATIO, WIDE_BAND_RATIO, local_band, refine_poles
 from ident.rfp import RFPSystem, build_system, build_system_sk, compress, max_order_for
 
 MIN_HITS_PER_POINT = 2  # fewer, and a bootstrap over hits cannot see the noise at all
-LOCAL_BAND_RATIO = 1.15  # the local refit's band: f / 1.15 to 1.15 f around each mode
 LOCAL_ORDERS = (4, 6, 8)  # its orders (2 to 4 modes in the band); the highest that has the mode
 INTERVAL_METHOD = ("estimate +- t sqrt((sqrt(n/(n-1)) s_boot)^2 + max(0, d^2 - s_d^2)), t "
                    "Student's 97.5 % point for the bootstrap replicates less one: "
@@ -93,42 +93,6 @@ def _estimate(system: RFPSystem, orders, ref_poles: np.ndarray, decay: float, to
         ok = rel[j, np.arange(todo.size)] <= tol
         found[todo[ok]] = poles[j[ok]]
     return poles_to_f_zeta(found)
-
-
-def local_band(f0_hz: float, modes_hz, ratio: float = LOCAL_BAND_RATIO) -> tuple[float, float]:
-    """The band of the local refit of the mode at ``f0_hz``: f/ratio to ratio f, with each
-    edge pulled in to halfway (geometrically) between the last mode of ``modes_hz`` inside
-    it and the first outside, where that is nearer.
-
-    An edge through a resonance leaves the refit half a mode that its few poles cannot
-    carry, and the refit is biased by it: IS-10's B3 (1063.6 Hz) with T4 (1225.7 Hz) at
-    its band's edge 1223 Hz was refitted 17 times its own noise from the estimate, while the
-    estimate's error was within its bootstrap.
-
-    Parameters
-    ----------
-    f0_hz : float
-        The mode's natural frequency in Hz.
-    modes_hz : array_like of float
-        The natural frequencies (Hz) of every mode of the fit.
-    ratio : float, optional
-        The band's half-width as a frequency ratio (> 1; default ``LOCAL_BAND_RATIO``, 1.15).
-
-    Returns
-    -------
-    lo : float
-        The band's low edge in Hz.
-    hi : float
-        The band's high edge in Hz.
-    """
-    lo, hi = f0_hz / ratio, f0_hz * ratio
-    f = np.sort(np.asarray(modes_hz, float))
-    below, inside, above = f[f < lo], f[(f >= lo) & (f <= hi)], f[f > hi]
-    if below.size and inside.size:
-        lo = max(lo, float(np.sqrt(below[-1] * inside[0])))
-    if above.size and inside.size:
-        hi = min(hi, float(np.sqrt(inside[-1] * above[0])))
-    return lo, hi
 
 
 def local_refit(frfs: FRFSet, ref_poles: np.ndarray, *, ratio: float = LOCAL_BAND_RATIO,
@@ -301,8 +265,6 @@ def bootstrap_replicates(
             f_loc[b], z_loc[b] = local_refit(replace(frfs, frf=h, hit_spectra=None),
                                              ref_poles, tol=tol, modes_hz=modes_hz)
         if refine:
-            from ident.refine import WIDE_BAND_RATIO, refine_poles  # it builds on local_band
-
             replicate = replace(frfs, frf=h, hit_spectra=None)
             f, z, ok, _ = refine_poles(replicate, ref_poles, modes_hz=modes_hz,
                                        weights=refine_weights[0])
@@ -419,8 +381,6 @@ def bootstrap_intervals(
     need_global = not refined.all()
     weights = (None, None)
     if refined.any():
-        from ident.refine import WIDE_BAND_RATIO, refine_poles
-
         # the estimate's own refinement again (for its weights) and the wider band's
         own = refine_poles(frfs, ref_poles, modes_hz=modes_hz)
         wide = refine_poles(frfs, ref_poles, modes_hz=modes_hz, ratio=WIDE_BAND_RATIO)

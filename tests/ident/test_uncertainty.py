@@ -5,7 +5,8 @@ import numpy as np
 import pandas as pd
 
 from ident.frf import FRFSet, modal_to_residues, synthesize
-from ident.uncertainty import LOCAL_BAND_RATIO, debiased_square, local_band, local_refit
+from ident.refine import LOCAL_BAND_RATIO, local_band
+from ident.uncertainty import debiased_square, local_refit
 
 F_HZ = np.array([152.0, 418.0, 460.0, 703.0, 951.0, 1400.0])  # 418/460: both in one band
 ZETA = np.array([0.010, 0.003, 0.006, 0.006, 0.004, 0.008])
