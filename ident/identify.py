@@ -313,9 +313,10 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
         if keep.size == 0:
             warnings.warn(f"{where}: no stable mode found in {band[0]:g}-{band[1]:g} Hz",
                           stacklevel=2)
+        refinement = None
         if selection is not None and keep.size:
-            selection = refined_selection(data, selection, keep)
-            modes = selection.modes
+            refinement = refined_selection(data, selection, keep)
+            selection, modes = refinement.selection, refinement.selection.modes
         unexplained = selection.check.unexplained_hz if selection is not None else []
         if unexplained:
             warnings.warn(f"{where}: {missing_mode_note(unexplained)}", stacklevel=2)
@@ -329,14 +330,18 @@ def identify_detailed(source, *, band_hz=None, max_order=None, progress: bool = 
             warnings.warn(f"{where}: {no_ci}", stacklevel=2)
         if keep.size and n_boot > 0 and no_ci is None:
             first = int(modes["first_order"].iloc[keep].min())
+            # every replicate repeats the estimator: the refinement from the global fit's
+            # poles (the global estimator, where a mode was not refined)
+            start = refinement.start_poles
             ci = bootstrap_intervals(
                 data, orders=[o for o in est.orders_ if o >= first],
-                ref_poles=selection.poles[keep], system=est.system_,
+                ref_poles=start[keep], system=est.system_,
                 synthesized=fit.synthesized, components=est.components_, n_boot=n_boot,
                 estimate_f_hz=modes["f_hz"].to_numpy(float)[keep],
                 estimate_zeta=modes["zeta"].to_numpy(float)[keep],
-                modes_hz=np.abs(selection.poles) / (2 * np.pi),
-                refined=modes["refined"].to_numpy(bool)[keep])
+                modes_hz=np.abs(start) / (2 * np.pi),
+                refined=modes["refined"].to_numpy(bool)[keep], all_poles=start,
+                refine_weights=refinement.weights)
         else:
             ci = pd.DataFrame(index=range(keep.size),
                               columns=["f_ci95_lo_hz", "f_ci95_hi_hz", "zeta_ci95_lo",

@@ -34,12 +34,13 @@ poles fixed; pyFBS, SciPy and python-control have no modal fit).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from ident.frf import FRFSet, correct_poles, poles_to_f_zeta
+from ident.frf import FRFSet, correct_poles, f_zeta_to_poles, poles_to_f_zeta
 
 #: each mode's own band: f / 1.15 to 1.15 f (the edges kept off the neighbours, local_band);
 #: the intervals' local refit of a mode that is not refined uses it too
@@ -52,6 +53,9 @@ RESIDUAL_DEGREE = 1
 #: a refined pole is kept when it lies within this relative distance of its start (a larger
 #: move means the band's data pulled it to another feature: the start is kept, flagged)
 MAX_MOVE = 0.005
+#: nor when its damping changed more than this many times (the search fitted the band's noise
+#: with a sharp peak where the data have no mode)
+MAX_DAMPING_FACTOR = 3.0
 #: fewest real equations (two a line) a band must have per real unknown of one FRF
 MIN_EQUATIONS_PER_UNKNOWN = 2.0
 
@@ -92,7 +96,7 @@ def local_band(f0_hz: float, modes_hz, ratio: float = LOCAL_BAND_RATIO) -> tuple
     return lo, hi
 
 
-def refine_poles(frfs: FRFSet, poles: np.ndarray, *, modes_hz=None,
+def refine_poles(frfs: FRFSet, poles: np.ndarray, *, all_poles=None,
                  ratio: float = LOCAL_BAND_RATIO, weights=None) -> Refined:
     """Each pole refined on its own band; the structure's (f_hz, zeta) and whether refined.
 
@@ -103,9 +107,11 @@ def refine_poles(frfs: FRFSet, poles: np.ndarray, *, modes_hz=None,
     poles : (n_modes,) complex
         The structure's poles to refine (rad/s, positive imaginary part), e.g. the
         stabilization diagram's selection.
-    modes_hz : array_like of float, optional
-        Every mode of the fit (Hz): those inside a mode's band are fitted with it, and the
-        band's edges are kept off them. Default: the modes of ``poles``.
+    all_poles : (n_all,) array_like of complex, optional
+        The structure's poles of every mode of the fit (rad/s; ``poles`` among them): those
+        inside a mode's band are searched with it, those outside held there (the nearest,
+        as far as the band's lines allow), and the band's edges are kept off them. Default:
+        ``poles``.
     ratio : float, optional
         The band of each mode, f/ratio to ratio f before its edges are pulled in.
     weights : sequence of ndarray or None, optional
@@ -119,12 +125,13 @@ def refine_poles(frfs: FRFSet, poles: np.ndarray, *, modes_hz=None,
     Refined
         Per mode: the refined natural frequency (Hz) and damping ratio, the structure's (the
         exponential window's decay removed; the start's where the mode could not be
-        refined), whether it was refined (False: too few lines in its band, or the
-        refinement moved the pole more than ``MAX_MOVE``) and the FRFs' weights of its
-        band's fit (None where not refined).
+        refined), whether it was refined (False: too few lines in its band, a failed search,
+        or a refined pole that is not stable, moved more than ``MAX_MOVE`` in frequency or
+        changed its damping more than ``MAX_DAMPING_FACTOR`` times) and the FRFs' weights of
+        its band's fit (None where not refined).
     """
     poles = np.asarray(poles, complex)
-    all_poles = poles if modes_hz is None else _poles_at(poles, np.asarray(modes_hz, float))
+    all_poles = poles if all_poles is None else np.asarray(all_poles, complex)
     all_hz = np.abs(all_poles) / (2 * np.pi)
     f_out, z_out = poles_to_f_zeta(poles)
     refined = np.zeros(poles.size, bool)
@@ -137,7 +144,9 @@ def refine_poles(frfs: FRFSet, poles: np.ndarray, *, modes_hz=None,
         inside = np.flatnonzero((all_hz >= lo) & (all_hz <= hi))
         if inside.size == 0:
             continue
-        own = int(inside[np.argmin(np.abs(all_hz[inside] - f0))])
+        own = int(np.argmin(np.abs(all_poles - pole)))
+        if own not in inside:
+            continue
         # each FRF's real unknowns: the residue of every mode in the model and the polynomial's
         # coefficients; the modes outside the band join the model nearest first (their poles
         # held, their residues fitted) as far as the band's lines allow, the polynomial
@@ -158,7 +167,8 @@ def refine_poles(frfs: FRFSet, poles: np.ndarray, *, modes_hz=None,
         if fitted is None:
             continue
         new = correct_poles(fitted.poles[int(np.flatnonzero(inside == own)[0])], decay)
-        if abs(abs(new) / abs(pole) - 1) > MAX_MOVE or not new.real < 0:
+        if not (new.real < 0 and abs(abs(new) / abs(pole) - 1) <= MAX_MOVE
+                and 1 / MAX_DAMPING_FACTOR <= new.real / pole.real <= MAX_DAMPING_FACTOR):
             continue
         (f_out[k],), (z_out[k],) = poles_to_f_zeta(np.array([new]))
         refined[k] = True
@@ -248,13 +258,18 @@ class _Projection:
             poles = _to_poles(x, self.omega_0)
             basis = _basis(np.concatenate([poles, self.fixed]), self.omega, self.omega_0,
                            self.power)
-            u, sv, vt = np.linalg.svd(basis, full_matrices=False)
+            # columns scaled to unit norm first: the residues' columns are some 1e6 times the
+            # polynomial's, and the rank cut must not depend on the units
+            norms = np.linalg.norm(basis, axis=0)
+            norms[norms == 0] = 1.0
+            u, sv, vt = np.linalg.svd(basis / norms, full_matrices=False)
             rank = int(np.sum(sv > sv[0] * max(basis.shape) * np.finfo(float).eps))
             u, sv, vt = u[:, :rank], sv[:rank], vt[:rank]
             target = self.stacked * self.weights
             projected = u.T @ target
+            coef = (vt.T @ (projected / sv[:, None])) / norms[:, None]
             self._key = key
-            self._state = (poles, u, target - u @ projected, vt.T @ (projected / sv[:, None]))
+            self._state = (poles, u, target - u @ projected, coef)
         return self._state
 
     def residual(self, x):
@@ -312,23 +327,7 @@ def _to_poles(x: np.ndarray, omega_0: float) -> np.ndarray:
     return omega_0 * (-x[n:] + 1j * x[:n])
 
 
-def _poles_at(poles: np.ndarray, modes_hz: np.ndarray) -> np.ndarray:
-    """Start poles for every mode of ``modes_hz``: the given pole where one lies within 0.1 %,
-    else a pole at that frequency with the median damping of ``poles``."""
-    f, zeta = poles_to_f_zeta(poles)
-    z_typ = float(np.median(zeta)) if zeta.size else 0.005
-    out = []
-    for f_m in modes_hz:
-        k = int(np.argmin(np.abs(f - f_m))) if f.size else -1
-        if k >= 0 and abs(f[k] / f_m - 1) < 1e-3:
-            out.append(poles[k])
-        else:
-            w = 2 * np.pi * f_m
-            out.append(-z_typ * w + 1j * w * np.sqrt(1 - z_typ**2))
-    return np.asarray(out, complex)
-
-
-def refined_selection(frfs: FRFSet, selection, keep: np.ndarray):
+def refined_selection(frfs: FRFSet, selection, keep: np.ndarray) -> RefinedSelection:
     """The selection with the poles of its reported modes refined (:func:`refine_poles`).
 
     Parameters
@@ -339,22 +338,20 @@ def refined_selection(frfs: FRFSet, selection, keep: np.ndarray):
         The modes after the second look (every mode of the fit, one pole a row).
     keep : (n_kept,) ndarray of int
         The rows of the reported modes (those in the reported band); the others stay as
-        fitted and are fitted with them only as neighbours.
+        fitted and are in the bands' models only as neighbours, at their fitted poles.
 
     Returns
     -------
-    ident.missing.Selection
+    RefinedSelection
         The same selection with each reported mode's ``f_hz``, ``zeta``, ``pole_re``,
-        ``pole_im`` and pole refined where it could be, and a column ``refined`` (bool).
+        ``pole_im`` and pole refined where it could be, and a column ``refined`` (bool);
+        the poles it started from (every mode's, the global fit's) and, per kept mode, the
+        FRFs' weights of its band (so that a bootstrap replicate repeats the estimator).
     """
-    from dataclasses import replace
-
-    from ident.frf import f_zeta_to_poles
-
     modes = selection.modes.copy()
-    poles = np.array(selection.poles, complex)
-    f_hz, zeta, refined, _ = refine_poles(frfs, poles[keep],
-                                          modes_hz=np.abs(poles) / (2 * np.pi))
+    start = np.array(selection.poles, complex)
+    poles = start.copy()
+    f_hz, zeta, refined, weights = refine_poles(frfs, start[keep], all_poles=start)
     new = f_zeta_to_poles(f_hz, zeta)
     poles[keep[refined]] = new[refined]
     flags = np.zeros(len(modes), bool)
@@ -367,4 +364,12 @@ def refined_selection(frfs: FRFSet, selection, keep: np.ndarray):
         if column in modes:
             modes.loc[rows, column] = values
     modes["refined"] = flags
-    return replace(selection, modes=modes, poles=poles)
+    return RefinedSelection(replace(selection, modes=modes, poles=poles), start, weights)
+
+
+class RefinedSelection(NamedTuple):
+    """:func:`refined_selection`'s answer."""
+
+    selection: object      # ident.missing.Selection, refined
+    start_poles: np.ndarray  # every mode's pole before the refinement (rad/s, structure's)
+    weights: tuple         # per kept mode, its band's FRF weights (None: not refined)

@@ -5,7 +5,8 @@ Notes
 With the hits' spectra at hand (a hammer test), each replicate draws the accepted hits of every
 point with replacement, forms H1 again and repeats the estimator. The reported estimate of a
 mode is its pole refined on its own band (``ident.refine.refine_poles``), and so is each
-replicate's, from the same start. A mode that could not be refined keeps the global fit's
+replicate's: from the same start (the global fit's poles, its neighbours held at theirs) and
+with the FRF weights of the estimate's fit. A mode that could not be refined keeps the global fit's
 estimate, and its replicates repeat the RFP at every order of the diagram (the
 Sanathanan-Koerner line weights of the original fit are kept, so a replicate costs one set of
 normal equations) and take, for each mode, the pole nearest it at the highest order that has
@@ -30,7 +31,8 @@ the 20 that ``identify`` draws; :func:`t95`):
   dependence on the band. On the virtual lab's tests the refined poles' errors spread 1.2 to
   1.4 times as much as the bootstrap alone says, at noise x1 and x10 alike (seeds 5000 to
   5009), and the bootstrap alone covered 87 to 92 % of frequencies and 82 to 91 % of damping
-  ratios. For a mode left at the global fit's estimate, ``d`` is the difference between
+  ratios. Where the wider band's refinement fails (a search that does not converge, a pole
+  that runs off), d counts as 0 and the interval is the bootstrap's alone. For a mode left at the global fit's estimate, ``d`` is the difference between
   :func:`local_refit` (the global estimator on the lines from f/1.15 to 1.15 f alone, its
   edges kept off the neighbouring modes) and the estimate: one denominator over the whole
   wide band has to carry every mode and residual term, and what it cannot carry shifts the
@@ -175,6 +177,7 @@ def bootstrap_replicates(
     modes_hz=None,
     refine: bool = False,
     refine_weights=(None, None),
+    all_poles=None,
     global_fit: bool = True,
 ) -> Replicates:
     """The bootstrap replicates of each estimator.
@@ -214,6 +217,10 @@ def bootstrap_replicates(
         The FRFs' weights of each mode's band in the two refinements (``Refined.weights``
         of the estimate's, so that every replicate is weighted as the estimate was); None:
         each replicate's own.
+    all_poles : (n_all,) array_like of complex, optional
+        With ``refine``: every mode's pole of the fit (rad/s), held in the bands as the
+        estimate's refinement held them (``ident.refine.refine_poles``); default
+        ``ref_poles``.
     global_fit : bool, optional
         Repeat the global estimator on every replicate (default True).
 
@@ -266,10 +273,10 @@ def bootstrap_replicates(
                                              ref_poles, tol=tol, modes_hz=modes_hz)
         if refine:
             replicate = replace(frfs, frf=h, hit_spectra=None)
-            f, z, ok, _ = refine_poles(replicate, ref_poles, modes_hz=modes_hz,
+            f, z, ok, _ = refine_poles(replicate, ref_poles, all_poles=all_poles,
                                        weights=refine_weights[0])
             f_ref[b], z_ref[b] = np.where(ok, f, np.nan), np.where(ok, z, np.nan)
-            f, z, ok, _ = refine_poles(replicate, ref_poles, modes_hz=modes_hz,
+            f, z, ok, _ = refine_poles(replicate, ref_poles, all_poles=all_poles,
                                        ratio=WIDE_BAND_RATIO, weights=refine_weights[1])
             f_wide[b], z_wide[b] = np.where(ok, f, np.nan), np.where(ok, z, np.nan)
         if not global_fit:
@@ -317,6 +324,8 @@ def bootstrap_intervals(
     local_bias: bool = True,
     modes_hz=None,
     refined=None,
+    all_poles=None,
+    refine_weights=None,
 ) -> pd.DataFrame:
     """95 % intervals for the modes at ``ref_poles`` (structure's, rad/s).
 
@@ -357,7 +366,14 @@ def bootstrap_intervals(
         Which estimates are ``ident.refine.refine_poles``' (default none): each replicate
         of such a mode is refined the same way from ``ref_poles``, and its interval is the
         refined replicates', widened by the refinement's dependence on its band (see the
-        module notes).
+        module notes). The refined modes' ``ref_poles`` are the poles the estimate's
+        refinement started from.
+    all_poles : (n_all,) array_like of complex, optional
+        Every mode's pole of the fit that the estimate's refinement started from and held
+        (rad/s; default ``ref_poles``).
+    refine_weights : sequence of ndarray or None, optional
+        Per mode, the FRFs' weights of the estimate's refinement (``Refined.weights``), which
+        every replicate reuses; None: the estimate's refinement is repeated to get them.
 
     Returns
     -------
@@ -368,8 +384,8 @@ def bootstrap_intervals(
         estimate d: for a refined mode the refined pole on the wider band, for another the
         local refit, minus the estimate) and ``f_bias_sd_hz``, ``zeta_bias_sd`` (its
         standard deviation over the replicates, s_d); ``n_boot`` (replicates that found the
-        mode). Frequencies in Hz, damping ratios dimensionless; NaN where not available (all NaN, ``n_boot`` 0, when
-        :func:`intervals_unavailable` says so).
+        mode). Frequencies in Hz, damping ratios dimensionless; NaN where not available
+        (all NaN, ``n_boot`` 0, when :func:`intervals_unavailable` says so).
     """
     columns = ("f_ci95_lo_hz", "f_ci95_hi_hz", "zeta_ci95_lo", "zeta_ci95_hi", "f_sd_boot_hz",
                "zeta_sd_boot", "f_bias_hz", "zeta_bias", "f_bias_sd_hz", "zeta_bias_sd")
@@ -381,15 +397,16 @@ def bootstrap_intervals(
     need_global = not refined.all()
     weights = (None, None)
     if refined.any():
-        # the estimate's own refinement again (for its weights) and the wider band's
-        own = refine_poles(frfs, ref_poles, modes_hz=modes_hz)
-        wide = refine_poles(frfs, ref_poles, modes_hz=modes_hz, ratio=WIDE_BAND_RATIO)
-        weights = (own.weights, wide.weights)
+        # the wider band's refinement, from the estimate's start
+        if refine_weights is None:
+            refine_weights = refine_poles(frfs, ref_poles, all_poles=all_poles).weights
+        wide = refine_poles(frfs, ref_poles, all_poles=all_poles, ratio=WIDE_BAND_RATIO)
+        weights = (refine_weights, wide.weights)
     reps = bootstrap_replicates(
         frfs, orders=orders, ref_poles=ref_poles, system=system, synthesized=synthesized,
         components=components, n_boot=n_boot, seed=seed, tol=tol,
         local=local_bias and need_global, modes_hz=modes_hz, refine=bool(refined.any()),
-        refine_weights=weights, global_fit=need_global)
+        refine_weights=weights, all_poles=all_poles, global_fit=need_global)
     inflation = small_sample_inflation(frfs)
     nan = np.full(n_modes, np.nan)
     out = {c: nan.copy() for c in columns}

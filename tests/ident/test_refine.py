@@ -5,8 +5,8 @@ and under noise it errs less than the global fit it starts from."""
 import numpy as np
 import pytest
 
-from ident.frf import FRFSet, f_zeta_to_poles, modal_to_residues, poles_to_f_zeta, synthesize
-from ident.refine import MAX_MOVE, refine_poles
+from ident.frf import FRFSet, f_zeta_to_poles, modal_to_residues, synthesize
+from ident.refine import _Projection, _to_x, refine_poles
 
 F_HZ = np.array([152.0, 418.0, 460.0, 703.0, 951.0, 1100.0])  # 418/460: both in one band
 ZETA = np.array([0.010, 0.003, 0.006, 0.006, 0.004, 0.008])
@@ -33,7 +33,7 @@ def test_known_poles_come_back_through_the_window_from_a_perturbed_start():
     start = f_zeta_to_poles(F_HZ * (1 + 1e-3), ZETA * 1.2)
     for decay in (0.0, 8.0):
         frfs = _frfs(decay, lower=np.full(6, -1e-3))
-        f_hz, zeta, refined, *_ = refine_poles(frfs, start, modes_hz=F_HZ)
+        f_hz, zeta, refined, *_ = refine_poles(frfs, start)
         assert refined.all(), (decay, refined)
         np.testing.assert_allclose(f_hz, F_HZ, rtol=1e-8, err_msg=f"1/tau {decay} 1/s")
         np.testing.assert_allclose(zeta, ZETA, rtol=1e-5, err_msg=f"1/tau {decay} 1/s")
@@ -46,7 +46,7 @@ def test_under_noise_the_refined_poles_err_less_than_a_biased_start():
     start = f_zeta_to_poles(F_HZ * (1 + 1e-4), ZETA * 1.1)
     errors_f, errors_z = [], []
     for seed in range(10):
-        f_hz, zeta, refined, *_ = refine_poles(_frfs(noise=0.01, seed=seed), start, modes_hz=F_HZ)
+        f_hz, zeta, refined, *_ = refine_poles(_frfs(noise=0.01, seed=seed), start)
         assert refined.all(), (seed, refined)
         errors_f.append(np.max(np.abs(f_hz / F_HZ - 1)))
         errors_z.append(np.max(np.abs(zeta / ZETA - 1)))
@@ -55,21 +55,55 @@ def test_under_noise_the_refined_poles_err_less_than_a_biased_start():
 
 
 def test_a_pole_the_data_do_not_have_is_left_as_it_was():
-    """A start where the FRFs have no mode: the search runs off (beyond ``MAX_MOVE``) or finds
-    nothing; the start is returned, flagged as not refined."""
-    start = f_zeta_to_poles(np.array([600.0]), np.array([0.005]))
-    f_hz, zeta, refined, *_ = refine_poles(_frfs(), start, modes_hz=np.append(F_HZ, 600.0))
-    f0, z0 = poles_to_f_zeta(start)
-    assert not refined[0] or abs(f_hz[0] / 600.0 - 1) <= MAX_MOVE, (f_hz, refined)
-    if not refined[0]:
-        assert (f_hz[0], zeta[0]) == (f0[0], z0[0]), (f_hz, zeta)
+    """A start where the FRFs have no mode, under 1 % noise: the search either runs off or
+    fits the noise with a sharp peak (its damping a tenth of the start's); either way the
+    start is returned, flagged as not refined, and the true modes beside it still are."""
+    start = f_zeta_to_poles(np.append(F_HZ, 600.0), np.append(ZETA, 0.005))
+    for seed in range(3):
+        f_hz, zeta, refined, _ = refine_poles(_frfs(noise=0.01, seed=seed), start)
+        assert not refined[-1], (seed, f_hz, zeta)
+        np.testing.assert_allclose([f_hz[-1], zeta[-1]], [600.0, 0.005], rtol=1e-12)
+        assert refined[:-1].all(), (seed, refined)
+
+
+def test_the_jacobian_is_the_residual_s_derivative_at_an_exact_fit():
+    """Kaufman's Jacobian drops a term that vanishes with the residual: at the true poles of
+    noise-free FRFs it equals central differences of the residual, weighted or not."""
+    frfs = _frfs().band((380.0, 500.0))           # the 418/460 Hz pair, searched together
+    poles, _ = modal_to_residues(F_HZ, ZETA, np.ones((1, F_HZ.size)))
+    omega = 2 * np.pi * frfs.freq_hz
+    omega_0 = float(np.sqrt(omega[0] * omega[-1]))
+    data = frfs.frf.T
+    for weights in (np.ones(6), np.linspace(1.0, 3.0, 6)):
+        problem = _Projection(np.vstack([data.real, data.imag]), omega, omega_0, frfs.power,
+                              poles[[0, 3, 4, 5]])
+        problem.weights = weights
+        x = _to_x(poles[[1, 2]], omega_0)
+        step = 1e-7
+        numeric = np.column_stack([(problem.residual(x + step * e) - problem.residual(x - step * e))
+                                   / (2 * step) for e in np.eye(x.size)])
+        analytic = problem.jacobian(x)
+        scale = np.abs(numeric).max()
+        assert np.abs(analytic - numeric).max() < 1e-5 * scale, (np.abs(analytic - numeric).max(),
+                                                                  scale)
+
+
+def test_given_weights_give_the_estimate_again():
+    """The weights an estimate was fitted with (``Refined.weights``), given back, reproduce it
+    in one pass (to the search's tolerance): what a bootstrap replicate does."""
+    frfs = _frfs(noise=0.01)
+    start = f_zeta_to_poles(F_HZ * (1 + 1e-4), ZETA * 1.1)
+    first = refine_poles(frfs, start)
+    again = refine_poles(frfs, start, weights=first.weights)
+    np.testing.assert_allclose(again.f_hz, first.f_hz, rtol=1e-6)
+    np.testing.assert_allclose(again.zeta, first.zeta, rtol=1e-3)
 
 
 def test_a_band_with_too_few_lines_is_not_refined():
     frfs = _frfs()
     coarse = FRFSet(frfs.freq_hz[::40], frfs.frf[:, ::40], frfs.responses, frfs.points)
     start = f_zeta_to_poles(F_HZ, ZETA)
-    f_hz, zeta, refined, *_ = refine_poles(coarse, start, modes_hz=F_HZ)
+    f_hz, zeta, refined, *_ = refine_poles(coarse, start)
     assert not refined[0], refined        # 152 Hz: 132-175 Hz holds 2 lines at 20 Hz
     np.testing.assert_allclose(f_hz[~refined], F_HZ[~refined], rtol=1e-14)  # the start
 
