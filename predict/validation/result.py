@@ -234,8 +234,8 @@ class FitResult:
         data : dict
             The FIT.json form (version 1 or 2).
         base : predict.Predictor
-            The predictor the fit was made for: the file's racket and modal method (as
-            :func:`fitted_predictor` requires).
+            The predictor the fit was made for: the file's racket and modal method (a
+            handarm predictor's modal method counts).
         where : str
             The file's name in messages.
 
@@ -251,8 +251,19 @@ class FitResult:
         Raises
         ------
         FitError
-            A fit of another racket or method, or an entry that breaks the format.
+            A fit of another racket or method, or an entry that breaks the format (named
+            with ``where``).
         """
+        try:
+            return cls._from_dict(data, base, where)
+        except FitError:
+            raise
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise FitError(f"{where}: not a FIT.json this version reads ({type(exc).__name__}: "
+                           f"{exc})") from None
+
+    @classmethod
+    def _from_dict(cls, data: dict, base, where: str) -> FitResult:
         from predict.handarm import HandArm
 
         racket = str(data.get("racket", ""))

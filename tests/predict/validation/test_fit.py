@@ -253,6 +253,11 @@ def test_fit_json_round_trips_through_fit_result(toy_fit, tmp_path):
     assert back.to_dict() == data
     assert back.knobs() == toy_fit.knobs(), (back.knobs(), toy_fit.knobs())
     assert back.n_used == toy_fit.n_used and back.rejected_by_reason == toy_fit.rejected_by_reason
+    # an entry that breaks the format is refused naming the file, not with a bare KeyError
+    broken = dict(data, strokes=dict(data["strokes"], rejected=[{"stroke": 99}]))
+    with pytest.raises(FitError, match=f"^{path}: not a FIT.json this version reads "
+                                       r"\(KeyError: 't_s'\)"):
+        FitResult.from_dict(broken, toy_fit.base, where=str(path))
 
 
 def test_the_six_knobs_are_named_once():
