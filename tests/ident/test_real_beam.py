@@ -9,7 +9,7 @@ the H1 FRF of the whole record from ``scipy.signal.csd`` and ``welch``, peak-pic
 peak (one pole pair, a constant and a linear residual term, ``scipy.optimize.least_squares``,
 over four half-power bandwidths around the peak; started from the half-power bandwidth).
 With each pole refined on its own band (``ident.refine``) the two agree to 1.4e-5 in
-frequency and 0.8 % in damping on the first three modes (the global fit's estimates, before
+frequency and 0.7 % in damping on the first three modes (the global fit's estimates, before
 the refinement, agreed to 2.9e-5 and 0.4 %). The fourth, 3671 Hz, whose decay is not quite
 exponential (its envelope's log decrement gives 0.0021 over 20-80 ms after the hit and
 0.0019 over 30-150 ms), differs by 7e-5 and 8 % (before: 4.6e-5 and 6 %); band 300-3900 Hz:
@@ -17,13 +17,13 @@ exponential (its envelope's log decrement gives 0.0021 over 20-80 ms after the h
 ==========  ===========  ==========  ===========
 ident f_hz  ident zeta   local f_hz  local zeta
 ==========  ===========  ==========  ===========
-695.75      0.00458      695.76      0.00454
+695.75      0.00457      695.76      0.00454
 1898.06     0.00306      1898.09     0.00306
 2777.59     0.00235      2777.57     0.00234
-3670.72     0.00188      3670.98     0.00205
+3670.72     0.00187      3670.98     0.00205
 ==========  ===========  ==========  ===========
 
-ident also reports a fifth mode, at 2974.8 Hz (zeta 0.0041), with a modal constant 1/700 of
+ident also reports a fifth mode, at 2975.7 Hz, with a modal constant 1/700 of
 the strongest: the FRF's phase steps there by 0.02 rad and its magnitude by under 1 %, which
 peak-picking on the magnitude cannot see (a local fit started there gives 2973.5 Hz, zeta
 0.0040). The test allows one such weak mode (a constant under 1 % of the strongest).
